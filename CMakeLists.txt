@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.18)
+project(ndtslam VERSION 0.1.0 LANGUAGES C CXX)  # C: VTK (pulled in by PCL io) looks for MPI_C
+
+option(NDTSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NDTSLAM_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(NDTSLAM_NATIVE "Compile with -march=native (used by the benchmarks)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(CompilerOptions)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nanoflann REQUIRED)
+# PCL is used only behind the io boundary (PCD/PLY) and as the reference NDT in tests/bench.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io registration)
+
+add_subdirectory(src)
+
+if(NDTSLAM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(NDTSLAM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+include(GNUInstallDirs)
+install(TARGETS ndtslam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,33 @@
+#pragma once
+#include <string>
+
+#include "ndtslam/core/point_cloud.hpp"
+
+namespace ndtslam::io {
+
+struct ReadOptions {
+    // KITTI .bin record size in bytes: 16 (x,y,z,intensity), 12 (x,y,z), or 0 = decide from the
+    // file (size divisible by only one of them, else the 4th float is checked to be intensity).
+    int kitti_stride = 0;
+};
+
+struct ReadInfo {
+    std::string format;              // "pcd", "ply", "kitti-bin"
+    std::size_t points_in_file = 0;  // records in the file
+    std::size_t dropped_nonfinite = 0;
+    int kitti_stride = 0;  // stride used for KITTI files
+};
+
+// Reads .pcd (ascii, binary, binary_compressed), .ply (ascii, binary) or KITTI .bin by
+// extension. Non-finite points are dropped and counted. Throws ndtslam::Error naming the file
+// for a missing, unreadable, truncated or corrupt file, an unknown extension, or no points.
+PointCloud readPointCloud(const std::string& path, const ReadOptions& options = {},
+                          ReadInfo* info = nullptr);
+
+enum class PcdFormat { Ascii, Binary, BinaryCompressed };
+
+// Writes a PCD (fields x y z [intensity]) through a temporary file renamed into place.
+void writePcd(const std::string& path, const PointCloud& cloud,
+              PcdFormat format = PcdFormat::Binary);
+
+}  // namespace ndtslam::io

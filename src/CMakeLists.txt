@@ -1,0 +1,24 @@
+# One static library a module; dependencies follow DESIGN.md (core < io, ndt < ... < app).
+add_library(ndtslam_core STATIC core/point_cloud.cpp core/se3.cpp)
+target_include_directories(ndtslam_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(ndtslam_core PUBLIC Eigen3::Eigen)
+ndtslam_target_options(ndtslam_core)
+
+# PCL stays private to io: nothing that links ndtslam_io sees PCL headers.
+add_library(ndtslam_io STATIC io/point_cloud_io.cpp)
+target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES})
+target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(ndtslam_io PRIVATE ${PCL_DEFINITIONS})
+ndtslam_target_options(ndtslam_io)
+
+add_library(ndtslam_ndt STATIC ndt/voxel_map.cpp ndt/registration.cpp ndt/line_search.cpp)
+target_link_libraries(ndtslam_ndt PUBLIC ndtslam_core PRIVATE TBB::tbb nanoflann::nanoflann)
+ndtslam_target_options(ndtslam_ndt)
+
+add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp)
+set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
+                      RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+ndtslam_target_options(ndtslam_cli)

@@ -1,0 +1,135 @@
+// `ndtslam register SOURCE TARGET`: one NDT match, the result as one JSON object on stdout.
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/ndt/registration.hpp"
+
+namespace ndtslam::app {
+
+std::vector<double> parseNumberList(const std::string& option, const std::string& text) {
+    std::vector<double> out;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        std::size_t used = 0;
+        double v = 0.0;
+        try {
+            v = std::stod(item, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+        if (item.empty() || used != item.size() || !std::isfinite(v))
+            throw Error(option, "'" + text + "' is not a comma-separated list of numbers");
+        out.push_back(v);
+    }
+    if (out.empty()) throw Error(option, "needs a value");
+    return out;
+}
+
+namespace {
+
+struct RegisterOptions {
+    std::string source, target;
+    std::string resolution = "1.0";
+    std::string guess;
+    std::string neighbors;
+    int threads = 1;
+    double voxel = 0.2;
+    double epsilon = -1.0;
+    double step = -1.0;
+    int max_iterations = -1;
+};
+
+nlohmann::json toJson(const Eigen::Matrix4d& M) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r) rows.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
+    return rows;
+}
+
+int runRegister(const RegisterOptions& o) {
+    ndt::NdtConfig cfg;
+    if (!o.neighbors.empty()) cfg.neighbors = ndt::neighborSearchFromString(o.neighbors);
+    if (o.threads < 1) throw Error("--threads", "must be at least 1");
+    cfg.num_threads = o.threads;
+    if (o.epsilon >= 0.0) cfg.transformation_epsilon = o.epsilon;
+    if (o.step >= 0.0) cfg.step_size = o.step;
+    if (o.max_iterations >= 0) cfg.max_iterations = o.max_iterations;
+    if (!(o.voxel >= 0.0)) throw Error("--voxel", "must be >= 0 (0 = no downsampling)");
+    const std::vector<double> res = parseNumberList("--resolution", o.resolution);
+    for (double r : res)
+        if (!(r > 0.0)) throw Error("--resolution", "values must be positive metres");
+    Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
+    if (!o.guess.empty()) {
+        const std::vector<double> g = parseNumberList("--guess", o.guess);
+        if (g.size() != 6) throw Error("--guess", "needs 6 values x,y,z,roll,pitch,yaw (deg)");
+        guess = poseFromXYZRPY(g[0], g[1], g[2], deg2rad(g[3]), deg2rad(g[4]), deg2rad(g[5]));
+    }
+    io::ReadInfo sinfo, tinfo;
+    PointCloud source = io::readPointCloud(o.source, {}, &sinfo);
+    PointCloud target = io::readPointCloud(o.target, {}, &tinfo);
+    source = voxelDownsample(source, o.voxel);
+    target = voxelDownsample(target, o.voxel);
+    cfg.resolution = res.back();
+    const ndt::RegistrationResult r =
+        ndt::alignMultiResolution(source, target, guess, cfg, res);
+
+    nlohmann::json j;
+    j["transform"] = toJson(r.T_target_source.matrix());
+    const Eigen::Vector3d t = r.T_target_source.translation();
+    const Eigen::Vector3d rpy = r.T_target_source.linear().eulerAngles(2, 1, 0).reverse();
+    j["translation_m"] = {t.x(), t.y(), t.z()};
+    j["rotation_vector_deg"] = {rad2deg(logSO3(r.T_target_source.linear()).x()),
+                                rad2deg(logSO3(r.T_target_source.linear()).y()),
+                                rad2deg(logSO3(r.T_target_source.linear()).z())};
+    (void)rpy;
+    j["converged"] = r.converged;
+    j["iterations"] = r.iterations;
+    j["time_s"] = r.time_s;
+    j["score"] = r.score;
+    j["nvtl"] = r.nvtl;
+    j["mean_residual_m"] = r.mean_residual_m;
+    j["matched_fraction"] = r.matched_fraction;
+    nlohmann::json H = nlohmann::json::array();
+    for (int a = 0; a < 6; ++a) {
+        nlohmann::json row = nlohmann::json::array();
+        for (int b = 0; b < 6; ++b) row.push_back(r.hessian(a, b));
+        H.push_back(row);
+    }
+    j["hessian"] = H;
+    j["hessian_order"] = "tx,ty,tz,rx,ry,rz (rotation vector, rad)";
+    j["neighbors"] = ndt::toString(cfg.neighbors);
+    j["resolutions_m"] = res;
+    j["source_points"] = source.size();
+    j["target_points"] = target.size();
+    std::cout << j.dump(2) << std::endl;
+    return 0;
+}
+
+}  // namespace
+
+Action addRegisterCommand(CLI::App& app) {
+    auto o = std::make_shared<RegisterOptions>();
+    CLI::App* sub = app.add_subcommand("register", "Align SOURCE to TARGET with NDT (eq 1-3)");
+    sub->add_option("SOURCE", o->source, "scan to align (.pcd, .ply, KITTI .bin)")->required();
+    sub->add_option("TARGET", o->target, "reference scan or map")->required();
+    sub->add_option("--resolution", o->resolution,
+                    "NDT cell size in m, or a coarse-to-fine list such as 2,1 (default 1.0)");
+    sub->add_option("--guess", o->guess, "initial guess x,y,z,roll,pitch,yaw (m, deg)");
+    sub->add_option("--neighbors", o->neighbors,
+                    "cells scored per point: direct1|direct7|direct27|radius (default direct7)");
+    sub->add_option("--threads", o->threads, "worker threads (result identical for any count)");
+    sub->add_option("--voxel", o->voxel, "voxel downsampling of both clouds in m (0 = off)");
+    sub->add_option("--epsilon", o->epsilon, "transformation epsilon (default 0.01)");
+    sub->add_option("--step", o->step, "line-search step bound in m (default 0.1)");
+    sub->add_option("--max-iterations", o->max_iterations, "per resolution (default 35)");
+    return [o] { return runRegister(*o); };
+}
+
+}  // namespace ndtslam::app

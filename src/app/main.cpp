@@ -1,0 +1,35 @@
+// The `ndtslam` command line. Every failure is one line on stderr and exit code 2.
+#include <iostream>
+
+#include "commands.hpp"
+#include "ndtslam/core/error.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"ndtslam: NDT-based LiDAR graph SLAM toolkit"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "ndtslam 0.1.0");
+    std::vector<std::pair<CLI::App*, ndtslam::app::Action>> actions;
+    ndtslam::app::Action reg = ndtslam::app::addRegisterCommand(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "ndtslam: " << e.what() << " (see --help)\n";
+        return 2;
+    }
+    try {
+        if (app.got_subcommand("register")) return reg();
+    } catch (const ndtslam::Error& e) {
+        std::cerr << "ndtslam: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "ndtslam: internal error: " << e.what() << "\n";
+        return 1;
+    }
+    return 2;
+}

@@ -1,0 +1,80 @@
+#include "ndtslam/core/point_cloud.hpp"
+
+#include "ndtslam/core/voxel_hash.hpp"
+
+namespace ndtslam {
+
+namespace {
+template <typename Keep>
+std::size_t filterInPlace(PointCloud& cloud, Keep keep) {
+    const bool with_i = cloud.hasIntensity();
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+        if (!keep(cloud.points[i])) continue;
+        cloud.points[out] = cloud.points[i];
+        if (with_i) cloud.intensity[out] = cloud.intensity[i];
+        ++out;
+    }
+    const std::size_t dropped = cloud.points.size() - out;
+    cloud.points.resize(out);
+    if (with_i) cloud.intensity.resize(out);
+    return dropped;
+}
+}  // namespace
+
+std::size_t dropNonFinite(PointCloud& cloud) {
+    return filterInPlace(cloud, [](const Eigen::Vector3f& p) { return p.allFinite(); });
+}
+
+std::size_t cropRange(PointCloud& cloud, double min_range, double max_range) {
+    const double lo = min_range * min_range, hi = max_range * max_range;
+    return filterInPlace(cloud, [&](const Eigen::Vector3f& p) {
+        const double r2 = p.cast<double>().squaredNorm();
+        return r2 >= lo && r2 <= hi;
+    });
+}
+
+PointCloud voxelDownsample(const PointCloud& cloud, double voxel) {
+    if (!(voxel > 0.0)) return cloud;
+    const double inv = 1.0 / voxel;
+    const bool with_i = cloud.hasIntensity();
+    VoxelIndexMap map(cloud.size() / 4 + 16);
+    std::vector<Eigen::Vector3d> sums;
+    std::vector<double> isums;
+    std::vector<int> counts;
+    sums.reserve(cloud.size() / 4 + 16);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3d p = cloud.points[i].cast<double>();
+        Eigen::Array3i c;
+        if (!voxelCoords(p, inv, c)) continue;  // non-finite or absurdly far: dropped
+        bool inserted = false;
+        const std::int32_t idx =
+            map.findOrInsert(packVoxel(c.x(), c.y(), c.z()), std::int32_t(sums.size()), inserted);
+        if (inserted) {
+            sums.push_back(p);
+            counts.push_back(1);
+            if (with_i) isums.push_back(cloud.intensity[i]);
+        } else {
+            sums[idx] += p;
+            counts[idx] += 1;
+            if (with_i) isums[idx] += cloud.intensity[i];
+        }
+    }
+    PointCloud out;
+    out.reserve(sums.size(), with_i);
+    for (std::size_t k = 0; k < sums.size(); ++k) {
+        out.points.push_back((sums[k] / counts[k]).cast<float>());
+        if (with_i) out.intensity.push_back(float(isums[k] / counts[k]));
+    }
+    return out;
+}
+
+PointCloud transformed(const PointCloud& cloud, const Eigen::Isometry3d& T) {
+    PointCloud out = cloud;
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    for (auto& p : out.points) p = (R * p.cast<double>() + t).cast<float>();
+    return out;
+}
+
+}  // namespace ndtslam

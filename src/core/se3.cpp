@@ -1,0 +1,49 @@
+#include "ndtslam/core/se3.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ndtslam {
+
+Eigen::Matrix3d expSO3(const Eigen::Vector3d& omega) {
+    const double theta = omega.norm();
+    if (theta < 1e-12) return Eigen::Matrix3d::Identity() + skew(omega);
+    return Eigen::AngleAxisd(theta, omega / theta).toRotationMatrix();
+}
+
+Eigen::Vector3d logSO3(const Eigen::Matrix3d& R) {
+    const Eigen::AngleAxisd aa(R);
+    return aa.axis() * aa.angle();
+}
+
+Eigen::Isometry3d poseFromXYZRPY(double x, double y, double z, double roll, double pitch,
+                                 double yaw) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    T.translation() = Eigen::Vector3d(x, y, z);
+    return T;
+}
+
+Eigen::Isometry3d applyUpdate(const Eigen::Isometry3d& T, const Vector6d& delta) {
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    // Re-orthonormalise through a quaternion so that long runs of updates stay in SO(3).
+    out.linear() =
+        Eigen::Quaterniond(expSO3(delta.tail<3>()) * T.linear()).normalized().toRotationMatrix();
+    out.translation() = T.translation() + delta.head<3>();
+    return out;
+}
+
+double translationError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
+    return (estimate.translation() - truth.translation()).norm();
+}
+
+double rotationError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
+    // Via the quaternion: accurate for small angles, unlike acos of the trace.
+    const Eigen::Quaterniond dq(truth.linear().transpose() * estimate.linear());
+    return 2.0 * std::atan2(dq.vec().norm(), std::abs(dq.w()));
+}
+
+}  // namespace ndtslam

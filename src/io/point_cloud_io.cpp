@@ -1,0 +1,248 @@
+// PCD and PLY go through PCL's io (the field's reference readers); KITTI .bin is read here.
+// This is one of the two places (with bench/) allowed to include PCL headers.
+#include "ndtslam/io/point_cloud_io.hpp"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "ndtslam/core/error.hpp"
+
+namespace ndtslam::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    return ext;
+}
+
+void checkReadableFile(const std::string& path) {
+    std::error_code ec;
+    const auto status = fs::status(path, ec);
+    if (ec || !fs::exists(status)) throw Error(path, "no such file");
+    if (fs::is_directory(status)) throw Error(path, "is a directory, expected a point-cloud file");
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw Error(path, "cannot open for reading");
+    if (fs::file_size(path, ec) == 0) throw Error(path, "empty file");
+}
+
+// Reads one scalar of a PCL field as double.
+double fieldValue(const std::uint8_t* p, std::uint8_t datatype) {
+    switch (datatype) {
+        case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+        case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+        case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+        case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+        case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+        case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+        case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+        case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+        default: return std::numeric_limits<double>::quiet_NaN();
+    }
+}
+
+std::size_t fieldSize(std::uint8_t datatype) {
+    switch (datatype) {
+        case pcl::PCLPointField::INT8: case pcl::PCLPointField::UINT8: return 1;
+        case pcl::PCLPointField::INT16: case pcl::PCLPointField::UINT16: return 2;
+        case pcl::PCLPointField::INT32: case pcl::PCLPointField::UINT32:
+        case pcl::PCLPointField::FLOAT32: return 4;
+        case pcl::PCLPointField::FLOAT64: return 8;
+        default: return 0;
+    }
+}
+
+const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob,
+                                    std::initializer_list<const char*> names) {
+    for (const char* name : names)
+        for (const auto& f : blob.fields)
+            if (f.name == name) return &f;
+    return nullptr;
+}
+
+PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob, ReadInfo& info) {
+    const pcl::PCLPointField* fx = findField(blob, {"x"});
+    const pcl::PCLPointField* fy = findField(blob, {"y"});
+    const pcl::PCLPointField* fz = findField(blob, {"z"});
+    if (!fx || !fy || !fz) throw Error(path, "has no x, y, z fields");
+    const pcl::PCLPointField* fi = findField(blob, {"intensity", "scalar_intensity", "i", "reflectance"});
+    const std::size_t n = std::size_t(blob.width) * blob.height;
+    const std::size_t step = blob.point_step;
+    if (n == 0) throw Error(path, "contains no points");
+    if (step == 0 || blob.data.size() < n * step)
+        throw Error(path, "truncated: header declares " + std::to_string(n) +
+                              " points but the data holds fewer");
+    for (const pcl::PCLPointField* f : {fx, fy, fz, fi}) {
+        if (f && (fieldSize(f->datatype) == 0 || f->offset + fieldSize(f->datatype) > step))
+            throw Error(path, "field '" + f->name + "' has an invalid type or offset");
+    }
+    PointCloud cloud;
+    cloud.reserve(n, fi != nullptr);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint8_t* base = blob.data.data() + i * step;
+        cloud.points.emplace_back(float(fieldValue(base + fx->offset, fx->datatype)),
+                                  float(fieldValue(base + fy->offset, fy->datatype)),
+                                  float(fieldValue(base + fz->offset, fz->datatype)));
+        if (fi) cloud.intensity.push_back(float(fieldValue(base + fi->offset, fi->datatype)));
+    }
+    info.points_in_file = n;
+    return cloud;
+}
+
+PointCloud readPcd(const std::string& path, ReadInfo& info) {
+    pcl::PCLPointCloud2 blob;
+    pcl::PCDReader reader;
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = 0;
+    unsigned int data_idx = 0;
+    if (reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx) < 0)
+        throw Error(path, "not a valid PCD file (unreadable header)");
+    if (reader.read(path, blob) < 0)
+        throw Error(path, "corrupt or truncated PCD data");
+    info.format = "pcd";
+    return fromBlob(path, blob, info);
+}
+
+PointCloud readPly(const std::string& path, ReadInfo& info) {
+    {
+        std::ifstream f(path, std::ios::binary);
+        std::string magic;
+        std::getline(f, magic);
+        if (magic.rfind("ply", 0) != 0) throw Error(path, "not a PLY file (missing 'ply' magic)");
+    }
+    pcl::PCLPointCloud2 blob;
+    pcl::PLYReader reader;
+    if (reader.read(path, blob) < 0) throw Error(path, "corrupt or truncated PLY data");
+    info.format = "ply";
+    return fromBlob(path, blob, info);
+}
+
+PointCloud readKittiBin(const std::string& path, int stride, ReadInfo& info) {
+    std::ifstream f(path, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::size_t size = bytes.size();
+    if (stride == 0) {
+        const bool by16 = size % 16 == 0, by12 = size % 12 == 0;
+        if (by16 && !by12) stride = 16;
+        else if (by12 && !by16) stride = 12;
+        else if (by12 && by16) {
+            // Both fit: with a 16-byte stride the 4th float is intensity (finite, >= 0, small);
+            // in a 12-byte file it would be coordinates of other points, often negative.
+            std::size_t bad = 0, n = size / 16;
+            for (std::size_t i = 0; i < n; ++i) {
+                float v;
+                std::memcpy(&v, bytes.data() + i * 16 + 12, 4);
+                if (!std::isfinite(v) || v < 0.0f || v > 65535.0f) ++bad;
+            }
+            stride = bad == 0 ? 16 : 12;
+        } else {
+            throw Error(path, "size " + std::to_string(size) +
+                                  " bytes is not a whole number of 12- or 16-byte KITTI records "
+                                  "(truncated?)");
+        }
+    } else if (stride != 12 && stride != 16) {
+        throw Error(path, "KITTI stride must be 12 or 16 bytes, got " + std::to_string(stride));
+    }
+    if (size % std::size_t(stride) != 0)
+        throw Error(path, "size " + std::to_string(size) + " bytes is not a multiple of the " +
+                              std::to_string(stride) + "-byte record (truncated?)");
+    const std::size_t n = size / std::size_t(stride);
+    PointCloud cloud;
+    cloud.reserve(n, stride == 16);
+    for (std::size_t i = 0; i < n; ++i) {
+        float v[4] = {0, 0, 0, 0};
+        std::memcpy(v, bytes.data() + i * std::size_t(stride), std::size_t(stride));
+        cloud.points.emplace_back(v[0], v[1], v[2]);
+        if (stride == 16) cloud.intensity.push_back(v[3]);
+    }
+    info.format = "kitti-bin";
+    info.kitti_stride = stride;
+    info.points_in_file = n;
+    return cloud;
+}
+
+}  // namespace
+
+PointCloud readPointCloud(const std::string& path, const ReadOptions& options, ReadInfo* info) {
+    // PCL's readers print their own diagnostics; we report one line through ndtslam::Error.
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    const std::string ext = lowerExtension(path);
+    if (ext != ".pcd" && ext != ".ply" && ext != ".bin")
+        throw Error(path, "unknown point-cloud extension '" + ext + "' (expected .pcd, .ply, .bin)");
+    checkReadableFile(path);
+    ReadInfo local;
+    PointCloud cloud;
+    if (ext == ".pcd") cloud = readPcd(path, local);
+    else if (ext == ".ply") cloud = readPly(path, local);
+    else cloud = readKittiBin(path, options.kitti_stride, local);
+    local.dropped_nonfinite = dropNonFinite(cloud);
+    if (cloud.empty()) throw Error(path, "contains no finite points");
+    if (info) *info = local;
+    return cloud;
+}
+
+void writePcd(const std::string& path, const PointCloud& cloud, PcdFormat format) {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    pcl::PCLPointCloud2 blob;
+    const bool with_i = cloud.hasIntensity();
+    blob.height = 1;
+    blob.width = std::uint32_t(cloud.size());
+    const char* names[] = {"x", "y", "z", "intensity"};
+    const int nfields = with_i ? 4 : 3;
+    for (int k = 0; k < nfields; ++k) {
+        pcl::PCLPointField f;
+        f.name = names[k];
+        f.offset = std::uint32_t(4 * k);
+        f.datatype = pcl::PCLPointField::FLOAT32;
+        f.count = 1;
+        blob.fields.push_back(f);
+    }
+    blob.point_step = std::uint32_t(4 * nfields);
+    blob.row_step = blob.point_step * blob.width;
+    blob.is_dense = true;
+    blob.data.resize(std::size_t(blob.row_step));
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        std::uint8_t* dst = blob.data.data() + i * blob.point_step;
+        std::memcpy(dst, cloud.points[i].data(), 12);
+        if (with_i) std::memcpy(dst + 12, &cloud.intensity[i], 4);
+    }
+    const std::string tmp = path + ".tmp";
+    pcl::PCDWriter writer;
+    int rc = 0;
+    try {
+        switch (format) {
+            case PcdFormat::Ascii:
+                rc = writer.writeASCII(tmp, blob, Eigen::Vector4f::Zero(),
+                                       Eigen::Quaternionf::Identity(), 9);
+                break;
+            case PcdFormat::Binary: rc = writer.writeBinary(tmp, blob); break;
+            case PcdFormat::BinaryCompressed: rc = writer.writeBinaryCompressed(tmp, blob); break;
+        }
+    } catch (const std::exception&) {
+        rc = -1;
+    }
+    std::error_code ec;
+    if (rc < 0) {
+        fs::remove(tmp, ec);
+        throw Error(path, "cannot write PCD file");
+    }
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error(path, "cannot move the written file into place: " + ec.message());
+    }
+}
+
+}  // namespace ndtslam::io

@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+# Shared helpers (test data path, ground-truth loading); no PCL here.
+add_library(ndtslam_testutil STATIC test_util.cpp)
+target_link_libraries(ndtslam_testutil PUBLIC ndtslam_io ndtslam_core GTest::gtest)
+target_compile_definitions(ndtslam_testutil PUBLIC
+  NDTSLAM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  NDTSLAM_BINARY="$<TARGET_FILE:ndtslam_cli>")
+
+function(ndtslam_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ndtslam_testutil GTest::gtest_main ${ARGN})
+  ndtslam_target_options(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+ndtslam_test(test_core)
+ndtslam_test(test_io ndtslam_io)
+ndtslam_test(test_ndt ndtslam_ndt)
+add_dependencies(test_ndt ndtslam_cli)
+ndtslam_test(test_cli)
+add_dependencies(test_cli ndtslam_cli)
+
+# The reference: PCL's own NDT on the same input. Only this test includes PCL headers.
+ndtslam_test(test_ndt_vs_pcl ndtslam_ndt ${PCL_LIBRARIES})
+target_include_directories(test_ndt_vs_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_ndt_vs_pcl PRIVATE ${PCL_DEFINITIONS})

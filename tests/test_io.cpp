@@ -1,0 +1,164 @@
+// Readers and writers: format agreement on real data, KITTI strides, and bad input.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "test_util.hpp"
+
+using namespace ndtslam;
+using namespace ndtslam::test;
+
+namespace {
+void expectSameCloud(const PointCloud& a, const PointCloud& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.points[i], b.points[i]) << i;
+}
+std::string errorOf(const std::string& path) {
+    try {
+        io::readPointCloud(path);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
+TEST(IO, PlyAndPcdOfTheSameScanAgree) {
+    // The same target scan published as binary PLY (small_gicp) and binary PCD (ndt_omp).
+    io::ReadInfo pi, ci;
+    const PointCloud ply = io::readPointCloud(dataPath("registration/small_gicp/target.ply"), {}, &pi);
+    const PointCloud pcd = io::readPointCloud(dataPath("registration/ndt_omp/251370668.pcd"), {}, &ci);
+    EXPECT_EQ(pi.format, "ply");
+    EXPECT_EQ(ci.format, "pcd");
+    EXPECT_EQ(ply.size(), 69088u);
+    expectSameCloud(ply, pcd);
+    EXPECT_TRUE(ply.hasIntensity());
+}
+
+TEST(IO, PcdWriteReadRoundTripInAllEncodings) {
+    TempDir tmp;
+    const PointCloud src = io::readPointCloud(dataPath("registration/ndt_omp/251371071.pcd"));
+    for (auto fmt : {io::PcdFormat::Ascii, io::PcdFormat::Binary, io::PcdFormat::BinaryCompressed}) {
+        const std::string path = tmp.file("out.pcd");
+        io::writePcd(path, src, fmt);
+        const PointCloud back = io::readPointCloud(path);
+        ASSERT_EQ(back.size(), src.size());
+        for (std::size_t i = 0; i < src.size(); i += 97) {
+            ASSERT_NEAR((back.points[i] - src.points[i]).norm(), 0.0, 1e-5) << i;
+            ASSERT_NEAR(back.intensity[i], src.intensity[i], 1e-4) << i;
+        }
+        EXPECT_EQ(listFiles(tmp.path), std::vector<std::string>{"out.pcd"});  // no temp left
+    }
+}
+
+TEST(IO, AsciiPlyAndNaNPointsAreDroppedAndCounted) {
+    TempDir tmp;
+    writeFile(tmp.file("a.ply"),
+              "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+              "property float z\nproperty float intensity\nend_header\n"
+              "1 2 3 7\nnan 0 0 1\n4 5 6 8\n0 0 inf 1\n");
+    io::ReadInfo info;
+    const PointCloud c = io::readPointCloud(tmp.file("a.ply"), {}, &info);
+    ASSERT_EQ(c.size(), 2u);
+    EXPECT_EQ(info.dropped_nonfinite, 2u);
+    EXPECT_EQ(c.points[1], Eigen::Vector3f(4, 5, 6));
+    EXPECT_EQ(c.intensity[1], 8.0f);
+}
+
+TEST(IO, AsciiPcdWithDoubleFields) {
+    TempDir tmp;
+    writeFile(tmp.file("d.pcd"),
+              "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nCOUNT 1 1 1\n"
+              "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
+              "1.5 -2.25 3\n4 5 6\n");
+    const PointCloud c = io::readPointCloud(tmp.file("d.pcd"));
+    ASSERT_EQ(c.size(), 2u);
+    EXPECT_EQ(c.points[0], Eigen::Vector3f(1.5f, -2.25f, 3.0f));
+    EXPECT_FALSE(c.hasIntensity());
+}
+
+TEST(IO, KittiStrides) {
+    // 16-byte stride (x y z intensity) from the KITTI 00 frames.
+    io::ReadInfo i16;
+    const PointCloud k16 = io::readPointCloud(dataPath("kitti00/000050.bin"), {}, &i16);
+    EXPECT_EQ(i16.kitti_stride, 16);
+    EXPECT_EQ(k16.size(), std::filesystem::file_size(dataPath("kitti00/000050.bin")) / 16);
+    // 12-byte stride (x y z) from the KITTI 07 keyframes.
+    io::ReadInfo i12;
+    const std::string kf = dataPath("kitti07_keyframes/000000/points.bin");
+    const PointCloud k12 = io::readPointCloud(kf, {}, &i12);
+    EXPECT_EQ(i12.kitti_stride, 12);
+    EXPECT_EQ(k12.size(), std::filesystem::file_size(kf) / 12);
+    EXPECT_FALSE(k12.hasIntensity());
+    // Cross-check the 12-byte reading against the raw floats.
+    std::ifstream f(kf, std::ios::binary);
+    float raw[6];
+    f.read(reinterpret_cast<char*>(raw), sizeof raw);
+    EXPECT_EQ(k12.points[1], Eigen::Vector3f(raw[3], raw[4], raw[5]));
+    // Forcing a stride that does not fit is an error naming the file.
+    io::ReadOptions o;
+    o.kitti_stride = 16;
+    if (std::filesystem::file_size(kf) % 16 != 0) {
+        EXPECT_THROW(io::readPointCloud(kf, o), Error);
+    }
+}
+
+TEST(IO, KittiAmbiguousSizeUsesIntensityCheck) {
+    // 48 bytes fits both strides. Written as 3 points x,y,z,i with i in [0, 1]: stride 16.
+    TempDir tmp;
+    const float a[12] = {1, 2, 3, 0.5f, -4, 5, -6, 0.25f, 7, -8, 9, 1.0f};
+    writeFile(tmp.file("a.bin"), std::string(reinterpret_cast<const char*>(a), sizeof a));
+    io::ReadInfo info;
+    EXPECT_EQ(io::readPointCloud(tmp.file("a.bin"), {}, &info).size(), 3u);
+    EXPECT_EQ(info.kitti_stride, 16);
+    // The same bytes as 4 points x,y,z (negative 4th floats): stride 12.
+    const float b[12] = {1, 2, 3, -4, 5, -6, 7, -8, 9, -1, -2, -3};
+    writeFile(tmp.file("b.bin"), std::string(reinterpret_cast<const char*>(b), sizeof b));
+    EXPECT_EQ(io::readPointCloud(tmp.file("b.bin"), {}, &info).size(), 4u);
+    EXPECT_EQ(info.kitti_stride, 12);
+}
+
+TEST(IO, BadInputsNameTheFileAndTheProblem) {
+    TempDir tmp;
+    EXPECT_NE(errorOf(tmp.file("missing.pcd")).find("missing.pcd: no such file"), std::string::npos);
+    EXPECT_NE(errorOf(tmp.path + "/").find("unknown point-cloud extension"), std::string::npos);
+    writeFile(tmp.file("x.xyz"), "1 2 3\n");
+    EXPECT_NE(errorOf(tmp.file("x.xyz")).find("unknown point-cloud extension '.xyz'"), std::string::npos);
+    writeFile(tmp.file("empty.bin"), "");
+    EXPECT_NE(errorOf(tmp.file("empty.bin")).find("empty.bin: empty file"), std::string::npos);
+    writeFile(tmp.file("odd.bin"), std::string(13, '\0'));
+    EXPECT_NE(errorOf(tmp.file("odd.bin")).find("truncated"), std::string::npos);
+    writeFile(tmp.file("junk.pcd"), "this is not a pcd file\n");
+    EXPECT_NE(errorOf(tmp.file("junk.pcd")).find("junk.pcd: "), std::string::npos);
+    writeFile(tmp.file("junk.ply"), "not a ply\n");
+    EXPECT_NE(errorOf(tmp.file("junk.ply")).find("junk.ply: not a PLY"), std::string::npos);
+    std::filesystem::create_directory(tmp.file("dir.pcd"));
+    EXPECT_NE(errorOf(tmp.file("dir.pcd")).find("is a directory"), std::string::npos);
+    // A binary PCD cut in the middle of its data.
+    std::ifstream in(dataPath("registration/ndt_omp/251370668.pcd"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    writeFile(tmp.file("cut.pcd"), bytes.substr(0, bytes.size() / 2));
+    EXPECT_NE(errorOf(tmp.file("cut.pcd")).find("cut.pcd: "), std::string::npos);
+    // All-NaN scan: no finite points.
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float n4[4] = {nan, nan, nan, 0};
+    writeFile(tmp.file("nan.bin"), std::string(reinterpret_cast<const char*>(n4), 16));
+    io::ReadOptions o;
+    o.kitti_stride = 16;
+    try {
+        io::readPointCloud(tmp.file("nan.bin"), o);
+        ADD_FAILURE();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no finite points"), std::string::npos);
+    }
+}
+
+TEST(IO, WriteToUnwritablePlaceFailsCleanly) {
+    PointCloud c;
+    c.points = {{1, 2, 3}};
+    EXPECT_THROW(io::writePcd("/nonexistent-dir/x.pcd", c), Error);
+}
