@@ -3,7 +3,6 @@ project(ndtslam VERSION 0.1.0 LANGUAGES C CXX)  # C: VTK (pulled in by PCL io) l
 
 option(NDTSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NDTSLAM_BUILD_BENCH "Build the Google Benchmark programs" OFF)
-option(NDTSLAM_NATIVE "Compile with -march=native (used by the benchmarks)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

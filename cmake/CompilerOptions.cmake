@@ -1,17 +1,27 @@
 # One place for warnings and machine flags, applied per target (never forcing the build type).
+option(NDTSLAM_NATIVE "Compile our code with -march=native (the benchmarks use it)" OFF)
+
+# ndtslam_target_options(target [NO_NATIVE]): NO_NATIVE for objects that share PCL's types
+# (PCL is built for the generic x86-64 baseline; see below).
 function(ndtslam_target_options target)
+  cmake_parse_arguments(ARG "NO_NATIVE" "" "" ${ARGN})
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
                                            -Wno-unused-parameter)
+  if(NDTSLAM_NATIVE AND NOT ARG_NO_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
 endfunction()
+
+# Eigen's alignment is pinned to 16 bytes (the value of the distribution's PCL build) whenever
+# native code is generated: with AVX Eigen would align to 32 and objects built with and without
+# -march=native would disagree on the layout of Eigen members. Only over-alignment is given up.
+if(NDTSLAM_NATIVE)
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
+endif()
 
 # Sanitizer preset: cmake -DNDTSLAM_SANITIZE=ON
 option(NDTSLAM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 if(NDTSLAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
-endif()
-
-# -march=native must be global: Eigen's alignment and vectorisation must agree in every object.
-if(NDTSLAM_NATIVE)
-  add_compile_options(-march=native)
 endif()

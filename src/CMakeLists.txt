@@ -10,7 +10,7 @@ add_library(ndtslam_io STATIC io/point_cloud_io.cpp)
 target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES})
 target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(ndtslam_io PRIVATE ${PCL_DEFINITIONS})
-ndtslam_target_options(ndtslam_io)
+ndtslam_target_options(ndtslam_io NO_NATIVE)
 
 add_library(ndtslam_ndt STATIC ndt/voxel_map.cpp ndt/registration.cpp ndt/line_search.cpp)
 target_link_libraries(ndtslam_ndt PUBLIC ndtslam_core PRIVATE TBB::tbb nanoflann::nanoflann)

@@ -8,9 +8,14 @@ target_compile_definitions(ndtslam_testutil PUBLIC
   NDTSLAM_BINARY="$<TARGET_FILE:ndtslam_cli>")
 
 function(ndtslam_test name)
+  cmake_parse_arguments(ARG "NO_NATIVE" "" "" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ndtslam_testutil GTest::gtest_main ${ARGN})
-  ndtslam_target_options(${name})
+  target_link_libraries(${name} PRIVATE ndtslam_testutil GTest::gtest_main ${ARG_UNPARSED_ARGUMENTS})
+  if(ARG_NO_NATIVE)
+    ndtslam_target_options(${name} NO_NATIVE)
+  else()
+    ndtslam_target_options(${name})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -22,6 +27,7 @@ ndtslam_test(test_cli)
 add_dependencies(test_cli ndtslam_cli)
 
 # The reference: PCL's own NDT on the same input. Only this test includes PCL headers.
-ndtslam_test(test_ndt_vs_pcl ndtslam_ndt ${PCL_LIBRARIES})
+ndtslam_test(test_ndt_vs_pcl NO_NATIVE ndtslam_ndt ${PCL_LIBRARIES})
+target_compile_options(test_ndt_vs_pcl PRIVATE -Wno-maybe-uninitialized)  # in PCL's templates
 target_include_directories(test_ndt_vs_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_ndt_vs_pcl PRIVATE ${PCL_DEFINITIONS})

@@ -12,7 +12,7 @@ using namespace ndtslam::test;
 TEST(Cli, RegisterPrintsOneJsonObjectCloseToGroundTruth) {
     const std::string s = dataPath("registration/small_gicp/source.ply");
     const std::string t = dataPath("registration/small_gicp/target.ply");
-    const CommandResult r = runCommand("register '" + s + "' '" + t + "' --resolution 2,1 --voxel 0.1");
+    const CommandResult r = runCommand("register '" + s + "' '" + t + "' --resolution 2 --voxel 0.1");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     Eigen::Isometry3d T;
@@ -33,10 +33,15 @@ TEST(Cli, GuessIsAppliedInDegrees) {
     // A KITTI pair from a guess 0.5 m / 3 deg off: still converges to ground truth.
     const std::string s = dataPath("kitti00/000051.bin"), t = dataPath("kitti00/000050.bin");
     const CommandResult r = runCommand("register '" + s + "' '" + t +
-                                       "' --guess 1.3,0.3,0,0,0,3 --resolution 2,1 --neighbors direct1 --threads 2");
+                                       "' --guess 0.5,0.3,0,0,0,3 --resolution 2,1 --neighbors direct1 --threads 2");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
-    EXPECT_NEAR(j["transform"][0][3].get<double>(), 0.86, 0.1);  // ~0.86 m forward per frame
+    Eigen::Isometry3d T;
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) T.matrix()(a, b) = j["transform"][a][b].get<double>();
+    const ScanPair p = loadPair("kitti00_51_50");
+    EXPECT_LT(translationError(T, p.T_target_source), 0.05);
+    EXPECT_LT(rad2deg(rotationError(T, p.T_target_source)), 0.2);
 }
 
 TEST(Cli, BadInputsExitTwoWithOneLine) {
@@ -54,7 +59,7 @@ TEST(Cli, BadInputsExitTwoWithOneLine) {
         {"register '" + s + "' '" + s + "' --voxel -0.1", "--voxel"},
         {"register '" + s + "' '" + s + "' --bogus", "--bogus"},
         {"register '" + s + "'", "TARGET"},
-        {"frobnicate", "frobnicate"},
+        {"frobnicate", "subcommand"},
     };
     for (const Case& c : cases) {
         const CommandResult r = runCommand(c.args);

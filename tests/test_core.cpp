@@ -68,7 +68,7 @@ TEST(VoxelHash, FindOrInsertAndGrow) {
     }
     for (int i = 0; i < 5000; ++i) EXPECT_EQ(m.find(packVoxel(i - 2500, -i, i % 7)), i);
     EXPECT_EQ(m.find(packVoxel(1, 2, 3)), -1);
-    EXPECT_EQ(m.findOrInsert(packVoxel(0, 0, 0), 99, ins), 2500);
+    EXPECT_EQ(m.findOrInsert(packVoxel(0, -2500, 2500 % 7), 99, ins), 2500);
     EXPECT_FALSE(ins);
     EXPECT_EQ(m.size(), 5000u);
     // Negative and positive coordinates never collide.

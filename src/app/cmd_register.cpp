@@ -1,5 +1,7 @@
 // `ndtslam register SOURCE TARGET`: one NDT match, the result as one JSON object on stdout.
+#include <fstream>
 #include <iostream>
+#include <optional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -45,7 +47,27 @@ struct RegisterOptions {
     double epsilon = -1.0;
     double step = -1.0;
     int max_iterations = -1;
+    int min_points = -1;
+    double eigen_ratio = -1.0;
+    double outlier_ratio = -1.0;
+    std::string gt;
 };
+
+// A 4x4 matrix (16 numbers, row-major, whitespace separated) from a text file.
+Eigen::Isometry3d readMatrixFile(const std::string& path) {
+    std::ifstream f(path);
+    if (!f) throw Error(path, "cannot open ground-truth matrix file");
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            if (!(f >> M(r, c)) || !std::isfinite(M(r, c)))
+                throw Error(path, "expected 16 numbers (a row-major 4x4 transform)");
+    if (!M.topLeftCorner<3, 3>().isUnitary(1e-4) || !M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
+        throw Error(path, "not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)");
+    Eigen::Isometry3d T;
+    T.matrix() = M;
+    return T;
+}
 
 nlohmann::json toJson(const Eigen::Matrix4d& M) {
     nlohmann::json rows = nlohmann::json::array();
@@ -61,6 +83,9 @@ int runRegister(const RegisterOptions& o) {
     if (o.epsilon >= 0.0) cfg.transformation_epsilon = o.epsilon;
     if (o.step >= 0.0) cfg.step_size = o.step;
     if (o.max_iterations >= 0) cfg.max_iterations = o.max_iterations;
+    if (o.min_points >= 0) cfg.min_points_per_cell = o.min_points;
+    if (o.eigen_ratio >= 0.0) cfg.min_eigen_ratio = o.eigen_ratio;
+    if (o.outlier_ratio >= 0.0) cfg.outlier_ratio = o.outlier_ratio;
     if (!(o.voxel >= 0.0)) throw Error("--voxel", "must be >= 0 (0 = no downsampling)");
     const std::vector<double> res = parseNumberList("--resolution", o.resolution);
     for (double r : res)
@@ -71,6 +96,8 @@ int runRegister(const RegisterOptions& o) {
         if (g.size() != 6) throw Error("--guess", "needs 6 values x,y,z,roll,pitch,yaw (deg)");
         guess = poseFromXYZRPY(g[0], g[1], g[2], deg2rad(g[3]), deg2rad(g[4]), deg2rad(g[5]));
     }
+    std::optional<Eigen::Isometry3d> gt;
+    if (!o.gt.empty()) gt = readMatrixFile(o.gt);
     io::ReadInfo sinfo, tinfo;
     PointCloud source = io::readPointCloud(o.source, {}, &sinfo);
     PointCloud target = io::readPointCloud(o.target, {}, &tinfo);
@@ -83,14 +110,13 @@ int runRegister(const RegisterOptions& o) {
     nlohmann::json j;
     j["transform"] = toJson(r.T_target_source.matrix());
     const Eigen::Vector3d t = r.T_target_source.translation();
-    const Eigen::Vector3d rpy = r.T_target_source.linear().eulerAngles(2, 1, 0).reverse();
     j["translation_m"] = {t.x(), t.y(), t.z()};
     j["rotation_vector_deg"] = {rad2deg(logSO3(r.T_target_source.linear()).x()),
                                 rad2deg(logSO3(r.T_target_source.linear()).y()),
                                 rad2deg(logSO3(r.T_target_source.linear()).z())};
-    (void)rpy;
     j["converged"] = r.converged;
     j["iterations"] = r.iterations;
+    j["evaluations"] = r.evaluations;
     j["time_s"] = r.time_s;
     j["score"] = r.score;
     j["nvtl"] = r.nvtl;
@@ -108,7 +134,11 @@ int runRegister(const RegisterOptions& o) {
     j["resolutions_m"] = res;
     j["source_points"] = source.size();
     j["target_points"] = target.size();
-    std::cout << j.dump(2) << std::endl;
+    if (gt) {
+        j["translation_error_m"] = translationError(r.T_target_source, *gt);
+        j["rotation_error_deg"] = rad2deg(rotationError(r.T_target_source, *gt));
+    }
+    std::cout << j.dump() << std::endl;
     return 0;
 }
 
@@ -123,12 +153,18 @@ Action addRegisterCommand(CLI::App& app) {
                     "NDT cell size in m, or a coarse-to-fine list such as 2,1 (default 1.0)");
     sub->add_option("--guess", o->guess, "initial guess x,y,z,roll,pitch,yaw (m, deg)");
     sub->add_option("--neighbors", o->neighbors,
-                    "cells scored per point: direct1|direct7|direct27|radius (default direct7)");
+                    "cells scored per point: direct1|direct7|direct27|radius (default direct1)");
     sub->add_option("--threads", o->threads, "worker threads (result identical for any count)");
     sub->add_option("--voxel", o->voxel, "voxel downsampling of both clouds in m (0 = off)");
     sub->add_option("--epsilon", o->epsilon, "transformation epsilon (default 0.01)");
     sub->add_option("--step", o->step, "line-search step bound in m (default 0.1)");
     sub->add_option("--max-iterations", o->max_iterations, "per resolution (default 35)");
+    sub->add_option("--gt", o->gt,
+                    "ground-truth T_target_source (4x4 text): adds translation/rotation error");
+    sub->add_option("--min-points", o->min_points, "points needed for a cell (default 5)");
+    sub->add_option("--eigen-ratio", o->eigen_ratio,
+                    "covariance eigenvalue floor relative to the largest (default 1e-3)");
+    sub->add_option("--outlier-ratio", o->outlier_ratio, "uniform outlier share (default 0.55)");
     return [o] { return runRegister(*o); };
 }
 

@@ -109,8 +109,39 @@ PointCloud readPcd(const std::string& path, ReadInfo& info) {
     unsigned int data_idx = 0;
     if (reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx) < 0)
         throw Error(path, "not a valid PCD file (unreadable header)");
-    if (reader.read(path, blob) < 0)
-        throw Error(path, "corrupt or truncated PCD data");
+    if (blob.fields.empty() || blob.point_step == 0 || data_idx == 0 || data_type < 0 ||
+        data_type > 2)
+        throw Error(path, "not a valid PCD file (no FIELDS/SIZE/DATA header)");
+    if (std::uintmax_t(blob.width) * blob.height == 0) throw Error(path, "contains no points");
+    // PCL maps binary data without checking the file is long enough (it crashes on a truncated
+    // file): check the declared sizes against the file first.
+    const std::uintmax_t file_size = fs::file_size(path);
+    const std::uintmax_t declared = std::uintmax_t(blob.width) * blob.height * blob.point_step;
+    if (data_type == 1 && file_size < std::uintmax_t(data_idx) + declared)
+        throw Error(path, "truncated: header declares " + std::to_string(blob.width * blob.height) +
+                              " points (" + std::to_string(declared) + " bytes) but the file holds " +
+                              std::to_string(file_size - std::min<std::uintmax_t>(file_size, data_idx)) +
+                              " bytes of data");
+    if (data_type == 2) {
+        std::uint32_t sizes[2] = {0, 0};  // compressed, uncompressed
+        std::ifstream f(path, std::ios::binary);
+        f.seekg(std::streamoff(data_idx));
+        if (!f.read(reinterpret_cast<char*>(sizes), sizeof sizes))
+            throw Error(path, "truncated: binary_compressed data has no size header");
+        if (std::uintmax_t(data_idx) + 8 + sizes[0] > file_size)
+            throw Error(path, "truncated: compressed data of " + std::to_string(sizes[0]) +
+                                  " bytes declared, file is shorter");
+        if (sizes[1] != declared)
+            throw Error(path, "corrupt: uncompressed size " + std::to_string(sizes[1]) +
+                                  " does not match the header's " + std::to_string(declared) + " bytes");
+    }
+    int rc = -1;
+    try {
+        rc = reader.read(path, blob);
+    } catch (const std::exception& e) {
+        throw Error(path, std::string("corrupt PCD data (") + e.what() + ")");
+    }
+    if (rc < 0) throw Error(path, "corrupt or truncated PCD data");
     info.format = "pcd";
     return fromBlob(path, blob, info);
 }
@@ -124,7 +155,13 @@ PointCloud readPly(const std::string& path, ReadInfo& info) {
     }
     pcl::PCLPointCloud2 blob;
     pcl::PLYReader reader;
-    if (reader.read(path, blob) < 0) throw Error(path, "corrupt or truncated PLY data");
+    int rc = -1;
+    try {
+        rc = reader.read(path, blob);
+    } catch (const std::exception& e) {
+        throw Error(path, std::string("corrupt PLY data (") + e.what() + ")");
+    }
+    if (rc < 0) throw Error(path, "corrupt or truncated PLY data");
     info.format = "ply";
     return fromBlob(path, blob, info);
 }

@@ -106,6 +106,7 @@ LineSearchResult moreThuente(double phi0, double dphi0, double alpha0,
         }
         if (I.brackt && (stp <= stmin || stp >= stmax)) break;  // rounding errors
         if (I.brackt && stmax - stmin <= c.xtol * stmax) break;
+        if (I.brackt && stmax - stmin <= c.min_width) break;  // narrower than the caller cares
         if (stp == c.step_max && f <= ftest && g <= gtest) break;
         if (stp == c.step_min && (f > ftest || g >= gtest)) break;
         if (stage1 && f <= I.fx && f > ftest) {

@@ -75,6 +75,7 @@ Offsets makeOffsets(NeighborSearch mode) {
     return o;
 }
 
+constexpr double kMaxExponent = 27.6;  // exp(-27.6) = 1e-12
 constexpr std::size_t kChunk = 512;  // points per reduction chunk (fixed: determinism)
 
 // Partial sums of one chunk.
@@ -94,7 +95,57 @@ struct Registration::Impl {
     std::unique_ptr<KdTree> kdtree;
     std::unique_ptr<tbb::task_arena> arena;
     Offsets offsets;
+    // For every voxel near the target, the cells a point in it is scored against: one hash
+    // lookup per point instead of one per neighbour offset (most of which would miss).
+    VoxelIndexMap table_index{16};
+    std::vector<std::int32_t> table_begin;  // per table slot, offset into table_cells
+    std::vector<std::int32_t> table_cells;  // indices into gauss
+    struct Gauss {
+        Eigen::Vector3d mean;
+        Eigen::Matrix3d inv_cov;
+    };
+    std::vector<Gauss> gauss;  // compact copy of the cells for the inner loop
+
+    void buildTable(const VoxelMap& map);
 };
+
+void Registration::Impl::buildTable(const VoxelMap& map) {
+    const std::vector<Cell>& cells = map.cells();
+    gauss.resize(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i) gauss[i] = {cells[i].mean, cells[i].inv_cov};
+    // Pass 1: count entries per voxel. Cell c at voxel v serves the voxels v - offset.
+    const double inv_res = map.inverseResolution();
+    std::vector<VoxelKey> keys;  // cell voxel, from its mean (a mean lies in its own voxel)
+    keys.reserve(cells.size());
+    table_index = VoxelIndexMap(cells.size() * std::size_t(offsets.n) / 2 + 16);
+    std::vector<std::int32_t> counts;
+    counts.reserve(cells.size() * std::size_t(offsets.n) / 2 + 16);
+    std::vector<Eigen::Array3i> vox(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+        voxelCoords(cells[i].mean, inv_res, vox[i]);
+        for (int k = 0; k < offsets.n; ++k) {
+            const VoxelKey key = packVoxel(vox[i].x() - offsets.d[k][0], vox[i].y() - offsets.d[k][1],
+                                           vox[i].z() - offsets.d[k][2]);
+            bool inserted = false;
+            const std::int32_t slot = table_index.findOrInsert(key, std::int32_t(counts.size()), inserted);
+            if (inserted) counts.push_back(0);
+            ++counts[std::size_t(slot)];
+        }
+    }
+    // Pass 2: prefix sums, then fill in cell order (deterministic).
+    table_begin.assign(counts.size() + 1, 0);
+    for (std::size_t j = 0; j < counts.size(); ++j) table_begin[j + 1] = table_begin[j] + counts[j];
+    table_cells.assign(std::size_t(table_begin.back()), -1);
+    std::vector<std::int32_t> fill(table_begin.begin(), table_begin.end() - 1);
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+        for (int k = 0; k < offsets.n; ++k) {
+            const std::int32_t slot = table_index.find(packVoxel(vox[i].x() - offsets.d[k][0],
+                                                                 vox[i].y() - offsets.d[k][1],
+                                                                 vox[i].z() - offsets.d[k][2]));
+            table_cells[std::size_t(fill[std::size_t(slot)]++)] = std::int32_t(i);
+        }
+    }
+}
 
 Registration::Registration(const NdtConfig& config) : config_(config), impl_(new Impl) {
     if (!(config.resolution > 0.0) || !std::isfinite(config.resolution))
@@ -125,6 +176,7 @@ void Registration::setTarget(const PointCloud& target) {
     const auto t0 = Clock::now();
     map_ = VoxelMap(target, VoxelMapConfig{config_.resolution, config_.min_points_per_cell,
                                            config_.min_eigen_ratio});
+    if (map_.numCells() > 0) impl_->buildTable(map_);
     target_time_s_ = secondsSince(t0);
     if (map_.numCells() == 0)
         throw Error("target", "no NDT cell has " + std::to_string(config_.min_points_per_cell) +
@@ -146,7 +198,7 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
     const double inv_res = map_.inverseResolution();
     const double res2 = config_.resolution * config_.resolution;
     const bool radius = config_.neighbors == NeighborSearch::Radius;
-    const Offsets& off = impl_->offsets;
+    const Impl& im = *impl_;
     const double a = -d1_ * d2_;  // > 0
     const double half_d2 = 0.5 * d2_;
 
@@ -169,17 +221,23 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
             Eigen::Vector3d gq = Eigen::Vector3d::Zero();
             Eigen::Matrix3d Hq = Eigen::Matrix3d::Zero();
             double best = 0.0;
-            bool found = false;
-            for (int k = 0; k < off.n; ++k) {
-                const std::int32_t ci =
-                    map_.find(v.x() + off.d[k][0], v.y() + off.d[k][1], v.z() + off.d[k][2]);
-                if (ci < 0) continue;
-                const Cell& cell = map_.cell(ci);
+            bool found = false, contributed = false;
+            const std::int32_t slot = im.table_index.find(packVoxel(v.x(), v.y(), v.z()));
+            if (slot < 0) continue;
+            const std::int32_t kb = im.table_begin[std::size_t(slot)];
+            const std::int32_t ke = im.table_begin[std::size_t(slot) + 1];
+            for (std::int32_t k = kb; k < ke; ++k) {
+                const Impl::Gauss& cell = im.gauss[std::size_t(im.table_cells[std::size_t(k)])];
                 const Eigen::Vector3d q = x - cell.mean;
                 if (radius && q.squaredNorm() > res2) continue;
                 found = true;
                 const Eigen::Vector3d Cq = cell.inv_cov * q;
-                const double e = std::exp(-half_d2 * q.dot(Cq));
+                const double ex = half_d2 * q.dot(Cq);
+                // Far in Mahalanobis terms: e < 1e-12, nothing measurable to add (saves the
+                // exp and the Hessian block for most direct7/27 neighbours).
+                if (ex > kMaxExponent) continue;
+                contributed = true;
+                const double e = std::exp(-ex);
                 // eq 3: the point's score in this cell is -d1 e; we minimise cost = d1 e.
                 P.cost += d1_ * e;
                 best = std::max(best, -d1_ * e);
@@ -190,6 +248,7 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
             if (!found) continue;
             ++P.matched;
             P.nvtl += best;
+            if (!contributed) continue;
             // Chain rule through x = exp(w) y + t + dt at w = 0: dx/dt = I, dx/dw = -[y]x.
             gt += gq;
             gr += y.cross(gq);
@@ -261,6 +320,7 @@ RegistrationResult Registration::align(const PointCloud& source,
     r.num_source_points = source.size();
     Eigen::Isometry3d T = guess;
     Derivatives cur = evaluate(source, T, true);
+    r.evaluations = 1;
     const double eps = config_.transformation_epsilon;
 
     for (int it = 0; it < config_.max_iterations; ++it) {
@@ -290,18 +350,23 @@ RegistrationResult Registration::align(const PointCloud& source,
         Eigen::Isometry3d T_trial = T;
         LineSearchConfig ls;
         ls.step_min = 0.5 * eps;
+        // Below epsilon the score is dominated by points changing cells (it is piecewise
+        // smooth): narrowing the bracket further only burns evaluations.
+        ls.min_width = 0.5 * eps;
         ls.step_max = config_.step_size;
         const double alpha0 = std::clamp(norm, ls.step_min, ls.step_max);
         const LineSearchResult lsr = moreThuente(
             cur.cost, dphi0, alpha0, ls, [&](double alpha, double& phi, double& dphi) {
                 T_trial = applyUpdate(T, alpha * dir);
                 trial = evaluate(source, T_trial, true);
+                ++r.evaluations;
                 phi = trial.cost;
                 dphi = trial.gradient.dot(dir);
             });
         if (lsr.step != lsr.last_evaluated_step) {
             T_trial = applyUpdate(T, lsr.step * dir);
             trial = evaluate(source, T_trial, true);
+            ++r.evaluations;
         }
         if (trial.cost > cur.cost) {  // no decrease possible along the direction: at the optimum
             r.converged = true;
@@ -331,7 +396,7 @@ RegistrationResult alignMultiResolution(const PointCloud& source, const PointClo
     if (resolutions.empty()) throw Error("--resolution", "needs at least one value");
     RegistrationResult total;
     Eigen::Isometry3d T = guess;
-    int iterations = 0;
+    int iterations = 0, evaluations = 0;
     double time = 0.0, target_time = 0.0;
     for (std::size_t k = 0; k < resolutions.size(); ++k) {
         NdtConfig c = config;
@@ -342,13 +407,16 @@ RegistrationResult alignMultiResolution(const PointCloud& source, const PointClo
         total = reg.align(source, T);
         T = total.T_target_source;
         iterations += total.iterations;
+        evaluations += total.evaluations;
         time += total.time_s;
         target_time += total.target_time_s;
     }
     total.iterations = iterations;
+    total.evaluations = evaluations;
     total.time_s = time;
     total.target_time_s = target_time;
     return total;
 }
 
 }  // namespace ndtslam::ndt
+

@@ -7,6 +7,7 @@ struct LineSearchConfig {
     double ftol = 1e-4;  // sufficient decrease (Armijo) constant
     double gtol = 0.9;   // curvature condition constant
     double xtol = 1e-8;  // relative width of the bracket below which the search stops
+    double min_width = 0.0;  // absolute bracket width below which the search stops
     double step_min = 0.0;
     double step_max = 0.1;
     int max_evaluations = 10;

@@ -24,12 +24,17 @@ NeighborSearch neighborSearchFromString(const std::string& s);  // throws Error 
 struct NdtConfig {
     double resolution = 1.0;        // cell edge (m)
     int min_points_per_cell = 5;    // eq 2 needs enough points for a covariance
-    double min_eigen_ratio = 1e-3;  // covariance regularisation (eigenvalue floor / largest)
+    // Covariance regularisation: eigenvalue floor relative to the largest. 1e-2 as PCL: with
+    // 1e-3 flat cells are so sharp that the optimum moved 2 cm / 0.25 deg off on the small_gicp
+    // pair (PCL: 0.2 cm / 0.06 deg); measured in bench/ and test_ndt_vs_pcl.
+    double min_eigen_ratio = 1e-2;
     double outlier_ratio = 0.55;    // Gaussian + uniform mixture, Magnusson 2009 eq 6.8
     double step_size = 0.1;         // More-Thuente step bound (m / rad), as PCL
     double transformation_epsilon = 0.01;  // stop when the accepted step is shorter
     int max_iterations = 35;
-    NeighborSearch neighbors = NeighborSearch::Direct7;
+    // Direct1: the fastest mode, and the only one that meets 5 cm / 0.2 deg on every shipped
+    // real pair from every tested start (see tests/test_ndt.cpp, bench/registration).
+    NeighborSearch neighbors = NeighborSearch::Direct1;
     int num_threads = 1;
     bool compute_residual = true;  // mean nearest-neighbour distance after convergence (eq 4)
 };
@@ -40,6 +45,7 @@ struct RegistrationResult {
     Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
     bool converged = false;
     int iterations = 0;
+    int evaluations = 0;         // score evaluations (Newton steps plus line-search trials)
     double time_s = 0.0;         // target map build + alignment (PCL's setInputTarget + align)
     double target_time_s = 0.0;  // of which building the target map
     double score = 0.0;          // sum over points and cells of -d1 exp(-d2/2 q'C q) (eq 3)

@@ -19,7 +19,7 @@ struct Cell {
 struct VoxelMapConfig {
     double resolution = 1.0;       // cell edge (m)
     int min_points_per_cell = 5;   // cells with fewer points are not used
-    double min_eigen_ratio = 1e-3; // eigenvalues are raised to at least this times the largest
+    double min_eigen_ratio = 1e-2; // eigenvalues are raised to at least this times the largest
 };
 
 // The target's normal distributions on a hashed voxel grid.

@@ -1,0 +1,17 @@
+# Benchmarks compare against PCL's NDT in the same run; configure with
+#   cmake -B build-bench -DNDTSLAM_BUILD_BENCH=ON -DNDTSLAM_NATIVE=ON
+add_library(ndtslam_bench_pcl STATIC pcl_ndt.cpp)
+target_link_libraries(ndtslam_bench_pcl PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES})
+target_include_directories(ndtslam_bench_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(ndtslam_bench_pcl PRIVATE ${PCL_DEFINITIONS})
+ndtslam_target_options(ndtslam_bench_pcl NO_NATIVE)
+target_compile_options(ndtslam_bench_pcl PRIVATE -Wno-maybe-uninitialized)  # PCL templates
+
+add_executable(bench_registration registration.cpp ../tests/test_util.cpp)
+target_link_libraries(bench_registration PRIVATE ndtslam_bench_pcl ndtslam_ndt ndtslam_io
+                      benchmark::benchmark)
+target_include_directories(bench_registration PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(bench_registration PRIVATE
+  NDTSLAM_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data" NDTSLAM_BINARY="")
+ndtslam_target_options(bench_registration)
+set_target_properties(bench_registration PROPERTIES OUTPUT_NAME registration)
