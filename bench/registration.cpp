@@ -77,6 +77,8 @@ void BM_Ours(benchmark::State& state, std::string pair_name, std::string method,
         reg.setTarget(p.target);
         r = reg.align(p.source);
     }
+    state.counters["target_ms"] = 1e3 * r.target_time_s;
+    state.counters["evals"] = r.evaluations;
     record(state, pair_name, method, r.T_target_source, r.iterations);
 }
 
@@ -103,7 +105,8 @@ int main(int argc, char** argv) {
     for (auto m : {ndt::NeighborSearch::Direct1, ndt::NeighborSearch::Direct7,
                    ndt::NeighborSearch::Direct27, ndt::NeighborSearch::Radius})
         variants.push_back({"ours_" + ndt::toString(m), m, 1});
-    for (auto m : {ndt::NeighborSearch::Direct1, ndt::NeighborSearch::Direct7})
+    for (auto m : {ndt::NeighborSearch::Direct1, ndt::NeighborSearch::Direct7,
+                   ndt::NeighborSearch::Radius})
         variants.push_back({"ours_" + ndt::toString(m) + "_2threads", m, 2});
     for (const std::string& pn : pairs) {
         benchmark::RegisterBenchmark(("pcl/" + pn).c_str(), BM_Pcl, pn)

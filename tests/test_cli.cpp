@@ -25,6 +25,8 @@ TEST(Cli, RegisterPrintsOneJsonObjectCloseToGroundTruth) {
                             "mean_residual_m", "matched_fraction", "hessian"})
         EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["hessian"].size(), 6u);
+    // rpy_deg agrees with the transform: yaw of the ground truth is about -0.70 deg.
+    EXPECT_NEAR(j["rpy_deg"][2].get<double>(), -0.70, 0.1);
     EXPECT_TRUE(j["converged"].get<bool>());
     EXPECT_GT(j["time_s"].get<double>(), 0.0);
 }

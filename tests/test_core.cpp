@@ -106,3 +106,8 @@ TEST(SE3, ApplyUpdateIsLeftRotationAndAddedTranslation) {
     EXPECT_TRUE(T.translation().isApprox(Eigen::Vector3d(2, 2, 3)));
     EXPECT_TRUE((T.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
 }
+
+TEST(SE3, RollPitchYawRoundTrip) {
+    const Eigen::Isometry3d T = poseFromXYZRPY(0, 0, 0, 0.1, -0.4, 2.5);
+    EXPECT_TRUE(rpyFromRotation(T.linear()).isApprox(Eigen::Vector3d(0.1, -0.4, 2.5), 1e-12));
+}

@@ -69,8 +69,8 @@ Eigen::Isometry3d readMatrixFile(const std::string& path) {
     return T;
 }
 
-nlohmann::json toJson(const Eigen::Matrix4d& M) {
-    nlohmann::json rows = nlohmann::json::array();
+nlohmann::ordered_json toJson(const Eigen::Matrix4d& M) {
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
     for (int r = 0; r < 4; ++r) rows.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
     return rows;
 }
@@ -107,24 +107,24 @@ int runRegister(const RegisterOptions& o) {
     const ndt::RegistrationResult r =
         ndt::alignMultiResolution(source, target, guess, cfg, res);
 
-    nlohmann::json j;
+    nlohmann::ordered_json j;
     j["transform"] = toJson(r.T_target_source.matrix());
     const Eigen::Vector3d t = r.T_target_source.translation();
     j["translation_m"] = {t.x(), t.y(), t.z()};
-    j["rotation_vector_deg"] = {rad2deg(logSO3(r.T_target_source.linear()).x()),
-                                rad2deg(logSO3(r.T_target_source.linear()).y()),
-                                rad2deg(logSO3(r.T_target_source.linear()).z())};
+    const Eigen::Vector3d rpy = rpyFromRotation(r.T_target_source.linear());
+    j["rpy_deg"] = {rad2deg(rpy.x()), rad2deg(rpy.y()), rad2deg(rpy.z())};
     j["converged"] = r.converged;
     j["iterations"] = r.iterations;
     j["evaluations"] = r.evaluations;
     j["time_s"] = r.time_s;
+    j["target_time_s"] = r.target_time_s;
     j["score"] = r.score;
     j["nvtl"] = r.nvtl;
     j["mean_residual_m"] = r.mean_residual_m;
     j["matched_fraction"] = r.matched_fraction;
-    nlohmann::json H = nlohmann::json::array();
+    nlohmann::ordered_json H = nlohmann::ordered_json::array();
     for (int a = 0; a < 6; ++a) {
-        nlohmann::json row = nlohmann::json::array();
+        nlohmann::ordered_json row = nlohmann::ordered_json::array();
         for (int b = 0; b < 6; ++b) row.push_back(r.hessian(a, b));
         H.push_back(row);
     }

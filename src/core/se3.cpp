@@ -27,6 +27,13 @@ Eigen::Isometry3d poseFromXYZRPY(double x, double y, double z, double roll, doub
     return T;
 }
 
+Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R) {
+    const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+    const double roll = std::atan2(R(2, 1), R(2, 2));
+    const double yaw = std::atan2(R(1, 0), R(0, 0));
+    return Eigen::Vector3d(roll, pitch, yaw);
+}
+
 Eigen::Isometry3d applyUpdate(const Eigen::Isometry3d& T, const Vector6d& delta) {
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
     // Re-orthonormalise through a quaternion so that long runs of updates stay in SO(3).

@@ -95,6 +95,7 @@ struct Registration::Impl {
     std::unique_ptr<KdTree> kdtree;
     std::unique_ptr<tbb::task_arena> arena;
     Offsets offsets;
+    bool radius = false;
     // For every voxel near the target, the cells a point in it is scored against: one hash
     // lookup per point instead of one per neighbour offset (most of which would miss).
     VoxelIndexMap table_index{16};
@@ -121,9 +122,24 @@ void Registration::Impl::buildTable(const VoxelMap& map) {
     std::vector<std::int32_t> counts;
     counts.reserve(cells.size() * std::size_t(offsets.n) / 2 + 16);
     std::vector<Eigen::Array3i> vox(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i) voxelCoords(cells[i].mean, inv_res, vox[i]);
+    // Radius mode: a cell can only be within one resolution of a point of voxel w if its mean
+    // is within one resolution of w's box; the rest of the 27 are never scored, so not listed.
+    const double res = map.resolution();
+    auto serves = [&](std::size_t i, int k) {
+        if (!radius) return true;
+        double d2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            const double lo = (vox[i][a] - offsets.d[k][a]) * res, hi = lo + res;
+            const double m = cells[i].mean[a];
+            const double d = m < lo ? lo - m : (m > hi ? m - hi : 0.0);
+            d2 += d * d;
+        }
+        return d2 <= res * res;
+    };
     for (std::size_t i = 0; i < cells.size(); ++i) {
-        voxelCoords(cells[i].mean, inv_res, vox[i]);
         for (int k = 0; k < offsets.n; ++k) {
+            if (!serves(i, k)) continue;
             const VoxelKey key = packVoxel(vox[i].x() - offsets.d[k][0], vox[i].y() - offsets.d[k][1],
                                            vox[i].z() - offsets.d[k][2]);
             bool inserted = false;
@@ -139,6 +155,7 @@ void Registration::Impl::buildTable(const VoxelMap& map) {
     std::vector<std::int32_t> fill(table_begin.begin(), table_begin.end() - 1);
     for (std::size_t i = 0; i < cells.size(); ++i) {
         for (int k = 0; k < offsets.n; ++k) {
+            if (!serves(i, k)) continue;
             const std::int32_t slot = table_index.find(packVoxel(vox[i].x() - offsets.d[k][0],
                                                                  vox[i].y() - offsets.d[k][1],
                                                                  vox[i].z() - offsets.d[k][2]));
@@ -165,6 +182,7 @@ Registration::Registration(const NdtConfig& config) : config_(config), impl_(new
     d1_ = -std::log(c1 + c2) - d3;
     d2_ = -2.0 * std::log((-std::log(c1 * std::exp(-0.5) + c2) - d3) / d1_);
     impl_->offsets = makeOffsets(config.neighbors);
+    impl_->radius = config.neighbors == NeighborSearch::Radius;
     if (config.num_threads > 1) impl_->arena.reset(new tbb::task_arena(config.num_threads));
 }
 

@@ -22,6 +22,9 @@ Eigen::Vector3d logSO3(const Eigen::Matrix3d& R);
 Eigen::Isometry3d poseFromXYZRPY(double x, double y, double z, double roll, double pitch,
                                  double yaw);
 
+// Roll, pitch, yaw (rad) of R = Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2].
+Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R);
+
 // Applies the local update [dt, domega] used by the NDT solver: R <- exp(domega) R, t <- t + dt.
 Eigen::Isometry3d applyUpdate(const Eigen::Isometry3d& T, const Vector6d& delta);
 
