@@ -6,7 +6,7 @@ target_link_libraries(ndtslam_core PUBLIC Eigen3::Eigen)
 ndtslam_target_options(ndtslam_core)
 
 # PCL stays private to io: nothing that links ndtslam_io sees PCL headers.
-add_library(ndtslam_io STATIC io/point_cloud_io.cpp)
+add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp)
 target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES})
 target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(ndtslam_io PRIVATE ${PCL_DEFINITIONS})
@@ -16,9 +16,13 @@ add_library(ndtslam_ndt STATIC ndt/voxel_map.cpp ndt/registration.cpp ndt/line_s
 target_link_libraries(ndtslam_ndt PUBLIC ndtslam_core PRIVATE TBB::tbb nanoflann::nanoflann)
 ndtslam_target_options(ndtslam_ndt)
 
-add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp)
+add_library(ndtslam_eval STATIC eval/metrics.cpp)
+target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
+ndtslam_target_options(ndtslam_eval)
+
+add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/output.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt CLI11::CLI11
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_cli)

@@ -23,6 +23,7 @@ ndtslam_test(test_core)
 ndtslam_test(test_io ndtslam_io)
 ndtslam_test(test_ndt ndtslam_ndt)
 add_dependencies(test_ndt ndtslam_cli)
+ndtslam_test(test_eval ndtslam_eval)
 ndtslam_test(test_cli)
 add_dependencies(test_cli ndtslam_cli)
 

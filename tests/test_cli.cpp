@@ -1,6 +1,8 @@
 // End-to-end: the ndtslam binary as a user runs it.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "ndtslam/core/se3.hpp"
@@ -69,5 +71,59 @@ TEST(Cli, BadInputsExitTwoWithOneLine) {
         EXPECT_TRUE(r.out.empty()) << c.args;
         EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << " -> " << r.err;
         EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.args << " -> " << r.err;
+    }
+}
+
+TEST(Cli, EvalWritesPaperTablesAndSummary) {
+    TempDir tmp;
+    std::string gt, est;
+    for (int i = 0; i <= 100; ++i) {  // east at 1 m/s; estimate 1 m left, 2 m ahead, 0.5 m up
+        const double t = 0.1 * i;
+        gt += std::to_string(t) + " " + std::to_string(t) + " 0 0 0 0 0 1\n";
+        est += std::to_string(t) + " " + std::to_string(t + 2) + " 1 0.5 0 0 0 1\n";
+    }
+    writeFile(tmp.file("gt.tum"), gt);
+    writeFile(tmp.file("est.tum"), est);
+    const CommandResult r = runCommand("eval --estimate " + tmp.file("est.tum") + " --gt " +
+                                       tmp.file("gt.tum") + " --align none --out " + tmp.file("out"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(listFiles(tmp.file("out")),
+              (std::vector<std::string>{"errors.csv", "summary.json", "table.csv", "table.md"}));
+    std::ifstream f(tmp.file("out/summary.json"));
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["epochs"].get<int>(), 101);
+    EXPECT_NEAR(j["lateral"]["mean"].get<double>(), 1.0, 1e-6);
+    EXPECT_NEAR(j["longitudinal"]["mean"].get<double>(), 2.0, 1e-6);
+    EXPECT_NEAR(j["altitude"]["mean"].get<double>(), 0.5, 1e-6);
+    EXPECT_NEAR(j["error_3d"]["mean"].get<double>(), std::sqrt(5.25), 1e-6);
+    EXPECT_NEAR(j["paper_2d"]["mean"].get<double>(), 3.0, 1e-6);
+    EXPECT_NEAR(j["paper_gradient_2d"].get<double>(), 0.3, 1e-6);  // 3 m over 10 s
+    EXPECT_TRUE(j["kitti_t_err_pct"].is_null());                  // 10 m: no 100 m segment
+}
+
+TEST(Cli, EvalBadInputsExitTwoWithoutOutput) {
+    TempDir tmp;
+    writeFile(tmp.file("gt.tum"), "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n");
+    writeFile(tmp.file("late.tum"), "50 0 0 0 0 0 0 1\n51 1 0 0 0 0 0 1\n");
+    writeFile(tmp.file("bad.tum"), "0 0 0 0 0 0 0 1\nfoo\n");
+    writeFile(tmp.file("back.tum"), "1 0 0 0 0 0 0 1\n0 1 0 0 0 0 0 1\n");
+    const std::string out = tmp.file("out");
+    struct Case {
+        std::string args, needle;
+    };
+    const std::vector<Case> cases = {
+        {"--estimate " + tmp.file("late.tum") + " --gt " + tmp.file("gt.tum"), "do not overlap"},
+        {"--estimate " + tmp.file("bad.tum") + " --gt " + tmp.file("gt.tum"), "bad.tum:2"},
+        {"--estimate " + tmp.file("back.tum") + " --gt " + tmp.file("gt.tum"), "not strictly increasing"},
+        {"--estimate " + tmp.file("none.tum") + " --gt " + tmp.file("gt.tum"), "no such file"},
+        {"--estimate " + tmp.file("gt.tum") + " --gt " + tmp.file("gt.tum") + " --align foo", "unknown alignment"},
+        {"--estimate " + tmp.file("gt.tum") + " --gt " + tmp.file("gt.tum") + " --gt-format xyz", "unknown format"},
+    };
+    for (const Case& c : cases) {
+        const CommandResult r = runCommand("eval " + c.args + " --out " + out);
+        EXPECT_EQ(r.exit_code, 2) << c.args;
+        EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << " -> " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
     }
 }

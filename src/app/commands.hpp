@@ -8,6 +8,7 @@ namespace ndtslam::app {
 // Each subcommand registers its options and returns the action to run when it was chosen.
 using Action = std::function<int()>;
 Action addRegisterCommand(CLI::App& app);
+Action addEvalCommand(CLI::App& app);
 
 // Parses "a,b,c" into numbers; throws ndtslam::Error naming `option` on a bad value.
 std::vector<double> parseNumberList(const std::string& option, const std::string& text);

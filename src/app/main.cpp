@@ -8,8 +8,8 @@ int main(int argc, char** argv) {
     CLI::App app{"ndtslam: NDT-based LiDAR graph SLAM toolkit"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "ndtslam 0.1.0");
-    std::vector<std::pair<CLI::App*, ndtslam::app::Action>> actions;
     ndtslam::app::Action reg = ndtslam::app::addRegisterCommand(app);
+    ndtslam::app::Action ev = ndtslam::app::addEvalCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (app.got_subcommand("register")) return reg();
+        if (app.got_subcommand("eval")) return ev();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;

@@ -1,0 +1,73 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ndtslam/io/trajectory_io.hpp"
+
+namespace ndtslam::eval {
+
+enum class Alignment { Initial, SE3, None };
+Alignment alignmentFromString(const std::string& s);  // throws Error
+std::string toString(Alignment a);
+
+enum class AssociateAt { GroundTruth, Estimate };  // paper: at the (1 Hz) GT epochs
+
+struct EvalConfig {
+    Alignment alignment = Alignment::Initial;
+    AssociateAt at = AssociateAt::GroundTruth;
+    double max_dt = 0.5;  // s: an epoch needs estimate samples this close on both sides
+};
+
+// One compared epoch (paper section 4): errors of the estimate against ground truth in the
+// GT frame (ENU), split along the GT heading.
+struct EpochError {
+    double t = 0.0;
+    Eigen::Vector3d p_est, p_gt;
+    double heading = 0.0;       // GT heading (rad, from east, counter-clockwise)
+    double lateral = 0.0;       // signed, horizontal, normal to the heading (left +)
+    double longitudinal = 0.0;  // signed, along the heading
+    double altitude = 0.0;      // signed, up
+    double horizontal = 0.0;    // Euclidean 2D
+    double error_3d = 0.0;      // eq 15
+};
+
+struct Stats {
+    double mean = 0.0, std = 0.0, rmse = 0.0, max = 0.0;
+    std::size_t n = 0;
+};
+Stats statsOf(const std::vector<double>& values);  // std with 1/n, as the paper's tables
+
+struct EvalResult {
+    std::vector<EpochError> epochs;
+    double duration_s = 0.0;
+    // Of |values|. The paper's "2D" is |lateral| + |longitudinal| and its "3D" adds |altitude|
+    // (Table 2: 3.44 + 3.19 = 6.64, 6.64 + 3.05 = 9.69); horizontal and error_3d are Euclidean.
+    Stats lateral, longitudinal, altitude, horizontal, error_3d, paper_2d, paper_3d;
+    double gradient_2d = 0.0, gradient_3d = 0.0;              // Euclidean mean / duration
+    double paper_gradient_2d = 0.0, paper_gradient_3d = 0.0;  // paper mean / duration
+    double ate_rmse_m = 0.0;
+    std::optional<double> kitti_t_err_pct, kitti_r_err_deg_per_100m;
+    Eigen::Isometry3d T_gt_est = Eigen::Isometry3d::Identity();  // applied alignment
+};
+
+// Linear / SLERP interpolation of a trajectory at time t; nullopt when t is outside it or the
+// neighbouring samples are more than max_dt away.
+std::optional<Eigen::Isometry3d> interpolate(const io::Trajectory& tr, double t, double max_dt);
+
+// Associates, aligns and measures. Throws Error when the time ranges do not overlap.
+EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
+                    const EvalConfig& config);
+
+// KITTI devkit odometry metric over 100..800 m segments (every 10th frame as first frame):
+// mean translational error (%) and rotational error (deg / 100 m). nullopt when the trajectory
+// is shorter than 100 m. Both trajectories must be associated pose by pose.
+struct KittiMetric {
+    double t_err_pct = 0.0, r_err_deg_per_100m = 0.0;
+    std::size_t segments = 0;
+};
+std::optional<KittiMetric> kittiMetric(const std::vector<Eigen::Isometry3d>& gt,
+                                       const std::vector<Eigen::Isometry3d>& est);
+
+}  // namespace ndtslam::eval

@@ -1,0 +1,147 @@
+// `ndtslam eval`: errors of an estimated trajectory against ground truth (paper section 4).
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/eval/metrics.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+#include "output.hpp"
+
+namespace ndtslam::app {
+
+namespace {
+
+struct EvalOptions {
+    std::string estimate, gt, out;
+    std::string est_format = "tum", gt_format = "tum";
+    std::string gt_calib, gt_times, est_calib, est_times;
+    std::string align = "initial";
+    std::string at = "gt";
+    double max_dt = 0.5;
+};
+
+io::Trajectory load(const std::string& path, const std::string& format, const std::string& calib,
+                    const std::string& times, const std::string& option) {
+    if (format == "tum") return io::readTum(path);
+    if (format == "kitti") return io::readKittiPoses(path, calib, times);
+    throw Error(option, "unknown format '" + format + "' (expected tum, kitti)");
+}
+
+nlohmann::ordered_json statsJson(const eval::Stats& s) {
+    return {{"mean", s.mean}, {"std", s.std}, {"rmse", s.rmse}, {"max", s.max}};
+}
+
+std::string fmt(double v, int prec = 2) {
+    std::ostringstream ss;
+    ss << std::fixed << std::setprecision(prec) << v;
+    return ss.str();
+}
+
+int runEval(const EvalOptions& o) {
+    if (o.out.empty()) throw Error("--out", "is required");
+    eval::EvalConfig cfg;
+    cfg.alignment = eval::alignmentFromString(o.align);
+    if (o.at == "gt") cfg.at = eval::AssociateAt::GroundTruth;
+    else if (o.at == "estimate") cfg.at = eval::AssociateAt::Estimate;
+    else throw Error("--at", "expected gt or estimate, got '" + o.at + "'");
+    if (!(o.max_dt > 0.0)) throw Error("--max-dt", "must be positive seconds");
+    const io::Trajectory est = load(o.estimate, o.est_format, o.est_calib, o.est_times, "--est-format");
+    const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format");
+    const eval::EvalResult r = eval::evaluate(est, gt, cfg);
+
+    std::ostringstream csv;
+    csv << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m,heading_deg,"
+           "est_e,est_n,est_u,gt_e,gt_n,gt_u\n"
+        << std::setprecision(9);
+    for (const eval::EpochError& e : r.epochs)
+        csv << e.t << ',' << e.lateral << ',' << e.longitudinal << ',' << e.altitude << ','
+            << e.horizontal << ',' << e.error_3d << ',' << e.heading * 180.0 / M_PI << ','
+            << e.p_est.x() << ',' << e.p_est.y() << ',' << e.p_est.z() << ',' << e.p_gt.x() << ','
+            << e.p_gt.y() << ',' << e.p_gt.z() << '\n';
+
+    // The paper's Tables 2-7 layout; its "2D" is lateral + longitudinal, printed beside the
+    // Euclidean horizontal error, never mixed.
+    struct Row {
+        const char* name;
+        double mean, std;
+    };
+    const std::vector<Row> rows = {
+        {"Lateral (m)", r.lateral.mean, r.lateral.std},
+        {"Longitudinal (m)", r.longitudinal.mean, r.longitudinal.std},
+        {"Altitude (m)", r.altitude.mean, r.altitude.std},
+        {"2D, paper: lateral + longitudinal (m)", r.paper_2d.mean, r.paper_2d.std},
+        {"2D gradient, paper (m/s)", r.paper_gradient_2d, NAN},
+        {"2D, Euclidean horizontal (m)", r.horizontal.mean, r.horizontal.std},
+        {"2D gradient, Euclidean (m/s)", r.gradient_2d, NAN},
+        {"3D, paper: lateral + longitudinal + altitude (m)", r.paper_3d.mean, r.paper_3d.std},
+        {"3D gradient, paper (m/s)", r.paper_gradient_3d, NAN},
+        {"3D, Euclidean (m, eq 15)", r.error_3d.mean, r.error_3d.std},
+        {"3D gradient, Euclidean (m/s)", r.gradient_3d, NAN},
+    };
+    std::ostringstream md, tcsv;
+    md << "| metric | mean | std |\n|---|---:|---:|\n";
+    tcsv << "metric,mean,std\n";
+    for (const Row& row : rows) {
+        const std::string sd = std::isnan(row.std) ? "" : fmt(row.std, 3);
+        md << "| " << row.name << " | " << fmt(row.mean, 3) << " | " << sd << " |\n";
+        tcsv << '"' << row.name << "\"," << row.mean << ',' << (std::isnan(row.std) ? "" : std::to_string(row.std)) << '\n';
+    }
+    md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1)
+       << " s, alignment " << o.align << ", ATE RMSE " << fmt(r.ate_rmse_m, 3) << " m\n";
+
+    nlohmann::ordered_json j;
+    j["epochs"] = r.epochs.size();
+    j["duration_s"] = r.duration_s;
+    j["alignment"] = o.align;
+    j["lateral"] = statsJson(r.lateral);
+    j["longitudinal"] = statsJson(r.longitudinal);
+    j["altitude"] = statsJson(r.altitude);
+    j["horizontal"] = statsJson(r.horizontal);
+    j["error_3d"] = statsJson(r.error_3d);
+    j["paper_2d"] = statsJson(r.paper_2d);
+    j["paper_3d"] = statsJson(r.paper_3d);
+    j["reliability"] = nullptr;  // needs --reliability (coming with the odometry outputs)
+    j["gradient_2d"] = r.gradient_2d;
+    j["gradient_3d"] = r.gradient_3d;
+    j["paper_gradient_2d"] = r.paper_gradient_2d;
+    j["paper_gradient_3d"] = r.paper_gradient_3d;
+    j["coverage"] = nullptr;
+    j["ate_rmse_m"] = r.ate_rmse_m;
+    j["kitti_t_err_pct"] = r.kitti_t_err_pct ? nlohmann::ordered_json(*r.kitti_t_err_pct) : nullptr;
+    j["kitti_r_err_deg_per_100m"] =
+        r.kitti_r_err_deg_per_100m ? nlohmann::ordered_json(*r.kitti_r_err_deg_per_100m) : nullptr;
+
+    writeAll(o.out, {{"errors.csv", csv.str()},
+                     {"table.md", md.str()},
+                     {"table.csv", tcsv.str()},
+                     {"summary.json", j.dump(2) + "\n"}});
+    std::cout << md.str();
+    return 0;
+}
+
+}  // namespace
+
+Action addEvalCommand(CLI::App& app) {
+    auto o = std::make_shared<EvalOptions>();
+    CLI::App* sub = app.add_subcommand("eval", "Errors of a trajectory against ground truth (ENU)");
+    sub->add_option("--estimate", o->estimate, "estimated trajectory")->required();
+    sub->add_option("--gt", o->gt, "ground-truth trajectory")->required();
+    sub->add_option("--out", o->out, "output folder (errors.csv, table.md/csv, summary.json)")->required();
+    sub->add_option("--est-format", o->est_format, "tum|kitti (default tum)");
+    sub->add_option("--gt-format", o->gt_format, "tum|kitti (default tum)");
+    sub->add_option("--gt-calib", o->gt_calib, "KITTI calib.txt: GT poses into the LiDAR frame");
+    sub->add_option("--gt-times", o->gt_times, "KITTI times.txt for the GT poses (else 10 Hz)");
+    sub->add_option("--est-calib", o->est_calib, "KITTI calib.txt for the estimate");
+    sub->add_option("--est-times", o->est_times, "KITTI times.txt for the estimate");
+    sub->add_option("--align", o->align, "initial (paper) | se3 (Umeyama) | none");
+    sub->add_option("--at", o->at, "compare at gt epochs (paper) or estimate epochs");
+    sub->add_option("--max-dt", o->max_dt, "max gap (s) to interpolate across (default 0.5)");
+    return [o] { return runEval(*o); };
+}
+
+}  // namespace ndtslam::app

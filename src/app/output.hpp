@@ -1,0 +1,12 @@
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ndtslam::app {
+
+// Writes all files or none: each goes to a temporary name first, then all are renamed.
+// Creates `dir` if needed. Throws Error naming the path on failure.
+void writeAll(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files);
+
+}  // namespace ndtslam::app

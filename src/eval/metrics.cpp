@@ -1,0 +1,216 @@
+// The paper's section 4 error analysis plus the metrics users cross-check with evo and KITTI.
+#include "ndtslam/eval/metrics.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
+
+namespace ndtslam::eval {
+
+Alignment alignmentFromString(const std::string& s) {
+    if (s == "initial") return Alignment::Initial;
+    if (s == "se3") return Alignment::SE3;
+    if (s == "none") return Alignment::None;
+    throw Error("--align", "unknown alignment '" + s + "' (expected initial, se3, none)");
+}
+
+std::string toString(Alignment a) {
+    switch (a) {
+        case Alignment::Initial: return "initial";
+        case Alignment::SE3: return "se3";
+        case Alignment::None: return "none";
+    }
+    return "?";
+}
+
+Stats statsOf(const std::vector<double>& v) {
+    Stats s;
+    s.n = v.size();
+    if (v.empty()) return s;
+    double sum = 0.0, sq = 0.0;
+    for (double x : v) {
+        sum += x;
+        sq += x * x;
+        s.max = std::max(s.max, x);
+    }
+    s.mean = sum / double(v.size());
+    s.rmse = std::sqrt(sq / double(v.size()));
+    double var = 0.0;
+    for (double x : v) var += (x - s.mean) * (x - s.mean);
+    s.std = std::sqrt(var / double(v.size()));
+    return s;
+}
+
+std::optional<Eigen::Isometry3d> interpolate(const io::Trajectory& tr, double t, double max_dt) {
+    if (tr.empty() || t < tr.front().t || t > tr.back().t) return std::nullopt;
+    const auto it = std::lower_bound(tr.begin(), tr.end(), t,
+                                     [](const io::StampedPose& p, double x) { return p.t < x; });
+    if (it->t == t) return it->T;
+    const io::StampedPose& b = *it;
+    const io::StampedPose& a = *(it - 1);
+    if (t - a.t > max_dt || b.t - t > max_dt) return std::nullopt;
+    const double s = (t - a.t) / (b.t - a.t);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = (1.0 - s) * a.T.translation() + s * b.T.translation();
+    T.linear() = Eigen::Quaterniond(a.T.linear())
+                     .slerp(s, Eigen::Quaterniond(b.T.linear()))
+                     .toRotationMatrix();
+    return T;
+}
+
+namespace {
+
+// Heading (rad from east, counter-clockwise) of the track at i from its neighbours; nullopt
+// when the track does not move horizontally there.
+std::optional<double> trackHeading(const std::vector<Eigen::Vector3d>& p, std::size_t i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = std::min(p.size() - 1, i + 1);
+    const Eigen::Vector2d d = (p[b] - p[a]).head<2>();
+    if (d.norm() < 1e-3) return std::nullopt;
+    return std::atan2(d.y(), d.x());
+}
+
+// Direction of travel over the first `dist` metres.
+std::optional<double> initialHeading(const std::vector<Eigen::Vector3d>& p, double dist) {
+    for (std::size_t i = 1; i < p.size(); ++i) {
+        const Eigen::Vector2d d = (p[i] - p[0]).head<2>();
+        if (d.norm() >= dist) return std::atan2(d.y(), d.x());
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
+EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
+                    const EvalConfig& config) {
+    if (estimate.empty() || gt.empty()) throw Error("eval", "empty trajectory");
+    const double lo = std::max(estimate.front().t, gt.front().t);
+    const double hi = std::min(estimate.back().t, gt.back().t);
+    if (!(lo <= hi))
+        throw Error("eval", "estimate (" + std::to_string(estimate.front().t) + " .. " +
+                                std::to_string(estimate.back().t) + " s) and ground truth (" +
+                                std::to_string(gt.front().t) + " .. " +
+                                std::to_string(gt.back().t) + " s) do not overlap in time");
+    // 1. Associate.
+    std::vector<double> times;
+    std::vector<Eigen::Isometry3d> E, G;
+    const io::Trajectory& ref = config.at == AssociateAt::GroundTruth ? gt : estimate;
+    const io::Trajectory& other = config.at == AssociateAt::GroundTruth ? estimate : gt;
+    for (const io::StampedPose& p : ref) {
+        const auto q = interpolate(other, p.t, config.max_dt);
+        if (!q) continue;
+        times.push_back(p.t);
+        (config.at == AssociateAt::GroundTruth ? G : E).push_back(p.T);
+        (config.at == AssociateAt::GroundTruth ? E : G).push_back(*q);
+    }
+    if (times.size() < 2)
+        throw Error("eval", "fewer than 2 epochs associate within --max-dt " +
+                                std::to_string(config.max_dt) + " s");
+    std::vector<Eigen::Vector3d> pe(times.size()), pg(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) {
+        pe[i] = E[i].translation();
+        pg[i] = G[i].translation();
+    }
+    // 2. Align the estimate into the GT frame.
+    EvalResult r;
+    Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
+    if (config.alignment == Alignment::Initial) {
+        // The paper: first position and heading aligned, nothing fitted. Headings are the
+        // directions of travel over the first 2 m (frame-independent: GNSS has no attitude).
+        const auto hg = initialHeading(pg, 2.0), he = initialHeading(pe, 2.0);
+        const double yaw = hg && he ? *hg - *he : 0.0;
+        A.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        A.translation() = pg[0] - A.linear() * pe[0];
+    } else if (config.alignment == Alignment::SE3) {
+        Eigen::Matrix3Xd src(3, pe.size()), dst(3, pg.size());
+        for (std::size_t i = 0; i < pe.size(); ++i) {
+            src.col(Eigen::Index(i)) = pe[i];
+            dst.col(Eigen::Index(i)) = pg[i];
+        }
+        A.matrix() = Eigen::umeyama(src, dst, false);  // rigid (Umeyama 1991), as evo -a
+    }
+    r.T_gt_est = A;
+    for (auto& p : pe) p = A * p;
+    for (auto& T : E) T = A * T;
+    // 3. Per-epoch errors along the GT heading.
+    std::vector<double> lat, lon, alt, hor, e3, p2, p3;
+    double heading = initialHeading(pg, 2.0).value_or(0.0);
+    for (std::size_t i = 0; i < times.size(); ++i) {
+        if (const auto h = trackHeading(pg, i)) heading = *h;  // stopped: keep the last heading
+        EpochError e;
+        e.t = times[i];
+        e.p_est = pe[i];
+        e.p_gt = pg[i];
+        e.heading = heading;
+        const Eigen::Vector3d d = pe[i] - pg[i];
+        const Eigen::Vector2d fwd(std::cos(heading), std::sin(heading)), left(-fwd.y(), fwd.x());
+        e.longitudinal = d.head<2>().dot(fwd);
+        e.lateral = d.head<2>().dot(left);
+        e.altitude = d.z();
+        e.horizontal = d.head<2>().norm();
+        e.error_3d = d.norm();
+        r.epochs.push_back(e);
+        lat.push_back(std::abs(e.lateral));
+        lon.push_back(std::abs(e.longitudinal));
+        alt.push_back(std::abs(e.altitude));
+        hor.push_back(e.horizontal);
+        e3.push_back(e.error_3d);
+        p2.push_back(std::abs(e.lateral) + std::abs(e.longitudinal));
+        p3.push_back(p2.back() + std::abs(e.altitude));
+    }
+    r.duration_s = times.back() - times.front();
+    r.lateral = statsOf(lat);
+    r.longitudinal = statsOf(lon);
+    r.altitude = statsOf(alt);
+    r.horizontal = statsOf(hor);
+    r.error_3d = statsOf(e3);
+    r.paper_2d = statsOf(p2);
+    r.paper_3d = statsOf(p3);
+    // The paper's "gradient" is the mean error divided by the duration (Table 2: 6.64 / 395).
+    if (r.duration_s > 0.0) {
+        r.gradient_2d = r.horizontal.mean / r.duration_s;
+        r.gradient_3d = r.error_3d.mean / r.duration_s;
+        r.paper_gradient_2d = r.paper_2d.mean / r.duration_s;
+        r.paper_gradient_3d = r.paper_3d.mean / r.duration_s;
+    }
+    r.ate_rmse_m = r.error_3d.rmse;
+    if (const auto k = kittiMetric(G, E)) {
+        r.kitti_t_err_pct = k->t_err_pct;
+        r.kitti_r_err_deg_per_100m = k->r_err_deg_per_100m;
+    }
+    return r;
+}
+
+std::optional<KittiMetric> kittiMetric(const std::vector<Eigen::Isometry3d>& gt,
+                                       const std::vector<Eigen::Isometry3d>& est) {
+    if (gt.size() != est.size() || gt.size() < 2) return std::nullopt;
+    std::vector<double> dist(gt.size(), 0.0);
+    for (std::size_t i = 1; i < gt.size(); ++i)
+        dist[i] = dist[i - 1] + (gt[i].translation() - gt[i - 1].translation()).norm();
+    const double lengths[] = {100, 200, 300, 400, 500, 600, 700, 800};
+    double t_sum = 0.0, r_sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t first = 0; first < gt.size(); first += 10) {  // devkit: step_size 10
+        for (double len : lengths) {
+            std::size_t last = first;
+            while (last < gt.size() && dist[last] <= dist[first] + len) ++last;
+            if (last >= gt.size()) continue;
+            const Eigen::Isometry3d dg = gt[first].inverse() * gt[last];
+            const Eigen::Isometry3d de = est[first].inverse() * est[last];
+            const Eigen::Isometry3d err = de.inverse() * dg;
+            t_sum += err.translation().norm() / len;
+            r_sum += rotationError(err, Eigen::Isometry3d::Identity()) / len;
+            ++n;
+        }
+    }
+    if (n == 0) return std::nullopt;
+    KittiMetric k;
+    k.segments = n;
+    k.t_err_pct = 100.0 * t_sum / double(n);
+    k.r_err_deg_per_100m = 100.0 * rad2deg(r_sum / double(n));
+    return k;
+}
+
+}  // namespace ndtslam::eval

@@ -1,0 +1,170 @@
+// Error analysis against hand-derived values (paper section 4, KITTI devkit metric).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/eval/metrics.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+#include "test_util.hpp"
+
+using namespace ndtslam;
+using namespace ndtslam::test;
+
+namespace {
+// Straight drive east at 1 m/s, 10 Hz, 0..duration s.
+io::Trajectory straightEast(double duration, double heading = 0.0) {
+    io::Trajectory t;
+    for (int i = 0; i <= int(duration * 10 + 0.5); ++i) {
+        io::StampedPose p;
+        p.t = 0.1 * i;
+        p.T = poseFromXYZRPY(p.t * std::cos(heading), p.t * std::sin(heading), 0, 0, 0, heading);
+        t.push_back(p);
+    }
+    return t;
+}
+}  // namespace
+
+TEST(Eval, ShiftedEstimateGivesHandDerivedComponents) {
+    // Heading 30 deg; estimate 1 m to the left, 2 m ahead, 0.5 m up of the truth.
+    const double h = deg2rad(30.0);
+    const io::Trajectory gt = straightEast(100.0, h);
+    io::Trajectory est = gt;
+    const Eigen::Vector3d fwd(std::cos(h), std::sin(h), 0), left(-std::sin(h), std::cos(h), 0);
+    for (auto& p : est) p.T.translation() += 2.0 * fwd + 1.0 * left + Eigen::Vector3d(0, 0, 0.5);
+    eval::EvalConfig cfg;
+    cfg.alignment = eval::Alignment::None;
+    const eval::EvalResult r = eval::evaluate(est, gt, cfg);
+    EXPECT_EQ(r.epochs.size(), gt.size());
+    EXPECT_NEAR(r.lateral.mean, 1.0, 1e-9);
+    EXPECT_NEAR(r.epochs[5].lateral, 1.0, 1e-9);  // signed: left is positive
+    EXPECT_NEAR(r.longitudinal.mean, 2.0, 1e-9);
+    EXPECT_NEAR(r.altitude.mean, 0.5, 1e-9);
+    EXPECT_NEAR(r.horizontal.mean, std::sqrt(5.0), 1e-9);
+    EXPECT_NEAR(r.error_3d.mean, std::sqrt(5.25), 1e-9);
+    EXPECT_NEAR(r.paper_2d.mean, 3.0, 1e-9);
+    EXPECT_NEAR(r.paper_3d.mean, 3.5, 1e-9);
+    EXPECT_NEAR(r.duration_s, 100.0, 1e-9);
+    EXPECT_NEAR(r.gradient_3d, std::sqrt(5.25) / 100.0, 1e-12);
+    EXPECT_NEAR(r.paper_gradient_2d, 3.0 / 100.0, 1e-12);
+    EXPECT_NEAR(r.error_3d.std, 0.0, 1e-9);
+    EXPECT_NEAR(r.ate_rmse_m, std::sqrt(5.25), 1e-9);
+}
+
+TEST(Eval, InitialAlignmentRemovesStartPoseAndHeadingOnly) {
+    // Estimate in its own frame: rotated by 40 deg and offset; a pure rigid copy aligns to 0.
+    const io::Trajectory gt = straightEast(50.0, deg2rad(10.0));
+    io::Trajectory est = gt;
+    const Eigen::Isometry3d W = poseFromXYZRPY(5, -3, 1, 0, 0, deg2rad(40.0));
+    for (auto& p : est) p.T = W * p.T;
+    const eval::EvalResult r = eval::evaluate(est, gt, {});
+    EXPECT_LT(r.error_3d.max, 1e-6);
+    // SE3 (Umeyama) too.
+    eval::EvalConfig se3;
+    se3.alignment = eval::Alignment::SE3;
+    EXPECT_LT(eval::evaluate(est, gt, se3).error_3d.max, 1e-6);
+}
+
+TEST(Eval, AssociationInterpolatesAtGroundTruthEpochs) {
+    // GT at 1 Hz (as the paper's RTK/INS), estimate at 10 Hz, offset 0.05 s: linear
+    // interpolation of a straight constant-speed drive is exact.
+    io::Trajectory gt;
+    for (const auto& p : straightEast(20.0))
+        if (std::abs(p.t - std::round(p.t)) < 1e-9) gt.push_back(p);
+    io::Trajectory est = straightEast(20.0);
+    for (auto& p : est) {
+        p.t += 0.05;
+        p.T.translation().x() += 0.05;
+    }
+    eval::EvalConfig cfg;
+    cfg.alignment = eval::Alignment::None;
+    const eval::EvalResult r = eval::evaluate(est, gt, cfg);
+    EXPECT_EQ(r.epochs.size(), 20u);  // t = 1..20 (t = 0 precedes the estimate)
+    EXPECT_LT(r.error_3d.max, 1e-9);
+}
+
+TEST(Eval, NoOverlapIsAnError) {
+    io::Trajectory gt = straightEast(10.0), est = straightEast(10.0);
+    for (auto& p : est) p.t += 100.0;
+    try {
+        eval::evaluate(est, gt, {});
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("do not overlap"), std::string::npos);
+    }
+}
+
+TEST(Eval, KittiMetricOfOnePercentScaleDrift) {
+    std::vector<Eigen::Isometry3d> gt, est;
+    for (int i = 0; i <= 1000; ++i) {  // 1 m steps along x, 1000 m
+        gt.push_back(poseFromXYZRPY(i, 0, 0, 0, 0, 0));
+        est.push_back(poseFromXYZRPY(1.01 * i, 0, 0, 0, 0, 0));
+    }
+    const auto k = eval::kittiMetric(gt, est);
+    ASSERT_TRUE(k.has_value());
+    EXPECT_NEAR(k->t_err_pct, 1.0, 0.02);  // segment ends snap to the next 1 m pose
+    EXPECT_NEAR(k->r_err_deg_per_100m, 0.0, 1e-9);
+    std::vector<Eigen::Isometry3d> short_gt(gt.begin(), gt.begin() + 50);
+    EXPECT_FALSE(eval::kittiMetric(short_gt, short_gt).has_value());  // < 100 m
+}
+
+TEST(Eval, PaperConventionsReproduceThePublishedTables) {
+    // Tables 2-7: "2D" = lateral + longitudinal, "3D" = 2D + altitude, gradient = mean /
+    // duration; all within the tables' rounding.
+    std::ifstream f(dataPath("paper/published_tables.csv"));
+    std::string line;
+    std::getline(f, line);
+    int rows = 0;
+    while (std::getline(f, line)) {
+        std::vector<std::string> c;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) c.push_back(cell);
+        if (c.size() < 14 || c[5] != "mean") continue;
+        const double dur = std::stod(c[3]), lat = std::stod(c[6]), lon = std::stod(c[7]),
+                     alt = std::stod(c[8]), p2 = std::stod(c[10]), g2 = std::stod(c[11]),
+                     p3 = std::stod(c[12]), g3 = std::stod(c[13]);
+        EXPECT_NEAR(lat + lon, p2, 0.015) << c[0];
+        // Tables 4-5 (exp3, exp4) publish the Euclidean eq-15 error as "3D", the others the sum
+        // (see tests/data/paper/README.md): the report states which it prints.
+        if (c[0] != "exp3" && c[0] != "exp4") EXPECT_NEAR(p2 + alt, p3, 0.015) << c[0];
+        else EXPECT_LT(p3, p2 + alt);
+        // Durations are "about N s": 2 % tolerance on the gradients.
+        EXPECT_NEAR(p2 / dur, g2, 0.02 * g2 + 0.0005) << c[0];
+        EXPECT_NEAR(p3 / dur, g3, 0.02 * g3 + 0.0005) << c[0];
+        ++rows;
+    }
+    EXPECT_EQ(rows, 6);
+}
+
+TEST(TrajectoryIO, TumRoundTripAndErrorsWithLineNumbers) {
+    TempDir tmp;
+    io::Trajectory t = straightEast(1.0, 0.3);
+    io::writeTum(tmp.file("a.tum"), t);
+    const io::Trajectory back = io::readTum(tmp.file("a.tum"));
+    ASSERT_EQ(back.size(), t.size());
+    EXPECT_LT(translationError(back[7].T, t[7].T), 1e-8);
+    EXPECT_LT(rotationError(back[7].T, t[7].T), 1e-8);
+    writeFile(tmp.file("bad.tum"), "# header\n0 0 0 0 0 0 0 1\n0.1 0 0 x 0 0 0 1\n");
+    try {
+        io::readTum(tmp.file("bad.tum"));
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("bad.tum:3"), std::string::npos) << e.what();
+    }
+    writeFile(tmp.file("back.tum"), "0 0 0 0 0 0 0 1\n0.2 0 0 0 0 0 0 1\n0.1 0 0 0 0 0 0 1\n");
+    EXPECT_THROW(io::readTum(tmp.file("back.tum")), Error);
+}
+
+TEST(TrajectoryIO, KittiPosesInLidarFrame) {
+    // KITTI 00 ground truth: moved into the LiDAR frame the car drives along +x (forward).
+    const io::Trajectory t =
+        io::readKittiPoses(dataPath("kitti00/poses.txt"), dataPath("kitti00/calib.txt"));
+    ASSERT_EQ(t.size(), 101u);
+    EXPECT_NEAR(t[10].t, 1.0, 1e-12);
+    const Eigen::Vector3d d = t[1].T.translation() - t[0].T.translation();
+    EXPECT_GT(d.x(), 0.5);  // about 0.86 m forward
+    EXPECT_LT(std::abs(d.z()), 0.1);
+}
