@@ -21,6 +21,9 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nanoflann REQUIRED)
+# GeographicLib (geodetic -> local ENU) ships only a find module on Debian.
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
 # PCL is used only behind the io boundary (PCD/PLY) and as the reference NDT in tests/bench.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io registration)
 

@@ -6,9 +6,9 @@ target_link_libraries(ndtslam_core PUBLIC Eigen3::Eigen)
 ndtslam_target_options(ndtslam_core)
 
 # PCL stays private to io: nothing that links ndtslam_io sees PCL headers.
-add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp)
-target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES})
-target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp)
+target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES} ${GeographicLib_LIBRARIES})
+target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 target_compile_definitions(ndtslam_io PRIVATE ${PCL_DEFINITIONS})
 ndtslam_target_options(ndtslam_io NO_NATIVE)
 

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "ndtslam/core/se3.hpp"
 #include "test_util.hpp"
@@ -126,4 +127,46 @@ TEST(Cli, EvalBadInputsExitTwoWithoutOutput) {
         EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
         EXPECT_FALSE(std::filesystem::exists(out)) << c.args;
     }
+}
+
+TEST(Cli, EvalAgainstGnssLogInEnu) {
+    // The real OXTS log as ground truth; the estimate is the same track in ENU (from the
+    // first fix) shifted 1 m up: altitude error 1 m, horizontal 0 after no alignment.
+    TempDir tmp;
+    const std::string gt = dataPath("gnss/kitti_raw_gps.txt");
+    const CommandResult a = runCommand("eval --estimate " + gt + " --gt " + gt + " --out " + tmp.file("x"));
+    EXPECT_EQ(a.exit_code, 2);  // the log is not TUM: named with its line
+    EXPECT_NE(a.err.find("kitti_raw_gps.txt:1"), std::string::npos) << a.err;
+    std::ifstream f(gt);
+    std::string line, tum;
+    std::getline(f, line);
+    // Build the estimate from a first run's errors.csv (gt_e, gt_n, gt_u columns).
+    const std::string cols = " --gt-format gnss-csv --gt-columns time=0,lat=1,lon=2,h=3 ";
+    std::string self;
+    for (int i = 0; std::getline(f, line) && i < 467; ++i) {
+        self += line.substr(0, line.find(' ')) + " 0 0 0 0 0 0 1\n";  // exact GT times
+    }
+    writeFile(tmp.file("zero.tum"), self);
+    const CommandResult b = runCommand("eval --estimate " + tmp.file("zero.tum") + " --gt " + gt +
+                                       cols + "--align none --out " + tmp.file("b"));
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    std::ifstream csv(tmp.file("b/errors.csv"));
+    std::getline(csv, line);
+    std::string est;
+    while (std::getline(csv, line)) {
+        std::vector<std::string> c;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) c.push_back(cell);
+        est += c[0] + " " + c[10] + " " + c[11] + " " + std::to_string(std::stod(c[12]) + 1.0) + " 0 0 0 1\n";
+    }
+    writeFile(tmp.file("est.tum"), est);
+    const CommandResult r = runCommand("eval --estimate " + tmp.file("est.tum") + " --gt " + gt +
+                                       cols + "--align none --out " + tmp.file("c"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream s(tmp.file("c/summary.json"));
+    const nlohmann::json j = nlohmann::json::parse(s);
+    EXPECT_NEAR(j["altitude"]["mean"].get<double>(), 1.0, 1e-6);
+    EXPECT_NEAR(j["horizontal"]["mean"].get<double>(), 0.0, 1e-6);
+    EXPECT_GT(j["epochs"].get<int>(), 400);
 }

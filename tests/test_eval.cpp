@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
@@ -167,4 +168,89 @@ TEST(TrajectoryIO, KittiPosesInLidarFrame) {
     const Eigen::Vector3d d = t[1].T.translation() - t[0].T.translation();
     EXPECT_GT(d.x(), 0.5);  // about 0.86 m forward
     EXPECT_LT(std::abs(d.z()), 0.1);
+}
+
+#include "ndtslam/io/gnss_io.hpp"
+
+namespace {
+// WGS84 radii of curvature (hand-derived check, independent of GeographicLib).
+constexpr double kA = 6378137.0, kF = 1.0 / 298.257223563;
+double meridianRadius(double lat) {
+    const double e2 = kF * (2 - kF), s = std::sin(lat);
+    return kA * (1 - e2) / std::pow(1 - e2 * s * s, 1.5);
+}
+double normalRadius(double lat) {
+    const double e2 = kF * (2 - kF), s = std::sin(lat);
+    return kA / std::sqrt(1 - e2 * s * s);
+}
+}  // namespace
+
+TEST(Gnss, PointsHundredMetresNorthAndEastOfTheOrigin) {
+    const double lat0 = 22.3, lon0 = 114.17, h0 = 10.0;  // Hong Kong (Tsim Sha Tsui)
+    const double phi = deg2rad(lat0);
+    const double dlat = rad2deg(100.0 / meridianRadius(phi));
+    const double dlon = rad2deg(100.0 / (normalRadius(phi) * std::cos(phi)));
+    TempDir tmp;
+    std::ostringstream csv;
+    csv << std::setprecision(12) << "time,lat,lon,h\n"
+        << "0," << lat0 << "," << lon0 << "," << h0 << "\n"
+        << "1," << lat0 + dlat << "," << lon0 << "," << h0 << "\n"
+        << "2," << lat0 << "," << lon0 + dlon << "," << h0 + 5 << "\n";
+    writeFile(tmp.file("g.csv"), csv.str());
+    const auto fixes = io::readGnssLog(tmp.file("g.csv"), io::parseGnssColumns("time=0,lat=1,lon=2,h=3"));
+    ASSERT_EQ(fixes.size(), 3u);
+    const io::Trajectory t = io::gnssToEnu(fixes, std::nullopt);
+    EXPECT_NEAR(t[1].T.translation().x(), 0.0, 1e-3);
+    EXPECT_NEAR(t[1].T.translation().y(), 100.0, 1e-2);
+    EXPECT_NEAR(t[1].T.translation().z(), -100.0 * 100.0 / (2 * meridianRadius(phi)), 1e-3);
+    EXPECT_NEAR(t[2].T.translation().x(), 100.0, 1e-2);
+    EXPECT_NEAR(t[2].T.translation().y(), 0.0, 1e-2);
+    EXPECT_NEAR(t[2].T.translation().z(), 5.0 - 100.0 * 100.0 / (2 * normalRadius(phi)), 1e-3);
+}
+
+TEST(Gnss, DegreesMinutesSecondsAndHeaders) {
+    TempDir tmp;
+    // 22 deg 18' 00" N = 22.3, 114 deg 10' 12" E = 114.17; sign on the degrees.
+    writeFile(tmp.file("d.txt"), "GPS log\nt d m s d m s h\n5 22 18 0 114 10 12 3\n6 -22 18 0 -114 10 12 3\n");
+    const auto f = io::readGnssLog(tmp.file("d.txt"), io::parseGnssColumns("time=0,lat=1-3,lon=4-6,h=7"));
+    ASSERT_EQ(f.size(), 2u);
+    EXPECT_NEAR(f[0].lat, 22.3, 1e-12);
+    EXPECT_NEAR(f[0].lon, 114.17, 1e-12);
+    EXPECT_NEAR(f[1].lat, -22.3, 1e-12);
+    EXPECT_THROW(io::parseGnssColumns("time=0,lat=1"), Error);
+    EXPECT_THROW(io::parseGnssColumns("time=0,lat=1,lon=2,h=3,speed=4"), Error);
+    EXPECT_THROW(io::parseGnssColumns("time=0,lat=1-2,lon=3,h=4"), Error);
+    writeFile(tmp.file("e.txt"), "t lat lon h\n1 22 114 3\nbroken line\n");
+    try {
+        io::readGnssLog(tmp.file("e.txt"), io::parseGnssColumns("time=0,lat=1,lon=2,h=3"));
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("e.txt:3"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Gnss, RealOxtsLogLoadsWithItsHeader) {
+    // 467 OXTS RT3003 fixes in Karlsruhe: "Time Latitude Longitude Altitude PositionSigma".
+    const auto f = io::readGnssLog(dataPath("gnss/kitti_raw_gps.txt"), io::parseGnssColumns("time=0,lat=1,lon=2,h=3"));
+    EXPECT_EQ(f.size(), 467u);
+    const io::Trajectory t = io::gnssToEnu(f, std::nullopt);
+    EXPECT_LT(t.front().T.translation().norm(), 1e-9);  // origin = first fix
+    // Second fix 2 s later: about 12 m north, 7 m east (hand: dlat*M, dlon*N*cos(lat)).
+    const double phi = deg2rad(f[0].lat);
+    EXPECT_NEAR(t[1].T.translation().y(), deg2rad(f[1].lat - f[0].lat) * meridianRadius(phi), 0.01);
+    EXPECT_NEAR(t[1].T.translation().x(),
+                deg2rad(f[1].lon - f[0].lon) * normalRadius(phi) * std::cos(phi), 0.01);
+}
+
+TEST(Eval, ReliabilityCoverageAndOverUnderEstimation) {
+    std::vector<eval::EpochError> ep(4);
+    const double err[4] = {1.0, 2.0, 3.0, 4.0};
+    for (int i = 0; i < 4; ++i) ep[std::size_t(i)].t = i, ep[std::size_t(i)].error_3d = err[i];
+    const std::vector<double> t = {0, 1, 2, 3}, r = {1.5, 2.5, 2.0, 3.0};
+    const eval::ReliabilityStats s = eval::reliabilityStats(ep, t, r, 0.1);
+    EXPECT_EQ(s.epochs, 4u);
+    EXPECT_DOUBLE_EQ(s.coverage, 0.5);
+    EXPECT_DOUBLE_EQ(s.mean_over_m, 0.5);
+    EXPECT_DOUBLE_EQ(s.mean_under_m, 1.0);
+    EXPECT_DOUBLE_EQ(s.radius.mean, 2.25);
 }

@@ -1,5 +1,7 @@
 // `ndtslam eval`: errors of an estimated trajectory against ground truth (paper section 4).
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -9,6 +11,8 @@
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/eval/metrics.hpp"
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "output.hpp"
 
@@ -23,13 +27,61 @@ struct EvalOptions {
     std::string align = "initial";
     std::string at = "gt";
     double max_dt = 0.5;
+    std::string gt_columns = "time=0,lat=1,lon=2,h=3";
+    std::string origin, extrinsic, reliability;
 };
 
+std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t n) {
+    const std::vector<double> v = parseNumberList(option, text);
+    if (v.size() != n) throw Error(option, "needs " + std::to_string(n) + " comma-separated numbers");
+    return v;
+}
+
+// reliability.csv: a header line, then "t,radius_m[,...]" rows.
+void readReliability(const std::string& path, std::vector<double>& t, std::vector<double>& r) {
+    std::ifstream f(path);
+    if (!f) throw Error(path, "cannot open reliability file");
+    std::string line;
+    for (int no = 1; std::getline(f, line); ++no) {
+        if (line.empty() || line[0] == '#') continue;
+        std::stringstream ss(line);
+        std::string a, b;
+        std::getline(ss, a, ',');
+        std::getline(ss, b, ',');
+        char* e1 = nullptr;
+        char* e2 = nullptr;
+        const double tv = std::strtod(a.c_str(), &e1), rv = std::strtod(b.c_str(), &e2);
+        if (e1 == a.c_str() || e2 == b.c_str() || !std::isfinite(tv) || !std::isfinite(rv)) {
+            if (t.empty() && no == 1) continue;  // header
+            throw Error(path + ":" + std::to_string(no), "expected 't,radius_m'");
+        }
+        if (!t.empty() && !(tv > t.back()))
+            throw Error(path + ":" + std::to_string(no), "time does not increase");
+        t.push_back(tv);
+        r.push_back(rv);
+    }
+    if (t.empty()) throw Error(path, "no reliability rows");
+}
+
 io::Trajectory load(const std::string& path, const std::string& format, const std::string& calib,
-                    const std::string& times, const std::string& option) {
+                    const std::string& times, const std::string& option,
+                    const EvalOptions* gnss = nullptr) {
     if (format == "tum") return io::readTum(path);
     if (format == "kitti") return io::readKittiPoses(path, calib, times);
-    throw Error(option, "unknown format '" + format + "' (expected tum, kitti)");
+    if (format == "gnss-csv" && gnss) {
+        const io::GnssColumns cols = io::parseGnssColumns(gnss->gt_columns);
+        std::optional<io::Geodetic> origin;
+        if (!gnss->origin.empty()) {
+            const std::vector<double> o = numbers("--origin", gnss->origin, 3);
+            if (std::abs(o[0]) > 90.0) throw Error("--origin", "latitude out of range");
+            origin = io::Geodetic{o[0], o[1], o[2]};
+        }
+        std::error_code ec;
+        if (!std::filesystem::exists(path, ec)) throw Error(path, "no such file");
+        return io::gnssToEnu(io::readGnssLog(path, cols), origin);
+    }
+    throw Error(option, "unknown format '" + format + "' (expected tum, kitti" +
+                            std::string(gnss ? ", gnss-csv)" : ")"));
 }
 
 nlohmann::ordered_json statsJson(const eval::Stats& s) {
@@ -50,14 +102,24 @@ int runEval(const EvalOptions& o) {
     else if (o.at == "estimate") cfg.at = eval::AssociateAt::Estimate;
     else throw Error("--at", "expected gt or estimate, got '" + o.at + "'");
     if (!(o.max_dt > 0.0)) throw Error("--max-dt", "must be positive seconds");
-    const io::Trajectory est = load(o.estimate, o.est_format, o.est_calib, o.est_times, "--est-format");
-    const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format");
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    if (!o.extrinsic.empty()) {
+        const std::vector<double> e = numbers("--extrinsic", o.extrinsic, 6);
+        X = poseFromXYZRPY(e[0], e[1], e[2], deg2rad(e[3]), deg2rad(e[4]), deg2rad(e[5]));
+    }
+    std::vector<double> rel_t, rel_r;
+    if (!o.reliability.empty()) readReliability(o.reliability, rel_t, rel_r);
+    io::Trajectory est = load(o.estimate, o.est_format, o.est_calib, o.est_times, "--est-format");
+    const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format", &o);
+    for (auto& p : est) p.T = p.T * X;  // pose of the ground-truth body, as the GT reports it
     const eval::EvalResult r = eval::evaluate(est, gt, cfg);
+    std::optional<eval::ReliabilityStats> rel;
+    if (!rel_t.empty()) rel = eval::reliabilityStats(r.epochs, rel_t, rel_r, cfg.max_dt);
 
     std::ostringstream csv;
     csv << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m,heading_deg,"
            "est_e,est_n,est_u,gt_e,gt_n,gt_u\n"
-        << std::setprecision(9);
+        << std::setprecision(15);
     for (const eval::EpochError& e : r.epochs)
         csv << e.t << ',' << e.lateral << ',' << e.longitudinal << ',' << e.altitude << ','
             << e.horizontal << ',' << e.error_3d << ',' << e.heading * 180.0 / M_PI << ','
@@ -74,6 +136,7 @@ int runEval(const EvalOptions& o) {
         {"Lateral (m)", r.lateral.mean, r.lateral.std},
         {"Longitudinal (m)", r.longitudinal.mean, r.longitudinal.std},
         {"Altitude (m)", r.altitude.mean, r.altitude.std},
+        {"Reliability (m)", rel ? rel->radius.mean : NAN, rel ? rel->radius.std : NAN},
         {"2D, paper: lateral + longitudinal (m)", r.paper_2d.mean, r.paper_2d.std},
         {"2D gradient, paper (m/s)", r.paper_gradient_2d, NAN},
         {"2D, Euclidean horizontal (m)", r.horizontal.mean, r.horizontal.std},
@@ -88,7 +151,8 @@ int runEval(const EvalOptions& o) {
     tcsv << "metric,mean,std\n";
     for (const Row& row : rows) {
         const std::string sd = std::isnan(row.std) ? "" : fmt(row.std, 3);
-        md << "| " << row.name << " | " << fmt(row.mean, 3) << " | " << sd << " |\n";
+        const std::string mean = std::isnan(row.mean) ? "n/a" : fmt(row.mean, 3);
+        md << "| " << row.name << " | " << mean << " | " << sd << " |\n";
         tcsv << '"' << row.name << "\"," << row.mean << ',' << (std::isnan(row.std) ? "" : std::to_string(row.std)) << '\n';
     }
     md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1)
@@ -105,12 +169,17 @@ int runEval(const EvalOptions& o) {
     j["error_3d"] = statsJson(r.error_3d);
     j["paper_2d"] = statsJson(r.paper_2d);
     j["paper_3d"] = statsJson(r.paper_3d);
-    j["reliability"] = nullptr;  // needs --reliability (coming with the odometry outputs)
+    j["reliability"] = rel ? statsJson(rel->radius) : nlohmann::ordered_json(nullptr);
     j["gradient_2d"] = r.gradient_2d;
     j["gradient_3d"] = r.gradient_3d;
     j["paper_gradient_2d"] = r.paper_gradient_2d;
     j["paper_gradient_3d"] = r.paper_gradient_3d;
-    j["coverage"] = nullptr;
+    j["coverage"] = rel ? nlohmann::ordered_json(rel->coverage) : nlohmann::ordered_json(nullptr);
+    if (rel) {
+        j["reliability_epochs"] = rel->epochs;
+        j["reliability_mean_over_m"] = rel->mean_over_m;
+        j["reliability_mean_under_m"] = rel->mean_under_m;
+    }
     j["ate_rmse_m"] = r.ate_rmse_m;
     j["kitti_t_err_pct"] = r.kitti_t_err_pct ? nlohmann::ordered_json(*r.kitti_t_err_pct) : nullptr;
     j["kitti_r_err_deg_per_100m"] =
@@ -133,7 +202,14 @@ Action addEvalCommand(CLI::App& app) {
     sub->add_option("--gt", o->gt, "ground-truth trajectory")->required();
     sub->add_option("--out", o->out, "output folder (errors.csv, table.md/csv, summary.json)")->required();
     sub->add_option("--est-format", o->est_format, "tum|kitti (default tum)");
-    sub->add_option("--gt-format", o->gt_format, "tum|kitti (default tum)");
+    sub->add_option("--gt-format", o->gt_format, "tum|kitti|gnss-csv (default tum)");
+    sub->add_option("--gt-columns", o->gt_columns,
+                    "gnss-csv fields, 0-based: time=0,lat=1,lon=2,h=3[,roll=,pitch=,heading=]; "
+                    "lat=3-5 = degrees minutes seconds");
+    sub->add_option("--origin", o->origin, "ENU origin lat,lon,h (default: first GT fix)");
+    sub->add_option("--extrinsic", o->extrinsic,
+                    "pose of the GT body in the LiDAR frame x,y,z,roll,pitch,yaw (m, deg)");
+    sub->add_option("--reliability", o->reliability, "CSV t,radius_m: coverage of the error");
     sub->add_option("--gt-calib", o->gt_calib, "KITTI calib.txt: GT poses into the LiDAR frame");
     sub->add_option("--gt-times", o->gt_times, "KITTI times.txt for the GT poses (else 10 Hz)");
     sub->add_option("--est-calib", o->est_calib, "KITTI calib.txt for the estimate");

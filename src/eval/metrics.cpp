@@ -183,6 +183,37 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
     return r;
 }
 
+ReliabilityStats reliabilityStats(const std::vector<EpochError>& epochs,
+                                  const std::vector<double>& times,
+                                  const std::vector<double>& radius, double max_dt) {
+    ReliabilityStats r;
+    std::vector<double> used;
+    double over = 0.0, under = 0.0;
+    std::size_t n_over = 0, n_under = 0;
+    for (const EpochError& e : epochs) {
+        const auto it = std::lower_bound(times.begin(), times.end(), e.t);
+        std::size_t best = times.size();
+        double best_dt = max_dt;
+        for (auto j : {it - times.begin() - 1, it - times.begin()}) {
+            if (j < 0 || std::size_t(j) >= times.size()) continue;
+            const double dt = std::abs(times[std::size_t(j)] - e.t);
+            if (dt <= best_dt) best = std::size_t(j), best_dt = dt;
+        }
+        if (best == times.size()) continue;
+        const double rad = radius[best];
+        used.push_back(rad);
+        if (rad >= e.error_3d) over += rad - e.error_3d, ++n_over;
+        else under += e.error_3d - rad, ++n_under;
+    }
+    r.epochs = used.size();
+    if (used.empty()) return r;
+    r.coverage = double(n_over) / double(used.size());
+    r.mean_over_m = n_over ? over / double(n_over) : 0.0;
+    r.mean_under_m = n_under ? under / double(n_under) : 0.0;
+    r.radius = statsOf(used);
+    return r;
+}
+
 std::optional<KittiMetric> kittiMetric(const std::vector<Eigen::Isometry3d>& gt,
                                        const std::vector<Eigen::Isometry3d>& est) {
     if (gt.size() != est.size() || gt.size() < 2) return std::nullopt;

@@ -52,6 +52,19 @@ struct EvalResult {
     Eigen::Isometry3d T_gt_est = Eigen::Isometry3d::Identity();  // applied alignment
 };
 
+// Reliability (a radius per epoch, e.g. the paper's C_p sqrt(U)) against the true 3D error:
+// coverage = share of epochs with radius >= error; over / under = mean excess of radius over
+// error where it covers / of error over radius where it does not (paper section 4).
+struct ReliabilityStats {
+    std::size_t epochs = 0;
+    double coverage = 0.0, mean_over_m = 0.0, mean_under_m = 0.0;
+    Stats radius;
+};
+// `radius` is sampled at `times` (sorted); each epoch takes the nearest sample within max_dt.
+ReliabilityStats reliabilityStats(const std::vector<EpochError>& epochs,
+                                  const std::vector<double>& times,
+                                  const std::vector<double>& radius, double max_dt);
+
 // Linear / SLERP interpolation of a trajectory at time t; nullopt when t is outside it or the
 // neighbouring samples are more than max_dt away.
 std::optional<Eigen::Isometry3d> interpolate(const io::Trajectory& tr, double t, double max_dt);
