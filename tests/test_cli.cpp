@@ -100,6 +100,12 @@ TEST(Cli, EvalWritesPaperTablesAndSummary) {
     EXPECT_NEAR(j["paper_2d"]["mean"].get<double>(), 3.0, 1e-6);
     EXPECT_NEAR(j["paper_gradient_2d"].get<double>(), 0.3, 1e-6);  // 3 m over 10 s
     EXPECT_TRUE(j["kitti_t_err_pct"].is_null());                  // 10 m: no 100 m segment
+    // --compare prints one row per folder.
+    const CommandResult c = runCommand("eval --compare " + tmp.file("out") + " " + tmp.file("out"));
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    EXPECT_EQ(std::count(c.out.begin(), c.out.end(), '\n'), 4);
+    EXPECT_NE(c.out.find("| 1.000 | 2.000 | 0.500 | 3.000 |"), std::string::npos) << c.out;
+    EXPECT_EQ(runCommand("eval --compare " + tmp.file("nothing")).exit_code, 2);
 }
 
 TEST(Cli, EvalBadInputsExitTwoWithoutOutput) {

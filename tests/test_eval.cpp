@@ -52,6 +52,19 @@ TEST(Eval, ShiftedEstimateGivesHandDerivedComponents) {
     EXPECT_NEAR(r.paper_gradient_2d, 3.0 / 100.0, 1e-12);
     EXPECT_NEAR(r.error_3d.std, 0.0, 1e-9);
     EXPECT_NEAR(r.ate_rmse_m, std::sqrt(5.25), 1e-9);
+    EXPECT_NEAR(r.rpe_trans_rmse_m, 0.0, 1e-9);  // a constant offset has no relative error
+}
+
+TEST(Eval, RelativePoseErrorOfAStretchedTrack) {
+    // Each 0.1 s step of the estimate is 1 cm longer than the truth's: RPE 1 cm, 0 deg.
+    const io::Trajectory gt = straightEast(10.0);
+    io::Trajectory est = gt;
+    for (std::size_t i = 0; i < est.size(); ++i) est[i].T.translation().x() *= 1.1;
+    eval::EvalConfig cfg;
+    cfg.alignment = eval::Alignment::None;
+    const eval::EvalResult r = eval::evaluate(est, gt, cfg);
+    EXPECT_NEAR(r.rpe_trans_rmse_m, 0.01, 1e-9);
+    EXPECT_NEAR(r.rpe_rot_rmse_deg, 0.0, 1e-9);
 }
 
 TEST(Eval, InitialAlignmentRemovesStartPoseAndHeadingOnly) {

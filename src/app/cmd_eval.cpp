@@ -29,7 +29,57 @@ struct EvalOptions {
     double max_dt = 0.5;
     std::string gt_columns = "time=0,lat=1,lon=2,h=3";
     std::string origin, extrinsic, reliability;
+    std::vector<std::string> compare;
 };
+
+std::string fmt(double v, int prec = 2) {
+    std::ostringstream ss;
+    ss << std::fixed << std::setprecision(prec) << v;
+    return ss.str();
+}
+
+// `--compare RUN...`: one table across finished eval folders (their summary.json).
+int runCompare(const std::vector<std::string>& runs) {
+    struct Col {
+        const char* title;
+        const char* key;
+        const char* field;
+    };
+    const std::vector<Col> cols = {
+        {"lateral", "lateral", "mean"},   {"longitudinal", "longitudinal", "mean"},
+        {"altitude", "altitude", "mean"}, {"2D paper", "paper_2d", "mean"},
+        {"2D eucl.", "horizontal", "mean"}, {"3D paper", "paper_3d", "mean"},
+        {"3D eucl.", "error_3d", "mean"}, {"reliability", "reliability", "mean"},
+        {"coverage", "coverage", nullptr}, {"ATE RMSE", "ate_rmse_m", nullptr}};
+    std::vector<nlohmann::json> js;
+    for (const std::string& run : runs) {
+        const std::string path = run + "/summary.json";
+        std::ifstream f(path);
+        if (!f) throw Error(path, "no summary.json (not an eval output folder?)");
+        try {
+            js.push_back(nlohmann::json::parse(f));
+        } catch (const std::exception&) {
+            throw Error(path, "not valid JSON");
+        }
+    }
+    std::cout << "| run | epochs |";
+    for (const Col& c : cols) std::cout << ' ' << c.title << " |";
+    std::cout << "\n|---|---:|";
+    for (std::size_t i = 0; i < cols.size(); ++i) std::cout << "---:|";
+    std::cout << '\n';
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+        const nlohmann::json& j = js[k];
+        std::cout << "| " << runs[k] << " | " << j.value("epochs", 0) << " |";
+        for (const Col& c : cols) {
+            const nlohmann::json* v = j.contains(c.key) ? &j[c.key] : nullptr;
+            if (v && c.field && v->is_object() && v->contains(c.field)) v = &(*v)[c.field];
+            if (v && v->is_number()) std::cout << ' ' << fmt(v->get<double>(), 3) << " |";
+            else std::cout << " n/a |";
+        }
+        std::cout << '\n';
+    }
+    return 0;
+}
 
 std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t n) {
     const std::vector<double> v = parseNumberList(option, text);
@@ -88,13 +138,11 @@ nlohmann::ordered_json statsJson(const eval::Stats& s) {
     return {{"mean", s.mean}, {"std", s.std}, {"rmse", s.rmse}, {"max", s.max}};
 }
 
-std::string fmt(double v, int prec = 2) {
-    std::ostringstream ss;
-    ss << std::fixed << std::setprecision(prec) << v;
-    return ss.str();
-}
 
 int runEval(const EvalOptions& o) {
+    if (!o.compare.empty()) return runCompare(o.compare);
+    if (o.estimate.empty()) throw Error("--estimate", "is required (or use --compare RUN...)");
+    if (o.gt.empty()) throw Error("--gt", "is required");
     if (o.out.empty()) throw Error("--out", "is required");
     eval::EvalConfig cfg;
     cfg.alignment = eval::alignmentFromString(o.align);
@@ -181,6 +229,8 @@ int runEval(const EvalOptions& o) {
         j["reliability_mean_under_m"] = rel->mean_under_m;
     }
     j["ate_rmse_m"] = r.ate_rmse_m;
+    j["rpe_trans_rmse_m"] = r.rpe_trans_rmse_m;
+    j["rpe_rot_rmse_deg"] = r.rpe_rot_rmse_deg;
     j["kitti_t_err_pct"] = r.kitti_t_err_pct ? nlohmann::ordered_json(*r.kitti_t_err_pct) : nullptr;
     j["kitti_r_err_deg_per_100m"] =
         r.kitti_r_err_deg_per_100m ? nlohmann::ordered_json(*r.kitti_r_err_deg_per_100m) : nullptr;
@@ -198,9 +248,10 @@ int runEval(const EvalOptions& o) {
 Action addEvalCommand(CLI::App& app) {
     auto o = std::make_shared<EvalOptions>();
     CLI::App* sub = app.add_subcommand("eval", "Errors of a trajectory against ground truth (ENU)");
-    sub->add_option("--estimate", o->estimate, "estimated trajectory")->required();
-    sub->add_option("--gt", o->gt, "ground-truth trajectory")->required();
-    sub->add_option("--out", o->out, "output folder (errors.csv, table.md/csv, summary.json)")->required();
+    sub->add_option("--estimate", o->estimate, "estimated trajectory");
+    sub->add_option("--gt", o->gt, "ground-truth trajectory");
+    sub->add_option("--out", o->out, "output folder (errors.csv, table.md/csv, summary.json)");
+    sub->add_option("--compare", o->compare, "print one table across eval output folders");
     sub->add_option("--est-format", o->est_format, "tum|kitti (default tum)");
     sub->add_option("--gt-format", o->gt_format, "tum|kitti|gnss-csv (default tum)");
     sub->add_option("--gt-columns", o->gt_columns,

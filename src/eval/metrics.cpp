@@ -176,6 +176,20 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
         r.paper_gradient_3d = r.paper_3d.mean / r.duration_s;
     }
     r.ate_rmse_m = r.error_3d.rmse;
+    {
+        double st = 0.0, sr = 0.0;
+        for (std::size_t i = 0; i + 1 < E.size(); ++i) {
+            const Eigen::Isometry3d dg = G[i].inverse() * G[i + 1];
+            const Eigen::Isometry3d de = E[i].inverse() * E[i + 1];
+            const Eigen::Isometry3d err = dg.inverse() * de;
+            st += err.translation().squaredNorm();
+            const double a = rotationError(err, Eigen::Isometry3d::Identity());
+            sr += a * a;
+        }
+        const double n = double(E.size() - 1);
+        r.rpe_trans_rmse_m = std::sqrt(st / n);
+        r.rpe_rot_rmse_deg = rad2deg(std::sqrt(sr / n));
+    }
     if (const auto k = kittiMetric(G, E)) {
         r.kitti_t_err_pct = k->t_err_pct;
         r.kitti_r_err_deg_per_100m = k->r_err_deg_per_100m;

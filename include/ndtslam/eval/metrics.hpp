@@ -48,6 +48,8 @@ struct EvalResult {
     double gradient_2d = 0.0, gradient_3d = 0.0;              // Euclidean mean / duration
     double paper_gradient_2d = 0.0, paper_gradient_3d = 0.0;  // paper mean / duration
     double ate_rmse_m = 0.0;
+    // Relative pose error between consecutive epochs (evo rpe, delta 1 frame, RMSE).
+    double rpe_trans_rmse_m = 0.0, rpe_rot_rmse_deg = 0.0;
     std::optional<double> kitti_t_err_pct, kitti_r_err_deg_per_100m;
     Eigen::Isometry3d T_gt_est = Eigen::Isometry3d::Identity();  // applied alignment
 };
