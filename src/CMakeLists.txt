@@ -6,7 +6,7 @@ target_link_libraries(ndtslam_core PUBLIC Eigen3::Eigen)
 ndtslam_target_options(ndtslam_core)
 
 # PCL stays private to io: nothing that links ndtslam_io sees PCL headers.
-add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp)
+add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp io/sequence.cpp)
 target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES} ${GeographicLib_LIBRARIES})
 target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 target_compile_definitions(ndtslam_io PRIVATE ${PCL_DEFINITIONS})
@@ -20,9 +20,18 @@ add_library(ndtslam_eval STATIC eval/metrics.cpp)
 target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
 ndtslam_target_options(ndtslam_eval)
 
-add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/output.cpp)
+add_library(ndtslam_uncertainty STATIC uncertainty/paper_model.cpp)
+target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
+ndtslam_target_options(ndtslam_uncertainty)
+
+add_library(ndtslam_odometry STATIC odometry/odometry.cpp)
+target_link_libraries(ndtslam_odometry PUBLIC ndtslam_uncertainty ndtslam_ndt ndtslam_core)
+ndtslam_target_options(ndtslam_odometry)
+
+add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
+               app/output.cpp app/progress.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval CLI11::CLI11
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_cli)

@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "ndtslam/core/se3.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
 #include "test_util.hpp"
 
 using namespace ndtslam;
@@ -175,4 +177,54 @@ TEST(Cli, EvalAgainstGnssLogInEnu) {
     EXPECT_NEAR(j["altitude"]["mean"].get<double>(), 1.0, 1e-6);
     EXPECT_NEAR(j["horizontal"]["mean"].get<double>(), 0.0, 1e-6);
     EXPECT_GT(j["epochs"].get<int>(), 400);
+}
+
+TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
+    TempDir tmp;
+    const std::string out = tmp.file("run");
+    const CommandResult r = runCommand("run " + dataPath("kitti00/seq") + " --count 8 --quiet --out " + out);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet
+    EXPECT_EQ(listFiles(out), (std::vector<std::string>{"loops.csv", "map.pcd", "odometry.tum", "reliability.csv",
+                                                        "run.json", "trajectory.kitti", "trajectory.tum"}));
+    const io::Trajectory t = io::readTum(out + "/trajectory.tum");
+    ASSERT_EQ(t.size(), 8u);
+    EXPECT_LT(t[0].T.translation().norm(), 1e-9);  // world = first scan's frame
+    EXPECT_GT(t[7].T.translation().x(), 4.0);       // ~0.8 m per scan forward
+    std::ifstream f(out + "/run.json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["scans"].get<int>(), 8);
+    EXPECT_EQ(j["config"]["mode"].get<std::string>(), "default");
+    for (const char* k : {"keyframes", "loops_accepted", "time_s", "scans_per_s", "stage_ms"})
+        EXPECT_TRUE(j.contains(k)) << k;
+    EXPECT_GT(io::readPointCloud(out + "/map.pcd").size(), 1000u);
+    // The evaluation of it against KITTI ground truth runs from the same folder.
+    const std::string seq = dataPath("kitti00/seq");
+    const CommandResult e = runCommand("eval --estimate " + out + "/trajectory.tum --gt " + seq +
+                                       "/poses.txt --gt-format kitti --gt-calib " + seq + "/calib.txt --gt-times " +
+                                       seq + "/times.txt --align none --out " + tmp.file("eval"));
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+}
+
+TEST(Cli, RunBadInputsExitTwoWithoutOutput) {
+    TempDir tmp;
+    const std::string out = tmp.file("run");
+    std::filesystem::create_directory(tmp.file("empty"));
+    std::filesystem::create_directories(tmp.file("broken/velodyne"));
+    writeFile(tmp.file("broken/velodyne/000000.bin"), std::string(13, 'x'));
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"run " + tmp.file("missing") + " --out " + out, "no such file or folder"},
+        {"run " + tmp.file("empty") + " --out " + out, "contains no .pcd"},
+        {"run " + tmp.file("broken") + " --out " + out, "000000.bin"},
+        {"run " + dataPath("kitti00/seq") + " --mode fast --out " + out, "unknown mode 'fast'"},
+        {"run " + dataPath("kitti00/seq") + " --start 99 --out " + out, "--start"},
+        {"run " + dataPath("kitti00/seq") + " --deskew maybe --out " + out, "--deskew"},
+    };
+    for (const auto& [args, needle] : cases) {
+        const CommandResult r = runCommand(args + " --quiet");
+        EXPECT_EQ(r.exit_code, 2) << args;
+        EXPECT_NE(r.err.find(needle), std::string::npos) << args << " -> " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_FALSE(std::filesystem::exists(out)) << args;
+    }
 }

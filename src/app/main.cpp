@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", "ndtslam 0.1.0");
     ndtslam::app::Action reg = ndtslam::app::addRegisterCommand(app);
     ndtslam::app::Action ev = ndtslam::app::addEvalCommand(app);
+    ndtslam::app::Action run = ndtslam::app::addRunCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
     try {
         if (app.got_subcommand("register")) return reg();
         if (app.got_subcommand("eval")) return ev();
+        if (app.got_subcommand("run")) return run();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;

@@ -1,0 +1,95 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ndtslam/core/point_cloud.hpp"
+#include "ndtslam/ndt/registration.hpp"
+#include "ndtslam/uncertainty/paper_model.hpp"
+
+namespace ndtslam::odometry {
+
+enum class Mode {
+    Paper,    // the seed paper: scan-to-scan, previous scan as reference, every scan a node
+    Default,  // scan-to-local-map of recent keyframes
+};
+Mode modeFromString(const std::string& s);  // throws Error
+std::string toString(Mode m);
+
+struct OdometryConfig {
+    Mode mode = Mode::Default;
+    // Preprocessing (sensor frame).
+    double min_range = 1.0, max_range = 100.0;
+    Eigen::Vector3d ego_box_half = Eigen::Vector3d(2.5, 1.2, 2.0);  // removed around the sensor
+    bool remove_ego = true;
+    double voxel = 0.2;  // scan downsampling (m), 0 = off
+    // KITTI's HDL-64E scans carry a known vertical-angle bias: each point is rotated upwards
+    // by this angle about the horizontal axis normal to its azimuth (0.22 deg is the value
+    // KITTI users apply; 0 = off).
+    double vertical_correction_deg = 0.0;
+    // Motion-distortion correction with the constant-velocity estimate, for scans without
+    // per-point times: each point's time within the sweep from its azimuth (a spinning sensor,
+    // one revolution a scan). +1 / -1: time grows with / against the azimuth; 0 = off.
+    int deskew_azimuth = 0;
+    // Registration.
+    ndt::NdtConfig ndt;
+    std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
+    std::vector<double> first_resolutions = {4.0, 2.0, 1.0};  // first step: no motion estimate
+    // Keyframes and local map (default mode).
+    double keyframe_distance = 1.0;   // m
+    double keyframe_angle_deg = 10.0;
+    int local_map_keyframes = 20;
+    double map_voxel = 0.2;  // local map downsampling (m)
+    uncertainty::PaperModelConfig paper;
+    // The preset of each mode (the paper's: PCL-equivalent radius search, resolution 2 m,
+    // PCL's default epsilon and step).
+    static OdometryConfig forMode(Mode m);
+};
+
+struct OdometryStep {
+    double t = 0.0;
+    Eigen::Isometry3d T_world_sensor = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d T_prev_curr = Eigen::Isometry3d::Identity();  // relative motion (edge)
+    ndt::RegistrationResult registration;  // of this scan's match (empty for the first scan)
+    uncertainty::PaperUncertainty uncertainty;
+    bool keyframe = false;
+    std::size_t points = 0;  // after preprocessing
+    double preprocess_ms = 0.0, register_ms = 0.0, map_ms = 0.0;
+};
+
+// Undistorts a scan taken while moving by `motion` (pose of the sweep end in the sweep start
+// frame): point i, taken at fraction s_i of the sweep, is moved by exp((s_i - 0.5) log(motion)),
+// i.e. into the frame of the sweep middle. s_i from the azimuth when `times` is empty.
+PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int azimuth_sign,
+                  const std::vector<float>& times = {});
+
+// Drops NaN, crops range, removes the ego-vehicle box and voxel-downsamples (sensor frame).
+PointCloud preprocess(const PointCloud& scan, const OdometryConfig& config);
+
+class Odometry {
+public:
+    explicit Odometry(const OdometryConfig& config);
+    ~Odometry();
+    OdometryStep process(double t, const PointCloud& scan);
+    const OdometryConfig& config() const { return config_; }
+    // Keyframe scans (preprocessed, sensor frame) and their poses, for the map.
+    const std::vector<std::pair<Eigen::Isometry3d, std::shared_ptr<const PointCloud>>>& keyframes() const {
+        return keyframes_;
+    }
+
+private:
+    void rebuildLocalMap();
+    OdometryConfig config_;
+    std::vector<std::pair<Eigen::Isometry3d, std::shared_ptr<const PointCloud>>> keyframes_;
+    std::unique_ptr<ndt::Registration> fine_;  // target = local map (default) / previous scan
+    PointCloud previous_;                       // paper mode
+    Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // last T_prev_curr
+    Eigen::Isometry3d last_keyframe_pose_ = Eigen::Isometry3d::Identity();
+    PointCloud local_map_;
+    std::size_t steps_ = 0;
+};
+
+}  // namespace ndtslam::odometry

@@ -1,0 +1,204 @@
+// `ndtslam run INPUT --out DIR`: LiDAR odometry over a sequence (the graph comes next).
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/io/sequence.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/odometry/odometry.hpp"
+#include "output.hpp"
+#include "progress.hpp"
+
+namespace ndtslam::app {
+
+namespace {
+
+struct RunOptions {
+    std::string input, out;
+    std::string mode = "default";
+    long start = 0, count = -1;
+    int threads = 1;
+    bool quiet = false;
+    double map_voxel = 0.2;
+    double vertical_correction = 0.0;
+    std::string deskew = "off";
+};
+
+std::string tumLine(double t, const Eigen::Isometry3d& T) {
+    std::ostringstream ss;
+    ss << std::fixed << std::setprecision(9);
+    const Eigen::Quaterniond q(T.linear());
+    const Eigen::Vector3d p = T.translation();
+    ss << t << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' '
+       << q.z() << ' ' << q.w() << '\n';
+    return ss.str();
+}
+
+std::string kittiLine(const Eigen::Isometry3d& T) {
+    std::ostringstream ss;
+    ss << std::setprecision(9);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) ss << T.matrix()(r, c) << (r == 2 && c == 3 ? '\n' : ' ');
+    return ss.str();
+}
+
+nlohmann::ordered_json configJson(const odometry::OdometryConfig& c) {
+    nlohmann::ordered_json j;
+    j["mode"] = odometry::toString(c.mode);
+    j["min_range"] = c.min_range;
+    j["max_range"] = c.max_range;
+    j["remove_ego"] = c.remove_ego;
+    j["ego_box_half"] = {c.ego_box_half.x(), c.ego_box_half.y(), c.ego_box_half.z()};
+    j["voxel"] = c.voxel;
+    j["vertical_correction_deg"] = c.vertical_correction_deg;
+    j["deskew"] = c.deskew_azimuth == 0 ? "off" : (c.deskew_azimuth < 0 ? "cw" : "ccw");
+    j["resolutions"] = c.resolutions;
+    j["first_resolutions"] = c.first_resolutions;
+    j["neighbors"] = ndt::toString(c.ndt.neighbors);
+    j["transformation_epsilon"] = c.ndt.transformation_epsilon;
+    j["step_size"] = c.ndt.step_size;
+    j["max_iterations"] = c.ndt.max_iterations;
+    j["outlier_ratio"] = c.ndt.outlier_ratio;
+    j["min_eigen_ratio"] = c.ndt.min_eigen_ratio;
+    j["num_threads"] = c.ndt.num_threads;
+    j["keyframe_distance"] = c.keyframe_distance;
+    j["keyframe_angle_deg"] = c.keyframe_angle_deg;
+    j["local_map_keyframes"] = c.local_map_keyframes;
+    j["map_voxel"] = c.map_voxel;
+    j["paper"] = {{"C_t", c.paper.C_t}, {"C_N", c.paper.C_N}, {"C_p", c.paper.C_p},
+                  {"C_r", c.paper.C_r}, {"machine_time", c.paper.machine_time}};
+    return j;
+}
+
+int runRun(const RunOptions& o) {
+    const auto t_start = std::chrono::steady_clock::now();
+    odometry::OdometryConfig cfg = odometry::OdometryConfig::forMode(odometry::modeFromString(o.mode));
+    if (o.threads < 1) throw Error("--threads", "must be at least 1");
+    cfg.ndt.num_threads = o.threads;
+    if (!(std::abs(o.vertical_correction) < 5.0)) throw Error("--vertical-correction", "must be within +-5 deg");
+    cfg.vertical_correction_deg = o.vertical_correction;
+    if (o.deskew == "cw") cfg.deskew_azimuth = -1;
+    else if (o.deskew == "ccw") cfg.deskew_azimuth = 1;
+    else if (o.deskew != "off") throw Error("--deskew", "expected off, cw or ccw, got '" + o.deskew + "'");
+    if (o.start < 0) throw Error("--start", "must be >= 0");
+    if (!(o.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
+    auto seq = io::openSequence(o.input);
+    for (const auto& w : seq->warnings)
+        if (!o.quiet) std::cerr << "ndtslam: warning: " << w << "\n";
+    const std::size_t first = std::size_t(o.start);
+    if (first >= seq->size())
+        throw Error("--start", std::to_string(o.start) + " is past the last of " +
+                                   std::to_string(seq->size()) + " scans");
+    const std::size_t last = o.count < 0 ? seq->size() : std::min(seq->size(), first + std::size_t(o.count));
+    if (last <= first) throw Error("--count", "selects no scans");
+
+    odometry::Odometry odo(cfg);
+    std::ostringstream tum, kitti, rel;
+    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction\n";
+    rel << std::setprecision(9);
+    Progress progress(last - first, o.quiet);
+    double load_ms = 0, pre_ms = 0, reg_ms = 0, map_ms = 0;
+    std::size_t keyframes = 0;
+    for (std::size_t i = first; i < last; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const PointCloud scan = seq->load(i);
+        load_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        odometry::OdometryStep s;
+        try {
+            s = odo.process(seq->time(i), scan);
+        } catch (const Error& e) {
+            throw Error(seq->name(i), e.problem());
+        }
+        pre_ms += s.preprocess_ms;
+        reg_ms += s.register_ms;
+        map_ms += s.map_ms;
+        keyframes += s.keyframe ? 1 : 0;
+        tum << tumLine(s.t, s.T_world_sensor);
+        kitti << kittiLine(s.T_world_sensor);
+        const auto& u = s.uncertainty;
+        rel << s.t << ',' << u.U_delta << ',' << u.U_t << ',' << u.U_N << ',' << u.U << ','
+            << u.reliability_m << ",," << s.registration.iterations << ','
+            << (i == first || s.registration.converged ? 1 : 0) << ',' << s.registration.nvtl << ','
+            << s.registration.matched_fraction << '\n';
+        progress.update(i - first + 1);
+    }
+    progress.finish();
+    // Global map from the keyframe poses, voxelized.
+    const auto t_out = std::chrono::steady_clock::now();
+    PointCloud map;
+    for (const auto& [T, cloud] : odo.keyframes()) {
+        const PointCloud w = transformed(*cloud, T);
+        map.points.insert(map.points.end(), w.points.begin(), w.points.end());
+    }
+    map = voxelDownsample(map, o.map_voxel);
+    const std::size_t scans = last - first;
+    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    nlohmann::ordered_json j;
+    j["input"] = o.input;
+    j["config"] = configJson(cfg);
+    j["scans"] = scans;
+    j["keyframes"] = keyframes;
+    j["loops_accepted"] = 0;
+    j["map_points"] = map.size();
+    j["time_s"] = time_s;
+    j["scans_per_s"] = double(scans) / time_s;
+    j["stage_ms"] = {{"load", load_ms / scans}, {"preprocess", pre_ms / scans},
+                     {"register", reg_ms / scans}, {"local_map", map_ms / scans}};
+    j["graph"] = "not yet: trajectory.* equal the odometry";
+
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (!std::filesystem::is_directory(o.out, ec)) throw Error(o.out, "cannot create output folder");
+    const std::string staged = o.out + "/.map.pcd.staged";
+    io::writePcd(staged, map);
+    try {
+        writeAll(o.out, {{"odometry.tum", tum.str()},
+                         {"trajectory.tum", tum.str()},
+                         {"trajectory.kitti", kitti.str()},
+                         {"reliability.csv", rel.str()},
+                         {"loops.csv", "from,to,accepted,score\n"},
+                         {"run.json", j.dump(2) + "\n"}});
+    } catch (...) {
+        std::filesystem::remove(staged, ec);
+        throw;
+    }
+    std::filesystem::rename(staged, o.out + "/map.pcd", ec);
+    if (ec) throw Error(o.out + "/map.pcd", "cannot move into place");
+    (void)t_out;
+    if (!o.quiet)
+        std::cerr << "ndtslam run: " << scans << " scans, " << keyframes << " keyframes, "
+                  << std::fixed << std::setprecision(1) << double(scans) / time_s
+                  << " scans/s -> " << o.out << "\n";
+    return 0;
+}
+
+}  // namespace
+
+Action addRunCommand(CLI::App& app) {
+    auto o = std::make_shared<RunOptions>();
+    CLI::App* sub = app.add_subcommand("run", "LiDAR odometry over a sequence of scans");
+    sub->add_option("INPUT", o->input, "folder: KITTI layout or *.pcd/*.ply/*.bin")->required();
+    sub->add_option("--out", o->out, "output folder")->required();
+    sub->add_option("--mode", o->mode, "paper (scan-to-scan, as the paper) | default (scan-to-map)");
+    sub->add_option("--start", o->start, "first scan index (default 0)");
+    sub->add_option("--count", o->count, "number of scans (default all)");
+    sub->add_option("--threads", o->threads, "worker threads for NDT");
+    sub->add_option("--map-voxel", o->map_voxel, "voxel of the saved map.pcd in m (default 0.2)");
+    sub->add_option("--vertical-correction", o->vertical_correction,
+                    "deg: lift each point's elevation angle (KITTI HDL-64E: 0.22)");
+    sub->add_option("--deskew", o->deskew,
+                    "off | cw | ccw: undistort with the constant-velocity motion, point times "
+                    "from the azimuth of a sensor spinning clockwise / counter-clockwise seen "
+                    "from above (KITTI's HDL-64E: cw)");
+    sub->add_flag("--quiet", o->quiet, "no progress or summary on stderr");
+    return [o] { return runRun(*o); };
+}
+
+}  // namespace ndtslam::app

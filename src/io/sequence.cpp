@@ -1,0 +1,98 @@
+#include "ndtslam/io/sequence.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+
+namespace ndtslam::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class FolderSequence : public ScanSequence {
+public:
+    std::vector<std::string> files;
+    std::vector<double> times;
+    std::size_t size() const override { return files.size(); }
+    double time(std::size_t i) const override { return times[i]; }
+    std::string name(std::size_t i) const override { return files[i]; }
+    PointCloud load(std::size_t i) const override { return readPointCloud(files[i]); }
+};
+
+std::vector<double> readTimes(const std::string& path) {
+    std::ifstream f(path);
+    if (!f) throw Error(path, "cannot open");
+    std::vector<double> t;
+    std::string line;
+    for (int no = 1; std::getline(f, line); ++no) {
+        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        char* end = nullptr;
+        const double v = std::strtod(line.c_str(), &end);
+        if (end == line.c_str() || !std::isfinite(v))
+            throw Error(path + ":" + std::to_string(no), "expected a time in seconds");
+        if (!t.empty() && !(v > t.back()))
+            throw Error(path + ":" + std::to_string(no), "times must increase strictly");
+        t.push_back(v);
+    }
+    return t;
+}
+
+}  // namespace
+
+std::unique_ptr<ScanSequence> openSequence(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw Error(path, "no such file or folder");
+    if (!fs::is_directory(path, ec))
+        throw Error(path, "expected a folder of scans (KITTI layout or *.pcd/*.ply/*.bin)");
+    auto seq = std::make_unique<FolderSequence>();
+    std::string dir = path;
+    if (fs::is_directory(fs::path(path) / "velodyne", ec)) dir = (fs::path(path) / "velodyne").string();
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+        if (!e.is_regular_file()) continue;
+        std::string ext = e.path().extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+        if (ext == ".pcd" || ext == ".ply" || ext == ".bin") seq->files.push_back(e.path().string());
+    }
+    std::sort(seq->files.begin(), seq->files.end());
+    if (seq->files.empty()) throw Error(path, "contains no .pcd, .ply or .bin scans");
+    const fs::path times_file = fs::path(path) / "times.txt";
+    if (fs::exists(times_file, ec)) {
+        seq->times = readTimes(times_file.string());
+        if (seq->times.size() < seq->files.size())
+            throw Error(times_file.string(), "has " + std::to_string(seq->times.size()) +
+                                                 " times for " + std::to_string(seq->files.size()) + " scans");
+        seq->times.resize(seq->files.size());
+        return seq;
+    }
+    // Times in the file names?
+    std::vector<double> stamps;
+    for (const auto& f : seq->files) {
+        const std::string stem = fs::path(f).stem().string();
+        char* end = nullptr;
+        const double v = std::strtod(stem.c_str(), &end);
+        if (end == stem.c_str() || *end != '\0' || !std::isfinite(v)) break;
+        stamps.push_back(v);
+    }
+    bool named = stamps.size() == seq->files.size() && stamps.size() > 1;
+    if (named) {
+        if (stamps.front() > 1e12)
+            for (double& s : stamps) s *= 1e-9;  // nanoseconds (ROS-style names)
+        // KITTI-style frame numbers (000000, 000001, ...) are indices, not times.
+        const bool indices = stamps.front() == 0.0 && stamps.back() == double(stamps.size() - 1);
+        for (std::size_t i = 1; i < stamps.size() && named; ++i) named = stamps[i] > stamps[i - 1];
+        if (named && !indices) {
+            seq->times = stamps;
+            return seq;
+        }
+    }
+    for (std::size_t i = 0; i < seq->files.size(); ++i) seq->times.push_back(0.1 * double(i));
+    seq->warnings.push_back(path + ": no times.txt and no times in the file names; assuming 10 Hz");
+    return seq;
+}
+
+}  // namespace ndtslam::io

@@ -1,0 +1,165 @@
+// LiDAR odometry: the paper's scan-to-scan NDT (section 2) and a scan-to-local-map default.
+#include "ndtslam/odometry/odometry.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "ndtslam/core/error.hpp"
+
+namespace ndtslam::odometry {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
+
+Mode modeFromString(const std::string& s) {
+    if (s == "paper") return Mode::Paper;
+    if (s == "default") return Mode::Default;
+    throw Error("--mode", "unknown mode '" + s + "' (expected paper or default)");
+}
+std::string toString(Mode m) { return m == Mode::Paper ? "paper" : "default"; }
+
+OdometryConfig OdometryConfig::forMode(Mode m) {
+    OdometryConfig c;
+    c.mode = m;
+    if (m == Mode::Paper) {
+        c.ndt.neighbors = ndt::NeighborSearch::Radius;  // PCL's NDT
+        c.ndt.transformation_epsilon = 0.01;            // PCL's defaults
+        c.ndt.step_size = 0.1;
+        c.resolutions = {2.0};
+        c.first_resolutions = {2.0};
+    } else {
+        c.ndt.transformation_epsilon = 1e-3;
+    }
+    return c;
+}
+
+PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int azimuth_sign,
+                  const std::vector<float>& times) {
+    const Eigen::Vector3d w = logSO3(motion.linear());
+    const Eigen::Vector3d v = motion.translation();
+    PointCloud out = scan;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const Eigen::Vector3d p = out.points[i].cast<double>();
+        double s = 0.5;
+        if (!times.empty()) s = times[i];
+        else s = 0.5 * (azimuth_sign * std::atan2(p.y(), p.x()) / kPi + 1.0);
+        const double a = s - 0.5;
+        // First-order screw interpolation: small per-sweep motion (<= a few deg, a few m).
+        out.points[i] = (expSO3(a * w) * p + a * v).cast<float>();
+    }
+    return out;
+}
+
+PointCloud preprocess(const PointCloud& scan, const OdometryConfig& c) {
+    PointCloud p = scan;
+    dropNonFinite(p);
+    cropRange(p, c.min_range, c.max_range);
+    if (c.vertical_correction_deg != 0.0) {
+        const double a = deg2rad(c.vertical_correction_deg);
+        for (auto& q : p.points) {
+            const Eigen::Vector3d v = q.cast<double>();
+            const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(v);  // horizontal, normal to azimuth
+            if (axis.norm() < 1e-9) continue;
+            // Rotating about z x v by -a lifts v (right hand: positive about z x v lowers it).
+            q = (Eigen::AngleAxisd(-a, axis.normalized()) * v).cast<float>();
+        }
+    }
+    if (c.remove_ego) {
+        PointCloud kept;
+        kept.reserve(p.size(), p.hasIntensity());
+        const Eigen::Vector3f h = c.ego_box_half.cast<float>();
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            const Eigen::Vector3f& q = p.points[i];
+            if (std::abs(q.x()) <= h.x() && std::abs(q.y()) <= h.y() && std::abs(q.z()) <= h.z())
+                continue;
+            kept.points.push_back(q);
+            if (p.hasIntensity()) kept.intensity.push_back(p.intensity[i]);
+        }
+        p = std::move(kept);
+    }
+    return voxelDownsample(p, c.voxel);
+}
+
+Odometry::Odometry(const OdometryConfig& config) : config_(config) {
+    if (config.resolutions.empty() || config.first_resolutions.empty())
+        throw Error("resolutions", "need at least one NDT resolution");
+    if (!(config.max_range > config.min_range)) throw Error("max_range", "must exceed min_range");
+    if (config.local_map_keyframes < 1) throw Error("local_map_keyframes", "must be at least 1");
+}
+Odometry::~Odometry() = default;
+
+void Odometry::rebuildLocalMap() {
+    PointCloud all;
+    const std::size_t n = keyframes_.size(), k = std::size_t(config_.local_map_keyframes);
+    for (std::size_t i = n > k ? n - k : 0; i < n; ++i) {
+        const PointCloud w = transformed(*keyframes_[i].second, keyframes_[i].first);
+        all.points.insert(all.points.end(), w.points.begin(), w.points.end());
+    }
+    local_map_ = voxelDownsample(all, config_.map_voxel);
+}
+
+OdometryStep Odometry::process(double t, const PointCloud& scan) {
+    OdometryStep s;
+    s.t = t;
+    auto t0 = Clock::now();
+    PointCloud pre = preprocess(scan, config_);
+    // Constant-velocity deskew once a velocity exists (after the second scan).
+    if (config_.deskew_azimuth != 0 && steps_ >= 2) pre = deskew(pre, velocity_, config_.deskew_azimuth);
+    auto cloud = std::make_shared<const PointCloud>(std::move(pre));
+    s.points = cloud->size();
+    s.preprocess_ms = msSince(t0);
+    if (cloud->size() < 10) throw Error("scan at t=" + std::to_string(t), "fewer than 10 points after preprocessing");
+
+    if (steps_ == 0) {  // the first scan defines the world frame
+        s.keyframe = true;
+        keyframes_.push_back({Eigen::Isometry3d::Identity(), cloud});
+        last_keyframe_pose_ = Eigen::Isometry3d::Identity();
+        if (config_.mode == Mode::Paper) previous_ = *cloud;
+        else rebuildLocalMap();
+        ++steps_;
+        return s;
+    }
+    const std::vector<double>& res = steps_ == 1 ? config_.first_resolutions : config_.resolutions;
+    t0 = Clock::now();
+    ndt::NdtConfig nc = config_.ndt;
+    if (config_.mode == Mode::Paper) {
+        // Reference = previous scan, input = current scan, guess = constant velocity.
+        s.registration = ndt::alignMultiResolution(*cloud, previous_, velocity_, nc, res);
+        s.T_prev_curr = s.registration.T_target_source;
+        s.T_world_sensor = last_pose_ * s.T_prev_curr;
+        s.keyframe = true;
+        previous_ = *cloud;
+    } else {
+        const Eigen::Isometry3d guess = last_pose_ * velocity_;
+        s.registration = ndt::alignMultiResolution(*cloud, local_map_, guess, nc, res);
+        s.T_world_sensor = s.registration.T_target_source;
+        s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
+    }
+    s.register_ms = msSince(t0);
+    s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
+    velocity_ = s.T_prev_curr;
+    last_pose_ = s.T_world_sensor;
+
+    if (config_.mode == Mode::Default) {
+        const Eigen::Isometry3d d = last_keyframe_pose_.inverse() * s.T_world_sensor;
+        const double angle = rad2deg(Eigen::AngleAxisd(d.linear()).angle());
+        if (d.translation().norm() >= config_.keyframe_distance || angle >= config_.keyframe_angle_deg) {
+            s.keyframe = true;
+            keyframes_.push_back({s.T_world_sensor, cloud});
+            last_keyframe_pose_ = s.T_world_sensor;
+            t0 = Clock::now();
+            rebuildLocalMap();
+            s.map_ms = msSince(t0);
+        }
+    } else {
+        keyframes_.push_back({s.T_world_sensor, cloud});
+    }
+    ++steps_;
+    return s;
+}
+
+}  // namespace ndtslam::odometry

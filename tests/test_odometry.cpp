@@ -1,0 +1,160 @@
+// Odometry, the paper's uncertainty model and preprocessing against hand-derived values and
+// KITTI ground truth.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/eval/metrics.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/io/sequence.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/odometry/odometry.hpp"
+#include "ndtslam/uncertainty/paper_model.hpp"
+#include "test_util.hpp"
+
+using namespace ndtslam;
+using namespace ndtslam::test;
+
+TEST(PaperUncertainty, Equations4To10) {
+    ndt::RegistrationResult r;
+    r.mean_residual_m = 0.3;  // eq 4
+    r.iterations = 10;
+    r.num_source_points = 20000;
+    r.time_s = 0.05;
+    uncertainty::PaperModelConfig c;
+    c.C_t = 2.0, c.C_N = 0.01, c.C_p = 1.5, c.C_r = 0.1;
+    c.machine_time = true;
+    const auto u = uncertainty::paperUncertainty(r, c);
+    EXPECT_DOUBLE_EQ(u.U_delta, 0.3);
+    EXPECT_DOUBLE_EQ(u.U_t, 2.0 * 0.05);  // eq 5
+    EXPECT_DOUBLE_EQ(u.U_N, 0.1);         // eq 6
+    EXPECT_DOUBLE_EQ(u.U, 0.5);           // eq 7
+    EXPECT_DOUBLE_EQ(u.information(0, 0), 1.0 / (2.25 * 0.5));  // eq 9
+    EXPECT_DOUBLE_EQ(u.information(4, 4), 1.0 / (0.01 * 0.5));  // eq 10
+    EXPECT_DOUBLE_EQ(u.information(0, 4), 0.0);                 // eq 8: block diagonal
+    EXPECT_DOUBLE_EQ(u.reliability_m, 1.5 * std::sqrt(0.5));
+    c.machine_time = false;  // 10 iterations x 20000 points x 1 us = 0.2 s
+    EXPECT_DOUBLE_EQ(uncertainty::paperUncertainty(r, c).U_t, 2.0 * 0.2);
+}
+
+TEST(Preprocess, CropEgoBoxAndVoxel) {
+    PointCloud c;
+    c.points = {{0.5f, 0, 0},    // inside min range
+                {2.0f, 0.5f, 0},  // inside the ego box (2.5 x 1.2 x 2.0 half extents)
+                {3.0f, 0, 0},    // kept
+                {0, 5.0f, 1.0f},  // kept
+                {150, 0, 0}};    // beyond max range
+    odometry::OdometryConfig cfg;
+    cfg.voxel = 0.0;
+    const PointCloud p = odometry::preprocess(c, cfg);
+    ASSERT_EQ(p.size(), 2u);
+    EXPECT_EQ(p.points[0], Eigen::Vector3f(3, 0, 0));
+}
+
+TEST(Preprocess, VerticalCorrectionLiftsElevation) {
+    PointCloud c;
+    c.points = {{10, 0, 0}, {0, -20, 0}};
+    odometry::OdometryConfig cfg;
+    cfg.voxel = 0.0;
+    cfg.remove_ego = false;
+    cfg.vertical_correction_deg = 0.5;
+    const PointCloud p = odometry::preprocess(c, cfg);
+    EXPECT_NEAR(p.points[0].z(), 10 * std::sin(deg2rad(0.5)), 1e-5);
+    EXPECT_NEAR(p.points[1].z(), 20 * std::sin(deg2rad(0.5)), 1e-5);
+    EXPECT_NEAR(p.points[1].norm(), 20.0, 1e-4);
+}
+
+TEST(Deskew, AzimuthTimesAndConstantVelocity) {
+    // Motion of 1 m along x during the sweep; cw spin (sign -1): s = (1 - azimuth / pi) / 2.
+    PointCloud c;
+    c.points = {{10, 0, 0}, {0, 10, 0}, {0, -10, 0}};
+    const Eigen::Isometry3d motion = poseFromXYZRPY(1.0, 0, 0, 0, 0, 0);
+    const PointCloud d = odometry::deskew(c, motion, -1);
+    EXPECT_NEAR(d.points[0].x(), 10.0, 1e-6);         // azimuth 0: mid-sweep, unchanged
+    EXPECT_NEAR(d.points[1].x(), -0.25, 1e-6);        // +90 deg: s = 0.25
+    EXPECT_NEAR(d.points[2].x(), 0.25, 1e-6);         // -90 deg: s = 0.75
+}
+
+namespace {
+struct OdoRun {
+    double ate = 0.0, max = 0.0;
+};
+OdoRun runKitti(odometry::Mode mode, bool kitti_corrections) {
+    const std::string dir = dataPath("kitti00/seq");
+    auto seq = io::openSequence(dir);
+    auto cfg = odometry::OdometryConfig::forMode(mode);
+    if (kitti_corrections) {
+        cfg.vertical_correction_deg = 0.22;
+        cfg.deskew_azimuth = -1;
+    }
+    odometry::Odometry odo(cfg);
+    io::Trajectory est;
+    for (std::size_t i = 0; i < seq->size(); ++i) {
+        const auto s = odo.process(seq->time(i), seq->load(i));
+        est.push_back({s.t, s.T_world_sensor});
+    }
+    const io::Trajectory gt = io::readKittiPoses(dir + "/poses.txt", dir + "/calib.txt", dir + "/times.txt");
+    eval::EvalConfig ec;
+    ec.alignment = eval::Alignment::None;
+    const auto r = eval::evaluate(est, gt, ec);
+    return {r.ate_rmse_m, r.error_3d.max};
+}
+}  // namespace
+
+TEST(Odometry, KittiFramesAgainstGroundTruth) {
+    // KITTI 00 frames 0-30 (26 m). Measured here: default 1.11 m ATE (1.02 with the KITTI
+    // corrections), paper 1.10 (1.09); most of it is the first 15 steps, which every NDT
+    // variant (and PCL) under-estimates by 5-18 cm each (0.68 m for 0 -> 1 where GT says 0.86).
+    const OdoRun def = runKitti(odometry::Mode::Default, false);
+    const OdoRun pap = runKitti(odometry::Mode::Paper, false);
+    const OdoRun def_k = runKitti(odometry::Mode::Default, true);
+    const OdoRun pap_k = runKitti(odometry::Mode::Paper, true);
+    EXPECT_LT(def.ate, 1.2);
+    EXPECT_LT(pap.ate, 1.2);
+    EXPECT_LT(def_k.ate, 1.1);
+    EXPECT_LT(def_k.ate, pap_k.ate);  // default no worse than paper (with KITTI corrections)
+    EXPECT_LT(def_k.max, 1.35);
+}
+
+TEST(Odometry, StationaryVehicleDoesNotDrift) {
+    // One real scan repeated 20 times with 1 cm noise.
+    const PointCloud base = io::readPointCloud(dataPath("kitti00/000050.bin"));
+    std::mt19937 rng(5);
+    std::normal_distribution<float> n(0.0f, 0.01f);
+    for (auto mode : {odometry::Mode::Default, odometry::Mode::Paper}) {
+        odometry::Odometry odo(odometry::OdometryConfig::forMode(mode));
+        Eigen::Isometry3d last = Eigen::Isometry3d::Identity();
+        for (int k = 0; k < 20; ++k) {
+            PointCloud c = base;
+            for (auto& p : c.points) p += Eigen::Vector3f(n(rng), n(rng), n(rng));
+            last = odo.process(0.1 * k, c).T_world_sensor;
+        }
+        // Default mode matches against its map and stays put. The paper's scan-to-scan chain
+        // with PCL's epsilon 0.01 random-walks (measured: 7 cm / 0.22 deg after 20 scans);
+        // bounded loosely so that a regression shows.
+        const bool def = mode == odometry::Mode::Default;
+        EXPECT_LT(last.translation().norm(), def ? 0.02 : 0.15) << odometry::toString(mode);
+        EXPECT_LT(rad2deg(rotationError(last, Eigen::Isometry3d::Identity())), def ? 0.05 : 0.5);
+    }
+}
+
+TEST(Sequence, KittiLayoutAndTimes) {
+    auto seq = io::openSequence(dataPath("kitti00/seq"));
+    EXPECT_EQ(seq->size(), 31u);
+    EXPECT_TRUE(seq->warnings.empty());
+    EXPECT_GT(seq->time(30), seq->time(29));
+    TempDir tmp;  // a bare folder with numbered scans: 10 Hz with a warning
+    for (int i = 0; i < 3; ++i) {
+        const std::string name = tmp.file("00000" + std::to_string(i) + ".bin");
+        std::ifstream in(dataPath("kitti00/000050.bin"), std::ios::binary);
+        std::ofstream out(name, std::ios::binary);
+        out << in.rdbuf();
+    }
+    auto bare = io::openSequence(tmp.path);
+    EXPECT_EQ(bare->size(), 3u);
+    EXPECT_EQ(bare->warnings.size(), 1u);
+    EXPECT_DOUBLE_EQ(bare->time(2), 0.2);
+    EXPECT_THROW(io::openSequence(tmp.file("nope")), Error);
+}
