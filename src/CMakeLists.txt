@@ -28,10 +28,14 @@ add_library(ndtslam_odometry STATIC odometry/odometry.cpp)
 target_link_libraries(ndtslam_odometry PUBLIC ndtslam_uncertainty ndtslam_ndt ndtslam_core)
 ndtslam_target_options(ndtslam_odometry)
 
+add_library(ndtslam_graph STATIC graph/pose_graph.cpp graph/slam.cpp)
+target_link_libraries(ndtslam_graph PUBLIC ndtslam_odometry ndtslam_core PRIVATE Ceres::ceres)
+ndtslam_target_options(ndtslam_graph)
+
 add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
                app/output.cpp app/progress.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry CLI11::CLI11
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_cli)

@@ -198,6 +198,13 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     for (const char* k : {"keyframes", "loops_accepted", "time_s", "scans_per_s", "stage_ms"})
         EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_GT(io::readPointCloud(out + "/map.pcd").size(), 1000u);
+    std::ifstream rel(out + "/reliability.csv");
+    std::string header, row;
+    std::getline(rel, header);
+    EXPECT_EQ(header.rfind("t,U_delta,U_t,U_N,U,reliability_m,radius95_m", 0), 0u) << header;
+    int rows = 0;
+    while (std::getline(rel, row)) ++rows;
+    EXPECT_EQ(rows, 8);
     // The evaluation of it against KITTI ground truth runs from the same folder.
     const std::string seq = dataPath("kitti00/seq");
     const CommandResult e = runCommand("eval --estimate " + out + "/trajectory.tum --gt " + seq +

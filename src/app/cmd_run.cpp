@@ -12,6 +12,7 @@
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/graph/slam.hpp"
 #include "ndtslam/odometry/odometry.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -29,6 +30,8 @@ struct RunOptions {
     double map_voxel = 0.2;
     double vertical_correction = 0.0;
     std::string deskew = "off";
+    std::string edge_model = "paper";
+    bool no_loops = false;
 };
 
 std::string tumLine(double t, const Eigen::Isometry3d& T) {
@@ -99,10 +102,13 @@ int runRun(const RunOptions& o) {
     const std::size_t last = o.count < 0 ? seq->size() : std::min(seq->size(), first + std::size_t(o.count));
     if (last <= first) throw Error("--count", "selects no scans");
 
-    odometry::Odometry odo(cfg);
-    std::ostringstream tum, kitti, rel;
-    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction\n";
-    rel << std::setprecision(9);
+    graph::SlamConfig scfg;
+    scfg.odometry = cfg;
+    scfg.edge_model = graph::edgeModelFromString(o.edge_model);
+    scfg.loop.enabled = !o.no_loops;
+    graph::Slam slam(scfg);
+    std::ostringstream odo_tum;
+    std::vector<odometry::OdometryStep> steps;
     Progress progress(last - first, o.quiet);
     double load_ms = 0, pre_ms = 0, reg_ms = 0, map_ms = 0;
     std::size_t keyframes = 0;
@@ -112,7 +118,7 @@ int runRun(const RunOptions& o) {
         load_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         odometry::OdometryStep s;
         try {
-            s = odo.process(seq->time(i), scan);
+            s = slam.process(seq->time(i), scan);
         } catch (const Error& e) {
             throw Error(seq->name(i), e.problem());
         }
@@ -120,21 +126,40 @@ int runRun(const RunOptions& o) {
         reg_ms += s.register_ms;
         map_ms += s.map_ms;
         keyframes += s.keyframe ? 1 : 0;
-        tum << tumLine(s.t, s.T_world_sensor);
-        kitti << kittiLine(s.T_world_sensor);
-        const auto& u = s.uncertainty;
-        rel << s.t << ',' << u.U_delta << ',' << u.U_t << ',' << u.U_N << ',' << u.U << ','
-            << u.reliability_m << ",," << s.registration.iterations << ','
-            << (i == first || s.registration.converged ? 1 : 0) << ',' << s.registration.nvtl << ','
-            << s.registration.matched_fraction << '\n';
+        odo_tum << tumLine(s.t, s.T_world_sensor);
+        s.registration.hessian.setZero();  // not needed past this point
+        steps.push_back(s);
         progress.update(i - first + 1);
     }
     progress.finish();
+    slam.finish();
+    std::ostringstream tum, kitti, rel, loops;
+    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction\n";
+    rel << std::setprecision(9);
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+        const odometry::OdometryStep& s = steps[k];
+        tum << tumLine(s.t, slam.optimized()[k]);
+        kitti << kittiLine(slam.optimized()[k]);
+        const auto& u = s.uncertainty;
+        rel << s.t << ',' << u.U_delta << ',' << u.U_t << ',' << u.U_N << ',' << u.U << ','
+            << u.reliability_m << ',' << slam.radius95()[k] << ',' << s.registration.iterations << ','
+            << (k == 0 || s.registration.converged ? 1 : 0) << ',' << s.registration.nvtl << ','
+            << s.registration.matched_fraction << '\n';
+    }
+    loops << "from_keyframe,to_keyframe,from_t,to_t,verified,accepted,residual_m,matched_fraction\n";
+    std::size_t loops_accepted = 0;
+    for (const auto& l : slam.loops()) {
+        loops << l.from << ',' << l.to << ',' << slam.graph().time(l.from) << ','
+              << slam.graph().time(l.to) << ',' << int(l.verified) << ',' << int(l.accepted) << ','
+              << l.residual_m << ',' << l.matched << '\n';
+        loops_accepted += l.accepted ? 1 : 0;
+    }
     // Global map from the keyframe poses, voxelized.
     const auto t_out = std::chrono::steady_clock::now();
     PointCloud map;
-    for (const auto& [T, cloud] : odo.keyframes()) {
-        const PointCloud w = transformed(*cloud, T);
+    const auto& kfs = slam.odometry().keyframes();
+    for (std::size_t k = 0; k < kfs.size(); ++k) {
+        const PointCloud w = transformed(*kfs[k].second, slam.graph().pose(int(k)));
         map.points.insert(map.points.end(), w.points.begin(), w.points.end());
     }
     map = voxelDownsample(map, o.map_voxel);
@@ -145,13 +170,14 @@ int runRun(const RunOptions& o) {
     j["config"] = configJson(cfg);
     j["scans"] = scans;
     j["keyframes"] = keyframes;
-    j["loops_accepted"] = 0;
+    j["loops_accepted"] = loops_accepted;
+    j["loop_candidates"] = slam.loops().size();
     j["map_points"] = map.size();
     j["time_s"] = time_s;
     j["scans_per_s"] = double(scans) / time_s;
     j["stage_ms"] = {{"load", load_ms / scans}, {"preprocess", pre_ms / scans},
-                     {"register", reg_ms / scans}, {"local_map", map_ms / scans}};
-    j["graph"] = "not yet: trajectory.* equal the odometry";
+                     {"register", reg_ms / scans}, {"local_map", map_ms / scans},
+                     {"graph", slam.graph_ms / scans}, {"loops", slam.loop_ms / scans}};
 
     std::error_code ec;
     std::filesystem::create_directories(o.out, ec);
@@ -159,11 +185,11 @@ int runRun(const RunOptions& o) {
     const std::string staged = o.out + "/.map.pcd.staged";
     io::writePcd(staged, map);
     try {
-        writeAll(o.out, {{"odometry.tum", tum.str()},
+        writeAll(o.out, {{"odometry.tum", odo_tum.str()},
                          {"trajectory.tum", tum.str()},
                          {"trajectory.kitti", kitti.str()},
                          {"reliability.csv", rel.str()},
-                         {"loops.csv", "from,to,accepted,score\n"},
+                         {"loops.csv", loops.str()},
                          {"run.json", j.dump(2) + "\n"}});
     } catch (...) {
         std::filesystem::remove(staged, ec);
@@ -197,6 +223,9 @@ Action addRunCommand(CLI::App& app) {
                     "off | cw | ccw: undistort with the constant-velocity motion, point times "
                     "from the azimuth of a sensor spinning clockwise / counter-clockwise seen "
                     "from above (KITTI's HDL-64E: cw)");
+    sub->add_option("--edge-model", o->edge_model,
+                    "information of odometry edges: paper (eq 8-10) | fixed");
+    sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
     sub->add_flag("--quiet", o->quiet, "no progress or summary on stderr");
     return [o] { return runRun(*o); };
 }

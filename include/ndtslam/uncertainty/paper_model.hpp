@@ -8,7 +8,7 @@ namespace ndtslam::uncertainty {
 // "heuristically determined" and not published; ours are documented defaults, fitted later by
 // `ndtslam calibrate`.
 struct PaperModelConfig {
-    double C_t = 10.0;   // eq 5, per second of convergence time
+    double C_t = 1.0;    // eq 5, per second of convergence time
     double C_N = 0.01;   // eq 6, per iteration
     double C_p = 1.0;    // eq 9, translation scale (reliability = C_p sqrt(U), section 4)
     double C_r = 0.05;   // eq 10, rotation scale

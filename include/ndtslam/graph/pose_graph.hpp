@@ -1,0 +1,65 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "ndtslam/core/se3.hpp"
+
+namespace ndtslam::graph {
+
+// A relative-pose constraint (seed paper eq 11-12): measured T_i_j with information in the
+// order [translation, rotation] (the paper's Omega of eq 8-10, or a Hessian covariance).
+struct Edge {
+    int i = 0, j = 0;
+    Eigen::Isometry3d T_i_j = Eigen::Isometry3d::Identity();
+    Matrix6d information = Matrix6d::Identity();
+    bool robust = false;  // loop closures: Huber loss bounds the pull of a false loop
+};
+
+struct OptimizeResult {
+    bool converged = false;
+    int iterations = 0;
+    double initial_cost = 0.0, final_cost = 0.0;
+    int rejected = 0;  // robust edges dropped by the consistency check
+};
+
+// Pose graph on Ceres: quaternion manifold, residual = sqrt(information) x SE(3) error, the
+// first pose held constant for the gauge, sparse Cholesky.
+class PoseGraph {
+public:
+    PoseGraph();
+    ~PoseGraph();
+    int addNode(double t, const Eigen::Isometry3d& initial);
+    void addEdge(const Edge& e);  // throws Error on unknown nodes or a non-PD information
+    std::size_t numNodes() const { return poses_.size(); }
+    const std::vector<Edge>& edges() const { return edges_; }
+    OptimizeResult optimize(int max_iterations = 50);
+    Eigen::Isometry3d pose(int i) const;
+    double time(int i) const { return times_[std::size_t(i)]; }
+    // Marginal covariance of every node ([t, r] in the node frame); empty when Ceres cannot
+    // compute it (rank-deficient graph).
+    std::vector<Matrix6d> marginalCovariances() const;
+
+    double loop_loss_scale = 1.0;  // Huber scale of robust edges (in whitened units)
+    // Consistency check: after a solve, the robust edge with the largest chi2 above this bound
+    // is dropped and the graph solved again (chi2 with 6 dof, 99.9 %: 22.46).
+    double loop_chi2_max = 22.46;
+    bool edgeActive(std::size_t k) const { return active_[k]; }
+
+private:
+    struct Pose {
+        Eigen::Vector3d p;
+        Eigen::Quaterniond q;
+    };
+    std::vector<Pose> poses_;
+    std::vector<double> times_;
+    std::vector<Edge> edges_;
+    std::vector<bool> active_;
+    double chi2(const Edge& e) const;
+};
+
+// 95 % radius of a 3D position covariance: sqrt(chi2_3(0.95) * largest eigenvalue).
+double radius95(const Eigen::Matrix3d& position_covariance);
+
+}  // namespace ndtslam::graph

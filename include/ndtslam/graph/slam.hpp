@@ -1,0 +1,82 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ndtslam/graph/pose_graph.hpp"
+#include "ndtslam/odometry/odometry.hpp"
+
+namespace ndtslam::graph {
+
+enum class EdgeModel { Paper, Fixed };  // information of odometry edges
+EdgeModel edgeModelFromString(const std::string& s);
+std::string toString(EdgeModel m);
+
+struct LoopConfig {
+    bool enabled = true;
+    double min_travel = 30.0;     // m travelled since the candidate keyframe
+    double max_distance = 15.0;   // m between the keyframes' positions
+    int target_neighbors = 2;     // candidate keyframe +- this many build the target
+    double max_residual = 0.25;   // m: mean nearest-neighbour residual after NDT
+    double min_matched = 0.7;     // share of source points in cells
+    std::vector<double> resolutions = {4.0, 2.0, 1.0};
+    std::vector<double> yaw_guesses_deg = {0.0, 15.0, -15.0};
+};
+
+struct SlamConfig {
+    odometry::OdometryConfig odometry;
+    EdgeModel edge_model = EdgeModel::Paper;
+    double fixed_sigma_t = 0.05, fixed_sigma_r_deg = 0.2;  // EdgeModel::Fixed
+    LoopConfig loop;
+};
+
+struct LoopRecord {
+    int from = 0, to = 0;  // keyframe indices (new, old)
+    bool verified = false;   // passed the NDT checks
+    bool accepted = false;   // survived the graph's consistency check
+    double residual_m = 0.0, matched = 0.0;
+};
+
+// Verifies a loop candidate by NDT from several yaw guesses around `guess` (T_target_source);
+// returns the best registration and whether it passes the thresholds.
+struct LoopCheck {
+    bool ok = false;
+    ndt::RegistrationResult registration;
+};
+LoopCheck verifyLoop(const PointCloud& source, const PointCloud& target,
+                     const Eigen::Isometry3d& guess, const LoopConfig& config,
+                     const ndt::NdtConfig& ndt);
+
+// Odometry + pose graph (keyframes as nodes) + loop closure, offline.
+class Slam {
+public:
+    explicit Slam(const SlamConfig& config);
+    ~Slam();
+    odometry::OdometryStep process(double t, const PointCloud& scan);
+    // Optimises the graph; fills optimised poses for every processed scan and a 95 % position
+    // radius per scan from the marginal covariances (0 where unavailable).
+    void finish();
+    const std::vector<Eigen::Isometry3d>& optimized() const { return optimized_; }
+    const std::vector<double>& radius95() const { return radius95_; }
+    const std::vector<LoopRecord>& loops() const { return loops_; }
+    const PoseGraph& graph() const { return graph_; }
+    const odometry::Odometry& odometry() const { return odo_; }
+    std::size_t numKeyframes() const { return kf_scan_.size(); }
+    double graph_ms = 0.0, loop_ms = 0.0;
+
+private:
+    void tryLoop(int k);
+    SlamConfig config_;
+    odometry::Odometry odo_;
+    PoseGraph graph_;
+    std::vector<Eigen::Isometry3d> odom_;   // per scan: odometry pose
+    std::vector<int> scan_kf_;              // per scan: its keyframe (node)
+    std::vector<std::size_t> kf_scan_;      // per keyframe: scan index
+    std::vector<double> kf_travel_;         // per keyframe: path length
+    std::vector<Eigen::Isometry3d> optimized_;
+    std::vector<double> radius95_;
+    std::vector<LoopRecord> loops_;
+};
+
+}  // namespace ndtslam::graph

@@ -1,0 +1,196 @@
+// Seed paper eq 11-12: minimise the sum over edges of e_ij' Omega_ij e_ij.
+#include "ndtslam/graph/pose_graph.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "ndtslam/core/error.hpp"
+
+namespace ndtslam::graph {
+
+namespace {
+
+// e = [p_ab_est - p_ab_meas (in a's frame, then rotated as in Ceres' pose_graph_3d);
+//      2 vec(q_ab_meas^-1 q_ab_est)], whitened by sqrt(information).
+struct RelativePoseError {
+    RelativePoseError(const Eigen::Isometry3d& T_ab, const Eigen::Matrix<double, 6, 6>& sqrt_info)
+        : p_ab(T_ab.translation()), q_ab(Eigen::Quaterniond(T_ab.linear()).normalized()),
+          sqrt_information(sqrt_info) {}
+
+    template <typename T>
+    bool operator()(const T* pa_ptr, const T* qa_ptr, const T* pb_ptr, const T* qb_ptr,
+                    T* residual_ptr) const {
+        Eigen::Map<const Eigen::Matrix<T, 3, 1>> pa(pa_ptr), pb(pb_ptr);
+        Eigen::Map<const Eigen::Quaternion<T>> qa(qa_ptr), qb(qb_ptr);
+        const Eigen::Quaternion<T> qa_inv = qa.conjugate();
+        const Eigen::Quaternion<T> q_ab_est = qa_inv * qb;
+        const Eigen::Matrix<T, 3, 1> p_ab_est = qa_inv * (pb - pa);
+        const Eigen::Quaternion<T> dq = q_ab.template cast<T>() * q_ab_est.conjugate();
+        Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual_ptr);
+        r.template head<3>() = p_ab_est - p_ab.template cast<T>();
+        r.template tail<3>() = T(2.0) * dq.vec();
+        r.applyOnTheLeft(sqrt_information.template cast<T>());
+        return true;
+    }
+
+    static ceres::CostFunction* create(const Eigen::Isometry3d& T_ab, const Matrix6d& sqrt_info) {
+        return new ceres::AutoDiffCostFunction<RelativePoseError, 6, 3, 4, 3, 4>(
+            new RelativePoseError(T_ab, sqrt_info));
+    }
+
+    const Eigen::Vector3d p_ab;
+    const Eigen::Quaterniond q_ab;
+    const Matrix6d sqrt_information;
+};
+
+Matrix6d sqrtInformation(const Matrix6d& info) {
+    const Eigen::LLT<Matrix6d> llt(0.5 * (info + info.transpose()));
+    if (llt.info() != Eigen::Success) throw Error("graph", "edge information is not positive definite");
+    return llt.matrixL().transpose();  // U with U'U = info
+}
+
+}  // namespace
+
+PoseGraph::PoseGraph() = default;
+PoseGraph::~PoseGraph() = default;
+
+int PoseGraph::addNode(double t, const Eigen::Isometry3d& initial) {
+    poses_.push_back({initial.translation(), Eigen::Quaterniond(initial.linear()).normalized()});
+    times_.push_back(t);
+    return int(poses_.size()) - 1;
+}
+
+void PoseGraph::addEdge(const Edge& e) {
+    if (e.i < 0 || e.j < 0 || e.i >= int(poses_.size()) || e.j >= int(poses_.size()) || e.i == e.j)
+        throw Error("graph", "edge between unknown or identical nodes");
+    sqrtInformation(e.information);  // validates
+    edges_.push_back(e);
+    active_.push_back(true);
+}
+
+Eigen::Isometry3d PoseGraph::pose(int i) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = poses_[std::size_t(i)].q.toRotationMatrix();
+    T.translation() = poses_[std::size_t(i)].p;
+    return T;
+}
+
+namespace {
+void buildProblem(ceres::Problem& problem, std::vector<Eigen::Vector3d*>& ps,
+                  std::vector<Eigen::Quaterniond*>& qs, const std::vector<Edge>& edges,
+                  const std::vector<bool>& active, double loss_scale) {
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+        if (!active[k]) continue;
+        const Edge& e = edges[k];
+        ceres::LossFunction* loss = e.robust ? new ceres::HuberLoss(loss_scale) : nullptr;
+        problem.AddResidualBlock(RelativePoseError::create(e.T_i_j, sqrtInformation(e.information)),
+                                 loss, ps[std::size_t(e.i)]->data(), qs[std::size_t(e.i)]->coeffs().data(),
+                                 ps[std::size_t(e.j)]->data(), qs[std::size_t(e.j)]->coeffs().data());
+    }
+    for (std::size_t k = 0; k < qs.size(); ++k)
+        if (problem.HasParameterBlock(qs[k]->coeffs().data()))
+            problem.SetManifold(qs[k]->coeffs().data(), new ceres::EigenQuaternionManifold);
+    // Gauge: the first pose is held constant.
+    if (!qs.empty() && problem.HasParameterBlock(ps[0]->data())) {
+        problem.SetParameterBlockConstant(ps[0]->data());
+        problem.SetParameterBlockConstant(qs[0]->coeffs().data());
+    }
+}
+}  // namespace
+
+OptimizeResult PoseGraph::optimize(int max_iterations) {
+    OptimizeResult out;
+    if (edges_.empty()) {
+        out.converged = true;
+        return out;
+    }
+    ceres::Problem problem;
+    std::vector<Eigen::Vector3d*> ps;
+    std::vector<Eigen::Quaterniond*> qs;
+    for (Pose& p : poses_) ps.push_back(&p.p), qs.push_back(&p.q);
+    const std::vector<Pose> start = poses_;
+    for (bool first = true;; first = false) {
+        ceres::Problem problem;
+        buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale);
+        ceres::Solver::Options options;
+        options.max_num_iterations = max_iterations;
+        options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+        options.num_threads = 1;
+        ceres::Solver::Summary summary;
+        ceres::Solve(options, &problem, &summary);
+        out.converged = summary.termination_type == ceres::CONVERGENCE;
+        out.iterations += int(summary.iterations.size());
+        if (first) out.initial_cost = summary.initial_cost;
+        out.final_cost = summary.final_cost;
+        for (Pose& p : poses_) p.q.normalize();
+        // A loop that disagrees with the rest at the optimum is a false loop: drop the worst
+        // and solve again from the start (robust loss alone still lets it bend the map).
+        double worst = loop_chi2_max;
+        std::size_t worst_k = edges_.size();
+        for (std::size_t k = 0; k < edges_.size(); ++k) {
+            if (!active_[k] || !edges_[k].robust) continue;
+            const double c = chi2(edges_[k]);
+            if (c > worst) worst = c, worst_k = k;
+        }
+        if (worst_k == edges_.size()) break;
+        active_[worst_k] = false;
+        ++out.rejected;
+        poses_ = start;
+    }
+    return out;
+}
+
+std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
+    std::vector<Matrix6d> out;
+    if (edges_.empty()) return out;
+    std::vector<Pose> copy = poses_;
+    ceres::Problem problem;
+    std::vector<Eigen::Vector3d*> ps;
+    std::vector<Eigen::Quaterniond*> qs;
+    for (Pose& p : copy) ps.push_back(&p.p), qs.push_back(&p.q);
+    buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale);
+    ceres::Covariance::Options options;
+    options.algorithm_type = ceres::SPARSE_QR;
+    ceres::Covariance cov(options);
+    std::vector<std::pair<const double*, const double*>> blocks;
+    for (std::size_t k = 1; k < copy.size(); ++k) {
+        if (!problem.HasParameterBlock(ps[k]->data())) continue;
+        blocks.push_back({ps[k]->data(), ps[k]->data()});
+        blocks.push_back({ps[k]->data(), qs[k]->coeffs().data()});
+        blocks.push_back({qs[k]->coeffs().data(), qs[k]->coeffs().data()});
+    }
+    if (!cov.Compute(blocks, &problem)) return out;
+    out.assign(copy.size(), Matrix6d::Zero());
+    for (std::size_t k = 1; k < copy.size(); ++k) {
+        if (!problem.HasParameterBlock(ps[k]->data())) continue;
+        Eigen::Matrix3d pp, pq, qq;
+        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> a, b, c;
+        cov.GetCovarianceBlockInTangentSpace(ps[k]->data(), ps[k]->data(), a.data());
+        cov.GetCovarianceBlockInTangentSpace(ps[k]->data(), qs[k]->coeffs().data(), b.data());
+        cov.GetCovarianceBlockInTangentSpace(qs[k]->coeffs().data(), qs[k]->coeffs().data(), c.data());
+        out[k].topLeftCorner<3, 3>() = a;
+        out[k].topRightCorner<3, 3>() = b;
+        out[k].bottomLeftCorner<3, 3>() = b.transpose();
+        out[k].bottomRightCorner<3, 3>() = c;
+    }
+    return out;
+}
+
+double PoseGraph::chi2(const Edge& e) const {
+    const Pose& a = poses_[std::size_t(e.i)];
+    const Pose& b = poses_[std::size_t(e.j)];
+    const RelativePoseError f(e.T_i_j, sqrtInformation(e.information));
+    Eigen::Matrix<double, 6, 1> r;
+    f(a.p.data(), a.q.coeffs().data(), b.p.data(), b.q.coeffs().data(), r.data());
+    return r.squaredNorm();
+}
+
+double radius95(const Eigen::Matrix3d& P) {
+    const double chi2_3_95 = 7.814727903251178;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (P + P.transpose()));
+    return std::sqrt(chi2_3_95 * std::max(0.0, es.eigenvalues().maxCoeff()));
+}
+
+}  // namespace ndtslam::graph

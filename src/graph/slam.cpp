@@ -1,0 +1,153 @@
+// The seed paper's graph SLAM (section 3): NDT odometry edges (eq 8-10 information), loop
+// closures verified by NDT, pose graph on Ceres (eq 11-12).
+#include "ndtslam/graph/slam.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "ndtslam/core/error.hpp"
+
+namespace ndtslam::graph {
+
+namespace {
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+EdgeModel edgeModelFromString(const std::string& s) {
+    if (s == "paper") return EdgeModel::Paper;
+    if (s == "fixed") return EdgeModel::Fixed;
+    throw Error("--edge-model", "unknown model '" + s + "' (expected paper or fixed)");
+}
+std::string toString(EdgeModel m) { return m == EdgeModel::Paper ? "paper" : "fixed"; }
+
+LoopCheck verifyLoop(const PointCloud& source, const PointCloud& target,
+                     const Eigen::Isometry3d& guess, const LoopConfig& config,
+                     const ndt::NdtConfig& ndt) {
+    LoopCheck best;
+    double best_res = 1e300;
+    for (double yaw : config.yaw_guesses_deg) {
+        const Eigen::Isometry3d g = guess * poseFromXYZRPY(0, 0, 0, 0, 0, deg2rad(yaw));
+        ndt::NdtConfig c = ndt;
+        c.compute_residual = true;
+        const ndt::RegistrationResult r = ndt::alignMultiResolution(source, target, g, c, config.resolutions);
+        if (r.mean_residual_m < best_res) {
+            best_res = r.mean_residual_m;
+            best.registration = r;
+        }
+    }
+    best.ok = best.registration.converged && best.registration.mean_residual_m <= config.max_residual &&
+              best.registration.matched_fraction >= config.min_matched;
+    return best;
+}
+
+Slam::Slam(const SlamConfig& config) : config_(config), odo_(config.odometry) {}
+Slam::~Slam() = default;
+
+odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
+    odometry::OdometryStep s = odo_.process(t, scan);
+    odom_.push_back(s.T_world_sensor);
+    if (s.keyframe) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const int k = graph_.addNode(t, s.T_world_sensor);
+        const double travel = kf_travel_.empty() ? 0.0
+            : kf_travel_.back() + (s.T_world_sensor.translation() - odom_[kf_scan_.back()].translation()).norm();
+        if (k > 0) {
+            const Eigen::Isometry3d& prev = odom_[kf_scan_.back()];
+            Edge e;
+            e.i = k - 1;
+            e.j = k;
+            e.T_i_j = prev.inverse() * s.T_world_sensor;
+            if (config_.edge_model == EdgeModel::Paper && config_.odometry.mode == odometry::Mode::Paper) {
+                e.information = s.uncertainty.information;  // eq 8-10 of this scan's match
+            } else if (config_.edge_model == EdgeModel::Paper) {
+                // Scan-to-map: the match of this keyframe stands for the whole edge.
+                e.information = s.uncertainty.information;
+            } else {
+                e.information.setZero();
+                e.information.topLeftCorner<3, 3>() =
+                    Eigen::Matrix3d::Identity() / (config_.fixed_sigma_t * config_.fixed_sigma_t);
+                const double sr = deg2rad(config_.fixed_sigma_r_deg);
+                e.information.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sr * sr);
+            }
+            graph_.addEdge(e);
+        }
+        kf_scan_.push_back(odom_.size() - 1);
+        kf_travel_.push_back(travel);
+        graph_ms += msSince(t0);
+        if (config_.loop.enabled && k > 0) {
+            const auto t1 = std::chrono::steady_clock::now();
+            tryLoop(k);
+            loop_ms += msSince(t1);
+        }
+    }
+    scan_kf_.push_back(int(kf_scan_.size()) - 1);
+    return s;
+}
+
+void Slam::tryLoop(int k) {
+    const Eigen::Isometry3d& Tk = graph_.pose(k);
+    int best = -1;
+    double best_d = config_.loop.max_distance;
+    for (int j = 0; j < k; ++j) {
+        if (kf_travel_[std::size_t(k)] - kf_travel_[std::size_t(j)] < config_.loop.min_travel) break;
+        const double d = (graph_.pose(j).translation() - Tk.translation()).norm();
+        if (d <= best_d) best_d = d, best = j;
+    }
+    if (best < 0) return;
+    // Target: the candidate keyframe and its neighbours, in the candidate's frame.
+    const auto& kfs = odo_.keyframes();
+    PointCloud target;
+    const Eigen::Isometry3d Tj_inv = graph_.pose(best).inverse();
+    for (int n = std::max(0, best - config_.loop.target_neighbors);
+         n <= std::min(k - 1, best + config_.loop.target_neighbors); ++n) {
+        const PointCloud w = transformed(*kfs[std::size_t(n)].second, Tj_inv * graph_.pose(n));
+        target.points.insert(target.points.end(), w.points.begin(), w.points.end());
+    }
+    target = voxelDownsample(target, config_.odometry.map_voxel);
+    const LoopCheck c = verifyLoop(*kfs[std::size_t(k)].second, target, Tj_inv * Tk, config_.loop,
+                                   config_.odometry.ndt);
+    LoopRecord rec;
+    rec.from = k;
+    rec.to = best;
+    rec.verified = c.ok;
+    rec.residual_m = c.registration.mean_residual_m;
+    rec.matched = c.registration.matched_fraction;
+    if (c.ok) {
+        Edge e;
+        e.i = best;
+        e.j = k;
+        e.T_i_j = c.registration.T_target_source;
+        e.information = uncertainty::paperUncertainty(c.registration, config_.odometry.paper).information;
+        e.robust = true;
+        graph_.addEdge(e);
+        graph_.optimize(20);  // incremental: cheap at keyframe scale
+        rec.accepted = graph_.edgeActive(graph_.edges().size() - 1);
+    }
+    loops_.push_back(rec);
+}
+
+void Slam::finish() {
+    const auto t0 = std::chrono::steady_clock::now();
+    graph_.optimize(100);
+    for (LoopRecord& l : loops_) {
+        if (!l.verified) continue;
+        for (std::size_t e = 0; e < graph_.edges().size(); ++e)
+            if (graph_.edges()[e].robust && graph_.edges()[e].i == l.to && graph_.edges()[e].j == l.from)
+                l.accepted = graph_.edgeActive(e);
+    }
+    const std::vector<Matrix6d> cov = graph_.marginalCovariances();
+    optimized_.resize(odom_.size());
+    radius95_.assign(odom_.size(), 0.0);
+    for (std::size_t i = 0; i < odom_.size(); ++i) {
+        const int k = scan_kf_[i];
+        const std::size_t ks = kf_scan_[std::size_t(k)];
+        // Non-keyframes ride on their keyframe: same odometry offset, optimised keyframe pose.
+        optimized_[i] = graph_.pose(k) * odom_[ks].inverse() * odom_[i];
+        if (!cov.empty()) radius95_[i] = graph::radius95(cov[std::size_t(k)].topLeftCorner<3, 3>());
+    }
+    graph_ms += msSince(t0);
+}
+
+}  // namespace ndtslam::graph

@@ -1,0 +1,136 @@
+// Pose graph (eq 11-12) on a simulated loop with known noisy odometry.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/graph/pose_graph.hpp"
+
+using namespace ndtslam;
+using namespace ndtslam::graph;
+
+namespace {
+// A 40 x 40 m square driven counter-clockwise, one node per 2 m (80 nodes).
+std::vector<Eigen::Isometry3d> squareTruth() {
+    std::vector<Eigen::Isometry3d> t;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int side = 0; side < 4; ++side)
+        for (int k = 0; k < 20; ++k) {
+            t.push_back(T);
+            T = T * poseFromXYZRPY(2.0, 0, 0, 0, 0, k == 19 ? kPi / 2 : 0.0);
+        }
+    return t;
+}
+
+struct Built {
+    PoseGraph graph;
+    std::vector<Eigen::Isometry3d> truth, odom;
+};
+
+// Odometry with a 0.3 deg/step yaw bias and 1 cm noise; information for 2 cm / 0.5 deg.
+void build(Built& b, bool loop, bool false_loop) {
+    b.truth = squareTruth();
+    std::mt19937 rng(11);
+    std::normal_distribution<double> n(0.0, 1.0);
+    Matrix6d info = Matrix6d::Zero();
+    info.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / (0.02 * 0.02);
+    info.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() / std::pow(deg2rad(0.5), 2);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    b.odom.push_back(T);
+    b.graph.addNode(0.0, T);
+    for (std::size_t i = 1; i < b.truth.size(); ++i) {
+        const Eigen::Isometry3d rel = b.truth[i - 1].inverse() * b.truth[i] *
+                                      poseFromXYZRPY(0.01 * n(rng), 0.01 * n(rng), 0, 0, 0, deg2rad(0.3));
+        T = T * rel;
+        b.odom.push_back(T);
+        b.graph.addNode(double(i), T);
+        b.graph.addEdge({int(i - 1), int(i), rel, info, false});
+    }
+    if (loop) {  // last node back to the first: the true relative pose
+        const int last = int(b.truth.size()) - 1;
+        b.graph.addEdge({last, 0, b.truth[std::size_t(last)].inverse() * b.truth[0], info, true});
+    }
+    if (false_loop)  // claims node 30 sits on node 70: 40 m away in truth
+        b.graph.addEdge({70, 30, Eigen::Isometry3d::Identity(), info, true});
+}
+
+double meanError(const std::vector<Eigen::Isometry3d>& a, const std::vector<Eigen::Isometry3d>& b) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) s += (a[i].translation() - b[i].translation()).norm();
+    return s / double(a.size());
+}
+std::vector<Eigen::Isometry3d> posesOf(const PoseGraph& g) {
+    std::vector<Eigen::Isometry3d> out;
+    for (std::size_t i = 0; i < g.numNodes(); ++i) out.push_back(g.pose(int(i)));
+    return out;
+}
+}  // namespace
+
+TEST(PoseGraph, LoopClosureReducesTheOdometryError) {
+    Built b;
+    build(b, true, false);
+    const double before = meanError(b.odom, b.truth);
+    const OptimizeResult r = b.graph.optimize();
+    const double after = meanError(posesOf(b.graph), b.truth);
+    EXPECT_GT(before, 1.0);        // 24 deg of accumulated yaw bias: metres of drift
+    EXPECT_LT(after, 0.25 * before);
+    EXPECT_LT(r.final_cost, r.initial_cost);
+    EXPECT_LT(b.graph.pose(0).translation().norm(), 1e-12);  // gauge held
+}
+
+TEST(PoseGraph, FalseLoopIsDownWeighted) {
+    Built good, bad;
+    build(good, true, false);
+    build(bad, true, true);
+    good.graph.optimize();
+    bad.graph.optimize();
+    // The wrong edge would pull node 70 onto node 30 (40 m); robust loss keeps the map.
+    EXPECT_LT(meanError(posesOf(bad.graph), bad.truth), meanError(posesOf(good.graph), good.truth) + 0.5);
+    EXPECT_GT((bad.graph.pose(70).translation() - bad.graph.pose(30).translation()).norm(), 30.0);
+    EXPECT_FALSE(bad.graph.edgeActive(bad.graph.edges().size() - 1));  // the false loop
+    EXPECT_TRUE(bad.graph.edgeActive(bad.graph.edges().size() - 2));   // the true one stays
+}
+
+TEST(PoseGraph, CovarianceGrowsAlongAnOpenChain) {
+    Built b;
+    build(b, false, false);
+    b.graph.optimize();
+    const std::vector<Matrix6d> cov = b.graph.marginalCovariances();
+    ASSERT_EQ(cov.size(), b.graph.numNodes());
+    double prev = 0.0;
+    for (std::size_t i = 1; i < 20; ++i) {  // along the first side
+        const double r = radius95(cov[i].topLeftCorner<3, 3>());
+        EXPECT_GT(r, prev) << i;
+        prev = r;
+    }
+    // Hand-derived for the first edge: sigma 2 cm per axis -> radius sqrt(7.815) * 0.02.
+    EXPECT_NEAR(radius95(cov[1].topLeftCorner<3, 3>()), std::sqrt(7.814727903) * 0.02, 1e-4);
+}
+
+TEST(PoseGraph, BadEdgesAreErrors) {
+    PoseGraph g;
+    g.addNode(0, Eigen::Isometry3d::Identity());
+    g.addNode(1, Eigen::Isometry3d::Identity());
+    EXPECT_THROW(g.addEdge({0, 5, Eigen::Isometry3d::Identity(), Matrix6d::Identity(), false}), Error);
+    EXPECT_THROW(g.addEdge({0, 1, Eigen::Isometry3d::Identity(), -Matrix6d::Identity(), false}), Error);
+}
+
+#include "ndtslam/graph/slam.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "test_util.hpp"
+
+TEST(LoopClosure, VerifiesARevisitAndRejectsAnotherPlace) {
+    const test::ScanPair p = test::loadPair("kitti00_51_50");
+    LoopConfig cfg;
+    ndt::NdtConfig ndt;
+    // A revisit seen from a guess 1 m / 5 deg off (as the drifted graph would give).
+    const LoopCheck good =
+        verifyLoop(p.source, p.target, p.T_target_source * test::perturbation(1.0, 5.0, 1), cfg, ndt);
+    EXPECT_TRUE(good.ok) << good.registration.mean_residual_m << " " << good.registration.matched_fraction;
+    EXPECT_LT(translationError(good.registration.T_target_source, p.T_target_source), 0.05);
+    // Another street (KITTI 07) claimed as the same place.
+    const PointCloud other = io::readPointCloud(test::dataPath("kitti07_keyframes/000002/points.bin"));
+    const LoopCheck bad = verifyLoop(p.source, other, Eigen::Isometry3d::Identity(), cfg, ndt);
+    EXPECT_FALSE(bad.ok) << bad.registration.mean_residual_m << " " << bad.registration.matched_fraction;
+}
