@@ -104,18 +104,19 @@ OdoRun runKitti(odometry::Mode mode, bool kitti_corrections) {
 }  // namespace
 
 TEST(Odometry, KittiFramesAgainstGroundTruth) {
-    // KITTI 00 frames 0-30 (26 m). Measured here: default 1.11 m ATE (1.02 with the KITTI
-    // corrections), paper 1.10 (1.09); most of it is the first 15 steps, which every NDT
-    // variant (and PCL) under-estimates by 5-18 cm each (0.68 m for 0 -> 1 where GT says 0.86).
+    // KITTI 00 frames 0-30 (26 m). Measured here: default 1.11 m ATE (0.98 with the KITTI
+    // corrections: 0.22 deg vertical angle, cw deskew), paper 1.10 (1.09); most of it is the
+    // first 15 steps, which every NDT variant (and PCL) under-estimates by 5-18 cm each
+    // (0.68 m for 0 -> 1 where the ground truth says 0.86).
     const OdoRun def = runKitti(odometry::Mode::Default, false);
     const OdoRun pap = runKitti(odometry::Mode::Paper, false);
     const OdoRun def_k = runKitti(odometry::Mode::Default, true);
     const OdoRun pap_k = runKitti(odometry::Mode::Paper, true);
     EXPECT_LT(def.ate, 1.2);
     EXPECT_LT(pap.ate, 1.2);
-    EXPECT_LT(def_k.ate, 1.1);
+    EXPECT_LT(def_k.ate, 1.03);
     EXPECT_LT(def_k.ate, pap_k.ate);  // default no worse than paper (with KITTI corrections)
-    EXPECT_LT(def_k.max, 1.35);
+    EXPECT_LT(def_k.max, 1.22);
 }
 
 TEST(Odometry, StationaryVehicleDoesNotDrift) {

@@ -33,6 +33,7 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
         c.first_resolutions = {2.0};
     } else {
         c.ndt.transformation_epsilon = 1e-3;
+        c.voxel = 0.4;
     }
     return c;
 }
@@ -100,7 +101,43 @@ void Odometry::rebuildLocalMap() {
         all.points.insert(all.points.end(), w.points.begin(), w.points.end());
     }
     local_map_ = voxelDownsample(all, config_.map_voxel);
+    auto build = [&](const std::vector<double>& res, std::vector<std::unique_ptr<ndt::Registration>>& out) {
+        out.clear();
+        for (std::size_t l = 0; l < res.size(); ++l) {
+            ndt::NdtConfig c = config_.ndt;
+            c.resolution = res[l];
+            c.compute_residual = config_.ndt.compute_residual && l + 1 == res.size();
+            out.push_back(std::make_unique<ndt::Registration>(c));
+            out.back()->setTarget(local_map_);
+        }
+    };
+    // The coarse-to-fine schedule of the first step is needed once only.
+    if (steps_ == 0) build(config_.first_resolutions, first_levels_);
+    else first_levels_.clear();
+    build(config_.resolutions, levels_);
 }
+
+namespace {
+// Coarse to fine over prepared levels; iterations and times summed.
+ndt::RegistrationResult alignLevels(const std::vector<std::unique_ptr<ndt::Registration>>& levels,
+                                    const PointCloud& source, const Eigen::Isometry3d& guess) {
+    ndt::RegistrationResult total;
+    Eigen::Isometry3d T = guess;
+    int iterations = 0, evaluations = 0;
+    double time = 0.0;
+    for (const auto& reg : levels) {
+        total = reg->align(source, T);
+        T = total.T_target_source;
+        iterations += total.iterations;
+        evaluations += total.evaluations;
+        time += total.time_s - total.target_time_s;
+    }
+    total.iterations = iterations;
+    total.evaluations = evaluations;
+    total.time_s = time;  // the map is shared across scans: alignment time only
+    return total;
+}
+}  // namespace
 
 OdometryStep Odometry::process(double t, const PointCloud& scan) {
     OdometryStep s;
@@ -135,7 +172,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         previous_ = *cloud;
     } else {
         const Eigen::Isometry3d guess = last_pose_ * velocity_;
-        s.registration = ndt::alignMultiResolution(*cloud, local_map_, guess, nc, res);
+        s.registration = alignLevels(steps_ == 1 ? first_levels_ : levels_, *cloud, guess);
         s.T_world_sensor = s.registration.T_target_source;
         s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
     }

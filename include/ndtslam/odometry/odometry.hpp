@@ -38,10 +38,12 @@ struct OdometryConfig {
     std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
     std::vector<double> first_resolutions = {4.0, 2.0, 1.0};  // first step: no motion estimate
     // Keyframes and local map (default mode).
-    double keyframe_distance = 1.0;   // m
+    // Chosen on KITTI 00 frames 0-100 (see README): against 1 m / 20 keyframes / 0.2 m voxels
+    // these give the same ATE (1.52 vs 1.55 m) at a third of the time (17.7 vs 50.6 ms/scan).
+    double keyframe_distance = 2.0;   // m
     double keyframe_angle_deg = 10.0;
-    int local_map_keyframes = 20;
-    double map_voxel = 0.2;  // local map downsampling (m)
+    int local_map_keyframes = 10;
+    double map_voxel = 0.4;  // local map downsampling (m)
     uncertainty::PaperModelConfig paper;
     // The preset of each mode (the paper's: PCL-equivalent radius search, resolution 2 m,
     // PCL's default epsilon and step).
@@ -83,7 +85,10 @@ private:
     void rebuildLocalMap();
     OdometryConfig config_;
     std::vector<std::pair<Eigen::Isometry3d, std::shared_ptr<const PointCloud>>> keyframes_;
-    std::unique_ptr<ndt::Registration> fine_;  // target = local map (default) / previous scan
+    // One registration per resolution on the current local map, rebuilt only when the map
+    // changes (a keyframe): the voxel maps and the residual k-d tree are reused across scans.
+    std::vector<std::unique_ptr<ndt::Registration>> levels_;
+    std::vector<std::unique_ptr<ndt::Registration>> first_levels_;
     PointCloud previous_;                       // paper mode
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // last T_prev_curr
