@@ -15,3 +15,8 @@ target_compile_definitions(bench_registration PRIVATE
   NDTSLAM_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data" NDTSLAM_BINARY="")
 ndtslam_target_options(bench_registration)
 set_target_properties(bench_registration PROPERTIES OUTPUT_NAME registration)
+
+add_executable(bench_pipeline pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE ndtslam_graph ndtslam_eval ndtslam_io)
+ndtslam_target_options(bench_pipeline)
+set_target_properties(bench_pipeline PROPERTIES OUTPUT_NAME pipeline)

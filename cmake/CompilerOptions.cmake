@@ -8,7 +8,10 @@ function(ndtslam_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
                                            -Wno-unused-parameter)
   if(NDTSLAM_NATIVE AND NOT ARG_NO_NATIVE)
-    target_compile_options(${target} PRIVATE -march=native)
+    # GCC 12 reports false maybe-uninitialized / array-bounds warnings inside Eigen's AVX-512
+    # kernels; they are not in our code.
+    target_compile_options(${target} PRIVATE -march=native -Wno-maybe-uninitialized
+                                             -Wno-array-bounds)
   endif()
 endfunction()
 

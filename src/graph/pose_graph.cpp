@@ -106,7 +106,6 @@ OptimizeResult PoseGraph::optimize(int max_iterations) {
         out.converged = true;
         return out;
     }
-    ceres::Problem problem;
     std::vector<Eigen::Vector3d*> ps;
     std::vector<Eigen::Quaterniond*> qs;
     for (Pose& p : poses_) ps.push_back(&p.p), qs.push_back(&p.q);

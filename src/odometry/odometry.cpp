@@ -42,6 +42,7 @@ PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int a
                   const std::vector<float>& times) {
     const Eigen::Vector3d w = logSO3(motion.linear());
     const Eigen::Vector3d v = motion.translation();
+    const Eigen::Matrix3d W = skew(w), W2 = W * W;
     PointCloud out = scan;
     for (std::size_t i = 0; i < out.size(); ++i) {
         const Eigen::Vector3d p = out.points[i].cast<double>();
@@ -49,8 +50,10 @@ PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int a
         if (!times.empty()) s = times[i];
         else s = 0.5 * (azimuth_sign * std::atan2(p.y(), p.x()) / kPi + 1.0);
         const double a = s - 0.5;
-        // First-order screw interpolation: small per-sweep motion (<= a few deg, a few m).
-        out.points[i] = (expSO3(a * w) * p + a * v).cast<float>();
+        // exp(a [w]x) to second order: the rotation within half a sweep is a few degrees at
+        // most, so the third-order term (|a w|^3 / 6) is below 1e-5 rad.
+        const Eigen::Vector3d Wp = W * p;
+        out.points[i] = (p + a * Wp + 0.5 * a * a * (W2 * p) + a * v).cast<float>();
     }
     return out;
 }
@@ -60,13 +63,15 @@ PointCloud preprocess(const PointCloud& scan, const OdometryConfig& c) {
     dropNonFinite(p);
     cropRange(p, c.min_range, c.max_range);
     if (c.vertical_correction_deg != 0.0) {
-        const double a = deg2rad(c.vertical_correction_deg);
+        // Raise each point's elevation angle by a, keeping its range and azimuth:
+        // z' = z cos a + r_h sin a, r_h' = r_h cos a - z sin a.
+        const double a = deg2rad(c.vertical_correction_deg), ca = std::cos(a), sa = std::sin(a);
         for (auto& q : p.points) {
-            const Eigen::Vector3d v = q.cast<double>();
-            const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(v);  // horizontal, normal to azimuth
-            if (axis.norm() < 1e-9) continue;
-            // Rotating about z x v by -a lifts v (right hand: positive about z x v lowers it).
-            q = (Eigen::AngleAxisd(-a, axis.normalized()) * v).cast<float>();
+            const double x = q.x(), y = q.y(), z = q.z(), rh = std::sqrt(x * x + y * y);
+            if (rh < 1e-9) continue;
+            const double rh2 = rh * ca - z * sa, z2 = z * ca + rh * sa;
+            const double k = rh2 / rh;
+            q = Eigen::Vector3f(float(x * k), float(y * k), float(z2));
         }
     }
     if (c.remove_ego) {

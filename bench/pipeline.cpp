@@ -1,0 +1,80 @@
+// bench/pipeline SEQUENCE [GT_POSES CALIB]: the whole `ndtslam run` pipeline in both modes on one
+// sequence (KITTI layout), timed by stage, with drift against KITTI ground truth when given.
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "ndtslam/eval/metrics.hpp"
+#include "ndtslam/graph/slam.hpp"
+#include "ndtslam/io/sequence.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+
+using namespace ndtslam;
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: pipeline SEQUENCE [GT_POSES CALIB] [--kitti] [--threads N]\n");
+        return 2;
+    }
+    const std::string dir = argv[1];
+    std::string gt_path, calib;
+    bool kitti = false;
+    int threads = 1;
+    for (int a = 2; a < argc; ++a) {
+        const std::string s = argv[a];
+        if (s == "--kitti") kitti = true;
+        else if (s == "--threads" && a + 1 < argc) threads = std::stoi(argv[++a]);
+        else if (gt_path.empty()) gt_path = s;
+        else calib = s;
+    }
+    try {
+        auto seq = io::openSequence(dir);
+        std::vector<PointCloud> scans;  // loaded up front: I/O is not what is measured
+        for (std::size_t i = 0; i < seq->size(); ++i) scans.push_back(seq->load(i));
+        std::printf("%zu scans from %s%s, %d thread(s)\n", scans.size(), dir.c_str(),
+                    kitti ? " (KITTI corrections)" : "", threads);
+        std::printf("%-8s %9s %9s %8s %9s %9s %8s %8s %9s %9s\n", "mode", "scans/s", "ms/scan",
+                    "x10Hz", "pre ms", "ndt ms", "map ms", "graph ms", "ATE m", "final %");
+        for (auto mode : {odometry::Mode::Paper, odometry::Mode::Default}) {
+            graph::SlamConfig cfg;
+            cfg.odometry = odometry::OdometryConfig::forMode(mode);
+            cfg.odometry.ndt.num_threads = threads;
+            if (kitti) {
+                cfg.odometry.vertical_correction_deg = 0.22;
+                cfg.odometry.deskew_azimuth = -1;
+            }
+            graph::Slam slam(cfg);
+            double pre = 0, reg = 0, map = 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (std::size_t i = 0; i < scans.size(); ++i) {
+                const auto s = slam.process(seq->time(i), scans[i]);
+                pre += s.preprocess_ms, reg += s.register_ms, map += s.map_ms;
+            }
+            slam.finish();
+            const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+                              double(scans.size());
+            double ate = -1, final_pct = -1;
+            if (!gt_path.empty()) {
+                const io::Trajectory gt = io::readKittiPoses(gt_path, calib, dir + "/times.txt");
+                io::Trajectory est;
+                for (std::size_t i = 0; i < scans.size(); ++i) est.push_back({seq->time(i), slam.optimized()[i]});
+                eval::EvalConfig ec;
+                ec.alignment = eval::Alignment::None;
+                const auto r = eval::evaluate(est, gt, ec);
+                double len = 0;
+                for (std::size_t i = 1; i < r.epochs.size(); ++i) len += (r.epochs[i].p_gt - r.epochs[i - 1].p_gt).norm();
+                ate = r.ate_rmse_m;
+                final_pct = 100.0 * r.epochs.back().error_3d / len;
+                if (r.kitti_t_err_pct) std::printf("  KITTI metric: %.2f %% / %.3f deg/100m\n", *r.kitti_t_err_pct, *r.kitti_r_err_deg_per_100m);
+            }
+            const double n = double(scans.size());
+            std::printf("%-8s %9.1f %9.2f %8.1f %9.2f %9.2f %8.2f %8.2f %9.3f %9.2f\n",
+                        odometry::toString(mode).c_str(), 1000.0 / ms, ms, 100.0 / ms, pre / n, reg / n,
+                        map / n, (slam.graph_ms + slam.loop_ms) / n, ate, final_pct);
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "pipeline: %s\n", e.what());
+        return 2;
+    }
+    return 0;
+}
