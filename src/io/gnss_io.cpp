@@ -46,22 +46,6 @@ GnssColumns parseGnssColumns(const std::string& spec) {
 
 namespace {
 
-bool splitNumbers(const std::string& line, std::vector<double>& v) {
-    v.clear();
-    std::string s = line;
-    for (char& ch : s)
-        if (ch == ',' || ch == '\t' || ch == ';') ch = ' ';
-    std::istringstream ss(s);
-    std::string tok;
-    while (ss >> tok) {
-        char* end = nullptr;
-        const double x = std::strtod(tok.c_str(), &end);
-        if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) return false;
-        v.push_back(x);
-    }
-    return !v.empty();
-}
-
 double angle(const std::vector<double>& v, int first, int nfields) {
     if (nfields == 1) return v[std::size_t(first)];
     const double d = v[std::size_t(first)], m = v[std::size_t(first) + 1],
@@ -82,7 +66,7 @@ std::vector<GnssFix> readGnssLog(const std::string& path, const GnssColumns& c) 
     std::vector<double> v;
     for (int no = 1; std::getline(f, line); ++no) {
         if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        const bool ok = splitNumbers(line, v) && int(v.size()) >= need;
+        const bool ok = parseNumberLine(line, v) && !v.empty() && int(v.size()) >= need;
         if (!ok) {
             if (out.empty()) continue;  // header lines at the top
             throw Error(path + ":" + std::to_string(no),

@@ -21,23 +21,6 @@ std::ifstream openText(const std::string& path) {
     return f;
 }
 
-// Parses all numbers of a line; false when a token is not a finite number.
-bool parseNumbers(const std::string& line, std::vector<double>& out) {
-    out.clear();
-    std::string s = line;
-    for (char& c : s)
-        if (c == ',' || c == '\t' || c == ';') c = ' ';
-    std::istringstream ss(s);
-    std::string tok;
-    while (ss >> tok) {
-        char* end = nullptr;
-        const double v = std::strtod(tok.c_str(), &end);
-        if (end == tok.c_str() || *end != '\0' || !std::isfinite(v)) return false;
-        out.push_back(v);
-    }
-    return true;
-}
-
 bool blankOrComment(const std::string& line) {
     const auto p = line.find_first_not_of(" \t\r");
     return p == std::string::npos || line[p] == '#';
@@ -54,6 +37,22 @@ Eigen::Isometry3d from3x4(const std::vector<double>& v, std::size_t off = 0) {
 
 }  // namespace
 
+bool parseNumberLine(const std::string& line, std::vector<double>& out) {
+    out.clear();
+    std::string s = line;
+    for (char& c : s)
+        if (c == ',' || c == '\t' || c == ';') c = ' ';
+    std::istringstream ss(s);
+    std::string tok;
+    while (ss >> tok) {
+        char* end = nullptr;
+        const double v = std::strtod(tok.c_str(), &end);
+        if (end == tok.c_str() || *end != '\0' || !std::isfinite(v)) return false;
+        out.push_back(v);
+    }
+    return true;
+}
+
 void checkMonotonic(const std::string& path, const Trajectory& tr) {
     for (std::size_t i = 1; i < tr.size(); ++i)
         if (!(tr[i].t > tr[i - 1].t))
@@ -69,7 +68,7 @@ Trajectory readTum(const std::string& path) {
     std::vector<double> v;
     for (int no = 1; std::getline(f, line); ++no) {
         if (blankOrComment(line)) continue;
-        if (!parseNumbers(line, v) || v.size() != 8)
+        if (!parseNumberLine(line, v) || v.size() != 8)
             throw Error(path + ":" + std::to_string(no),
                         "expected 8 numbers 't x y z qx qy qz qw' (TUM format)");
         const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
@@ -121,7 +120,7 @@ Trajectory readKittiPoses(const std::string& path, const std::string& calib,
         std::vector<double> v;
         while (std::getline(c, line)) {
             if (line.rfind("Tr:", 0) != 0) continue;
-            if (!parseNumbers(line.substr(3), v) || v.size() != 12)
+            if (!parseNumberLine(line.substr(3), v) || v.size() != 12)
                 throw Error(calib, "the Tr: line needs 12 numbers");
             Tr = from3x4(v);
             found = true;
@@ -135,7 +134,7 @@ Trajectory readKittiPoses(const std::string& path, const std::string& calib,
         std::vector<double> v;
         for (int no = 1; std::getline(t, line); ++no) {
             if (blankOrComment(line)) continue;
-            if (!parseNumbers(line, v) || v.size() != 1)
+            if (!parseNumberLine(line, v) || v.size() != 1)
                 throw Error(times + ":" + std::to_string(no), "expected one time in seconds");
             stamps.push_back(v[0]);
         }
@@ -147,7 +146,7 @@ Trajectory readKittiPoses(const std::string& path, const std::string& calib,
     const Eigen::Isometry3d Tr_inv = Tr.inverse();
     for (int no = 1; std::getline(f, line); ++no) {
         if (blankOrComment(line)) continue;
-        if (!parseNumbers(line, v) || v.size() != 12)
+        if (!parseNumberLine(line, v) || v.size() != 12)
             throw Error(path + ":" + std::to_string(no), "expected 12 numbers (KITTI 3x4 pose)");
         StampedPose p;
         const std::size_t i = out.size();

@@ -22,6 +22,10 @@ void writeTum(const std::string& path, const Trajectory& trajectory);
 Trajectory readKittiPoses(const std::string& path, const std::string& calib = "",
                           const std::string& times = "");
 
+// Splits a text line on whitespace, commas, tabs and semicolons into numbers; false when a
+// token is not a finite number (shared by the text readers).
+bool parseNumberLine(const std::string& line, std::vector<double>& out);
+
 // Throws Error naming the file when times do not increase strictly.
 void checkMonotonic(const std::string& path, const Trajectory& trajectory);
 
