@@ -127,6 +127,8 @@ TEST(Cli, EvalBadInputsExitTwoWithoutOutput) {
         {"--estimate " + tmp.file("none.tum") + " --gt " + tmp.file("gt.tum"), "no such file"},
         {"--estimate " + tmp.file("gt.tum") + " --gt " + tmp.file("gt.tum") + " --align foo", "unknown alignment"},
         {"--estimate " + tmp.file("gt.tum") + " --gt " + tmp.file("gt.tum") + " --gt-format xyz", "unknown format"},
+        {"--estimate " + tmp.file("gt.tum") + " --gt " + tmp.file("gt.tum") +
+             " --gt-format gnss-csv --gt-columns time=0,lat=1,speed=2", "unknown column"},
     };
     for (const Case& c : cases) {
         const CommandResult r = runCommand("eval " + c.args + " --out " + out);
@@ -209,8 +211,15 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     const std::string seq = dataPath("kitti00/seq");
     const CommandResult e = runCommand("eval --estimate " + out + "/trajectory.tum --gt " + seq +
                                        "/poses.txt --gt-format kitti --gt-calib " + seq + "/calib.txt --gt-times " +
-                                       seq + "/times.txt --align none --out " + tmp.file("eval"));
+                                       seq + "/times.txt --align none --reliability " + out +
+                                       "/reliability.csv --out " + tmp.file("eval"));
     ASSERT_EQ(e.exit_code, 0) << e.err;
+    std::ifstream sj(tmp.file("eval/summary.json"));
+    const nlohmann::json s = nlohmann::json::parse(sj);
+    EXPECT_EQ(s["reliability_epochs"].get<int>(), 8);
+    EXPECT_TRUE(s["coverage"].is_number());
+    EXPECT_TRUE(s["coverage_95"].is_number());  // keyframes after the first have a radius
+    EXPECT_GT(s["radius95"]["mean"].get<double>(), 0.0);
 }
 
 TEST(Cli, RunBadInputsExitTwoWithoutOutput) {

@@ -230,6 +230,17 @@ TEST(Gnss, DegreesMinutesSecondsAndHeaders) {
     EXPECT_NEAR(f[0].lat, 22.3, 1e-12);
     EXPECT_NEAR(f[0].lon, 114.17, 1e-12);
     EXPECT_NEAR(f[1].lat, -22.3, 1e-12);
+    // SPAN-style attitude and its std-devs.
+    writeFile(tmp.file("s.txt"), "1 22.3 114.17 5 0.5 -0.2 270 0.01 0.02 0.03 0.1\n");
+    const auto s = io::readGnssLog(tmp.file("s.txt"), io::parseGnssColumns(
+        "time=0,lat=1,lon=2,h=3,roll=4,pitch=5,heading=6,sd_e=7,sd_n=8,sd_u=9,heading_sd=10"));
+    ASSERT_EQ(s.size(), 1u);
+    EXPECT_DOUBLE_EQ(*s[0].heading, 270.0);
+    EXPECT_DOUBLE_EQ(*s[0].sd_u, 0.03);
+    EXPECT_DOUBLE_EQ(*s[0].heading_sd, 0.1);
+    // Heading 270 (west, clockwise from north) is ENU yaw 180 deg.
+    const io::Trajectory st = io::gnssToEnu(s, std::nullopt);
+    EXPECT_NEAR((st[0].T.linear() * Eigen::Vector3d::UnitX()).x(), -1.0, 1e-2);
     EXPECT_THROW(io::parseGnssColumns("time=0,lat=1"), Error);
     EXPECT_THROW(io::parseGnssColumns("time=0,lat=1,lon=2,h=3,speed=4"), Error);
     EXPECT_THROW(io::parseGnssColumns("time=0,lat=1-2,lon=3,h=4"), Error);

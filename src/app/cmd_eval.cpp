@@ -87,30 +87,55 @@ std::vector<double> numbers(const std::string& option, const std::string& text, 
     return v;
 }
 
-// reliability.csv: a header line, then "t,radius_m[,...]" rows.
-void readReliability(const std::string& path, std::vector<double>& t, std::vector<double>& r) {
+// Radii per epoch: `ndtslam run`'s reliability.csv (columns found by name: t, reliability_m,
+// radius95_m) or any "t,radius_m" CSV (the second column is the reliability).
+struct ReliabilityInput {
+    std::vector<double> t, reliability, radius95;
+};
+
+ReliabilityInput readReliability(const std::string& path) {
     std::ifstream f(path);
     if (!f) throw Error(path, "cannot open reliability file");
+    ReliabilityInput in;
     std::string line;
+    int col_t = 0, col_rel = 1, col_95 = -1;
+    std::vector<double> v;
     for (int no = 1; std::getline(f, line); ++no) {
         if (line.empty() || line[0] == '#') continue;
-        std::stringstream ss(line);
-        std::string a, b;
-        std::getline(ss, a, ',');
-        std::getline(ss, b, ',');
-        char* e1 = nullptr;
-        char* e2 = nullptr;
-        const double tv = std::strtod(a.c_str(), &e1), rv = std::strtod(b.c_str(), &e2);
-        if (e1 == a.c_str() || e2 == b.c_str() || !std::isfinite(tv) || !std::isfinite(rv)) {
-            if (t.empty() && no == 1) continue;  // header
-            throw Error(path + ":" + std::to_string(no), "expected 't,radius_m'");
+        if (!io::parseNumberLine(line, v) || v.empty()) {
+            if (no != 1) throw Error(path + ":" + std::to_string(no), "expected numbers");
+            // Header: look the columns up by name.
+            std::stringstream ss(line);
+            std::string name;
+            for (int c = 0; std::getline(ss, name, ','); ++c) {
+                if (name == "t") col_t = c;
+                if (name == "reliability_m") col_rel = c;
+                if (name == "radius95_m") col_95 = c;
+            }
+            continue;
         }
-        if (!t.empty() && !(tv > t.back()))
+        // Empty fields (a radius not computed) read as missing: parse field by field.
+        std::vector<std::string> fields;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) fields.push_back(cell);
+        auto num = [&](int c, double& out) {
+            if (c < 0 || c >= int(fields.size())) return false;
+            char* end = nullptr;
+            out = std::strtod(fields[std::size_t(c)].c_str(), &end);
+            return end != fields[std::size_t(c)].c_str() && std::isfinite(out);
+        };
+        double tv = 0, rv = 0, r95 = 0;
+        if (!num(col_t, tv) || !num(col_rel, rv))
+            throw Error(path + ":" + std::to_string(no), "expected 't,radius_m'");
+        if (!in.t.empty() && !(tv > in.t.back()))
             throw Error(path + ":" + std::to_string(no), "time does not increase");
-        t.push_back(tv);
-        r.push_back(rv);
+        in.t.push_back(tv);
+        in.reliability.push_back(rv);
+        if (col_95 >= 0) in.radius95.push_back(num(col_95, r95) ? r95 : NAN);
     }
-    if (t.empty()) throw Error(path, "no reliability rows");
+    if (in.t.empty()) throw Error(path, "no reliability rows");
+    return in;
 }
 
 io::Trajectory load(const std::string& path, const std::string& format, const std::string& calib,
@@ -155,14 +180,23 @@ int runEval(const EvalOptions& o) {
         const std::vector<double> e = numbers("--extrinsic", o.extrinsic, 6);
         X = poseFromXYZRPY(e[0], e[1], e[2], deg2rad(e[3]), deg2rad(e[4]), deg2rad(e[5]));
     }
-    std::vector<double> rel_t, rel_r;
-    if (!o.reliability.empty()) readReliability(o.reliability, rel_t, rel_r);
+    ReliabilityInput rin;
+    if (!o.reliability.empty()) rin = readReliability(o.reliability);
     io::Trajectory est = load(o.estimate, o.est_format, o.est_calib, o.est_times, "--est-format");
     const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format", &o);
     for (auto& p : est) p.T = p.T * X;  // pose of the ground-truth body, as the GT reports it
     const eval::EvalResult r = eval::evaluate(est, gt, cfg);
     std::optional<eval::ReliabilityStats> rel;
-    if (!rel_t.empty()) rel = eval::reliabilityStats(r.epochs, rel_t, rel_r, cfg.max_dt);
+    std::optional<eval::ReliabilityStats> rel95;
+    if (!rin.t.empty()) rel = eval::reliabilityStats(r.epochs, rin.t, rin.reliability, cfg.max_dt);
+    if (!rin.radius95.empty()) {
+        // Epochs without a graph radius (e.g. the first, the gauge) are left out.
+        std::vector<double> t95, r95;
+        for (std::size_t k = 0; k < rin.t.size(); ++k)
+            if (std::isfinite(rin.radius95[k]) && rin.radius95[k] > 0.0)
+                t95.push_back(rin.t[k]), r95.push_back(rin.radius95[k]);
+        if (!t95.empty()) rel95 = eval::reliabilityStats(r.epochs, t95, r95, cfg.max_dt);
+    }
 
     std::ostringstream csv;
     csv << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m,heading_deg,"
@@ -184,7 +218,10 @@ int runEval(const EvalOptions& o) {
         {"Lateral (m)", r.lateral.mean, r.lateral.std},
         {"Longitudinal (m)", r.longitudinal.mean, r.longitudinal.std},
         {"Altitude (m)", r.altitude.mean, r.altitude.std},
-        {"Reliability (m)", rel ? rel->radius.mean : NAN, rel ? rel->radius.std : NAN},
+        {"Reliability, paper C_p sqrt(U) (m)", rel ? rel->radius.mean : NAN, rel ? rel->radius.std : NAN},
+        {"Reliability coverage of the 3D error", rel ? rel->coverage : NAN, NAN},
+        {"Radius95 from the graph covariance (m)", rel95 ? rel95->radius.mean : NAN, rel95 ? rel95->radius.std : NAN},
+        {"Radius95 coverage of the 3D error (target 0.95)", rel95 ? rel95->coverage : NAN, NAN},
         {"2D, paper: lateral + longitudinal (m)", r.paper_2d.mean, r.paper_2d.std},
         {"2D gradient, paper (m/s)", r.paper_gradient_2d, NAN},
         {"2D, Euclidean horizontal (m)", r.horizontal.mean, r.horizontal.std},
@@ -228,6 +265,12 @@ int runEval(const EvalOptions& o) {
         j["reliability_mean_over_m"] = rel->mean_over_m;
         j["reliability_mean_under_m"] = rel->mean_under_m;
     }
+    j["radius95"] = rel95 ? statsJson(rel95->radius) : nlohmann::ordered_json(nullptr);
+    j["coverage_95"] = rel95 ? nlohmann::ordered_json(rel95->coverage) : nlohmann::ordered_json(nullptr);
+    if (rel95) {
+        j["radius95_mean_over_m"] = rel95->mean_over_m;
+        j["radius95_mean_under_m"] = rel95->mean_under_m;
+    }
     j["ate_rmse_m"] = r.ate_rmse_m;
     j["rpe_trans_rmse_m"] = r.rpe_trans_rmse_m;
     j["rpe_rot_rmse_deg"] = r.rpe_rot_rmse_deg;
@@ -260,7 +303,8 @@ Action addEvalCommand(CLI::App& app) {
     sub->add_option("--origin", o->origin, "ENU origin lat,lon,h (default: first GT fix)");
     sub->add_option("--extrinsic", o->extrinsic,
                     "pose of the GT body in the LiDAR frame x,y,z,roll,pitch,yaw (m, deg)");
-    sub->add_option("--reliability", o->reliability, "CSV t,radius_m: coverage of the error");
+    sub->add_option("--reliability", o->reliability,
+                    "run's reliability.csv (or CSV t,radius_m): coverage of the 3D error");
     sub->add_option("--gt-calib", o->gt_calib, "KITTI calib.txt: GT poses into the LiDAR frame");
     sub->add_option("--gt-times", o->gt_times, "KITTI times.txt for the GT poses (else 10 Hz)");
     sub->add_option("--est-calib", o->est_calib, "KITTI calib.txt for the estimate");

@@ -37,7 +37,14 @@ GnssColumns parseGnssColumns(const std::string& spec) {
         else if (name == "roll") c.roll = first;
         else if (name == "pitch") c.pitch = first;
         else if (name == "heading") c.heading = first;
-        else throw bad("unknown column (expected time, lat, lon, h, roll, pitch, heading)");
+        else if (name == "sd_e") c.sd_e = first;
+        else if (name == "sd_n") c.sd_n = first;
+        else if (name == "sd_u") c.sd_u = first;
+        else if (name == "roll_sd") c.roll_sd = first;
+        else if (name == "pitch_sd") c.pitch_sd = first;
+        else if (name == "heading_sd") c.heading_sd = first;
+        else throw bad("unknown column (expected time, lat, lon, h, roll, pitch, heading, sd_e, "
+                       "sd_n, sd_u, roll_sd, pitch_sd, heading_sd)");
     }
     if (c.time < 0 || c.lat < 0 || c.lon < 0 || c.h < 0)
         throw Error("--gt-columns", "needs time, lat, lon and h (e.g. time=0,lat=1,lon=2,h=3)");
@@ -60,7 +67,8 @@ std::vector<GnssFix> readGnssLog(const std::string& path, const GnssColumns& c) 
     std::ifstream f(path);
     if (!f) throw Error(path, "cannot open GNSS/INS log");
     int need = std::max({c.time, c.lat + c.lat_fields - 1, c.lon + c.lon_fields - 1, c.h,
-                         c.roll, c.pitch, c.heading}) + 1;
+                         c.roll, c.pitch, c.heading, c.sd_e, c.sd_n, c.sd_u, c.roll_sd,
+                         c.pitch_sd, c.heading_sd}) + 1;
     std::vector<GnssFix> out;
     std::string line;
     std::vector<double> v;
@@ -82,6 +90,11 @@ std::vector<GnssFix> readGnssLog(const std::string& path, const GnssColumns& c) 
         if (c.roll >= 0) g.roll = v[std::size_t(c.roll)];
         if (c.pitch >= 0) g.pitch = v[std::size_t(c.pitch)];
         if (c.heading >= 0) g.heading = v[std::size_t(c.heading)];
+        auto opt = [&](int col, std::optional<double>& field) {
+            if (col >= 0) field = v[std::size_t(col)];
+        };
+        opt(c.sd_e, g.sd_e), opt(c.sd_n, g.sd_n), opt(c.sd_u, g.sd_u);
+        opt(c.roll_sd, g.roll_sd), opt(c.pitch_sd, g.pitch_sd), opt(c.heading_sd, g.heading_sd);
         if (!out.empty() && !(g.t > out.back().t))
             throw Error(path + ":" + std::to_string(no), "time does not increase");
         out.push_back(g);
