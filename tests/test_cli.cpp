@@ -244,3 +244,24 @@ TEST(Cli, RunBadInputsExitTwoWithoutOutput) {
         EXPECT_FALSE(std::filesystem::exists(out)) << args;
     }
 }
+
+TEST(Cli, EvalAppliesTheLidarToGroundTruthExtrinsic) {
+    // GT body drives east; the LiDAR sits 1 m ahead and 0.5 m above the GT body, so the LiDAR
+    // poses are GT * X^-1 with X = pose of the GT body in the LiDAR frame = (-1, 0, -0.5).
+    TempDir tmp;
+    std::string gt, est;
+    for (int i = 0; i <= 50; ++i) {
+        const double t = 0.1 * i;
+        gt += std::to_string(t) + " " + std::to_string(t) + " 0 0 0 0 0 1\n";
+        est += std::to_string(t) + " " + std::to_string(t + 1.0) + " 0 0.5 0 0 0 1\n";
+    }
+    writeFile(tmp.file("gt.tum"), gt);
+    writeFile(tmp.file("est.tum"), est);
+    const std::string base = "eval --estimate " + tmp.file("est.tum") + " --gt " + tmp.file("gt.tum") + " --align none ";
+    ASSERT_EQ(runCommand(base + "--out " + tmp.file("a")).exit_code, 0);
+    ASSERT_EQ(runCommand(base + "--extrinsic -1,0,-0.5,0,0,0 --out " + tmp.file("b")).exit_code, 0);
+    std::ifstream fa(tmp.file("a/summary.json")), fb(tmp.file("b/summary.json"));
+    const nlohmann::json a = nlohmann::json::parse(fa), b = nlohmann::json::parse(fb);
+    EXPECT_NEAR(a["error_3d"]["mean"].get<double>(), std::sqrt(1.25), 1e-6);
+    EXPECT_NEAR(b["error_3d"]["mean"].get<double>(), 0.0, 1e-6);
+}
