@@ -33,9 +33,9 @@ target_link_libraries(ndtslam_graph PUBLIC ndtslam_odometry ndtslam_core PRIVATE
 ndtslam_target_options(ndtslam_graph)
 
 add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
-               app/output.cpp app/progress.cpp)
+               app/output.cpp app/progress.cpp app/run_config.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph CLI11::CLI11
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph yaml-cpp CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_cli)

@@ -265,3 +265,23 @@ TEST(Cli, EvalAppliesTheLidarToGroundTruthExtrinsic) {
     EXPECT_NEAR(a["error_3d"]["mean"].get<double>(), std::sqrt(1.25), 1e-6);
     EXPECT_NEAR(b["error_3d"]["mean"].get<double>(), 0.0, 1e-6);
 }
+
+TEST(Cli, RunConfigRoundTripsAndRejectsUnknownKeys) {
+    TempDir tmp;
+    const CommandResult p = runCommand("run --print-config --mode paper");
+    ASSERT_EQ(p.exit_code, 0) << p.err;
+    EXPECT_NE(p.out.find("mode: paper"), std::string::npos);
+    EXPECT_NE(p.out.find("neighbors: radius"), std::string::npos);  // the paper preset
+    writeFile(tmp.file("c.yaml"), p.out);
+    const CommandResult q = runCommand("run --print-config --config " + tmp.file("c.yaml"));
+    EXPECT_EQ(q.out, p.out);  // what is printed reads back to the same configuration
+    // Flags override the file.
+    const CommandResult r = runCommand("run --print-config --config " + tmp.file("c.yaml") + " --deskew cw");
+    EXPECT_NE(r.out.find("deskew: cw"), std::string::npos);
+    writeFile(tmp.file("bad.yaml"), "voxle: 0.3\n");
+    const CommandResult b = runCommand("run " + dataPath("kitti00/seq") + " --out " + tmp.file("o") +
+                                       " --config " + tmp.file("bad.yaml"));
+    EXPECT_EQ(b.exit_code, 2);
+    EXPECT_NE(b.err.find("bad.yaml: unknown key 'voxle'"), std::string::npos) << b.err;
+    EXPECT_FALSE(std::filesystem::exists(tmp.file("o")));
+}

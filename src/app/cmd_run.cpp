@@ -16,13 +16,16 @@
 #include "ndtslam/odometry/odometry.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "run_config.hpp"
 
 namespace ndtslam::app {
 
 namespace {
 
 struct RunOptions {
-    std::string input, out;
+    std::string input, out, config;
+    bool print_config = false;
+    CLI::App* cli = nullptr;  // to tell which flags were given
     std::string mode = "default";
     long start = 0, count = -1;
     int threads = 1;
@@ -52,44 +55,40 @@ std::string kittiLine(const Eigen::Isometry3d& T) {
     return ss.str();
 }
 
-nlohmann::ordered_json configJson(const odometry::OdometryConfig& c) {
-    nlohmann::ordered_json j;
-    j["mode"] = odometry::toString(c.mode);
-    j["min_range"] = c.min_range;
-    j["max_range"] = c.max_range;
-    j["remove_ego"] = c.remove_ego;
-    j["ego_box_half"] = {c.ego_box_half.x(), c.ego_box_half.y(), c.ego_box_half.z()};
-    j["voxel"] = c.voxel;
-    j["vertical_correction_deg"] = c.vertical_correction_deg;
-    j["deskew"] = c.deskew_azimuth == 0 ? "off" : (c.deskew_azimuth < 0 ? "cw" : "ccw");
-    j["resolutions"] = c.resolutions;
-    j["first_resolutions"] = c.first_resolutions;
-    j["neighbors"] = ndt::toString(c.ndt.neighbors);
-    j["transformation_epsilon"] = c.ndt.transformation_epsilon;
-    j["step_size"] = c.ndt.step_size;
-    j["max_iterations"] = c.ndt.max_iterations;
-    j["outlier_ratio"] = c.ndt.outlier_ratio;
-    j["min_eigen_ratio"] = c.ndt.min_eigen_ratio;
-    j["num_threads"] = c.ndt.num_threads;
-    j["keyframe_distance"] = c.keyframe_distance;
-    j["keyframe_angle_deg"] = c.keyframe_angle_deg;
-    j["local_map_keyframes"] = c.local_map_keyframes;
-    j["map_voxel"] = c.map_voxel;
-    j["paper"] = {{"C_t", c.paper.C_t}, {"C_N", c.paper.C_N}, {"C_p", c.paper.C_p},
-                  {"C_r", c.paper.C_r}, {"machine_time", c.paper.machine_time}};
-    return j;
-}
-
 int runRun(const RunOptions& o) {
     const auto t_start = std::chrono::steady_clock::now();
-    odometry::OdometryConfig cfg = odometry::OdometryConfig::forMode(odometry::modeFromString(o.mode));
-    if (o.threads < 1) throw Error("--threads", "must be at least 1");
-    cfg.ndt.num_threads = o.threads;
-    if (!(std::abs(o.vertical_correction) < 5.0)) throw Error("--vertical-correction", "must be within +-5 deg");
-    cfg.vertical_correction_deg = o.vertical_correction;
-    if (o.deskew == "cw") cfg.deskew_azimuth = -1;
-    else if (o.deskew == "ccw") cfg.deskew_azimuth = 1;
-    else if (o.deskew != "off") throw Error("--deskew", "expected off, cw or ccw, got '" + o.deskew + "'");
+    // Defaults of the mode, then the YAML file, then the flags given on the command line.
+    auto given = [&](const char* flag) { return o.cli->count(flag) > 0; };
+    graph::SlamConfig scfg;
+    scfg.odometry = odometry::OdometryConfig::forMode(odometry::modeFromString(o.mode));
+    if (!o.config.empty()) applyYamlConfig(o.config, scfg);
+    if (given("--mode")) {
+        const odometry::Mode m = odometry::modeFromString(o.mode);
+        if (m != scfg.odometry.mode) scfg.odometry = odometry::OdometryConfig::forMode(m);
+    }
+    odometry::OdometryConfig& cfg = scfg.odometry;
+    if (given("--threads")) {
+        if (o.threads < 1) throw Error("--threads", "must be at least 1");
+        cfg.ndt.num_threads = o.threads;
+    }
+    if (given("--vertical-correction")) {
+        if (!(std::abs(o.vertical_correction) < 5.0)) throw Error("--vertical-correction", "must be within +-5 deg");
+        cfg.vertical_correction_deg = o.vertical_correction;
+    }
+    if (given("--deskew")) {
+        if (o.deskew == "cw") cfg.deskew_azimuth = -1;
+        else if (o.deskew == "ccw") cfg.deskew_azimuth = 1;
+        else if (o.deskew == "off") cfg.deskew_azimuth = 0;
+        else throw Error("--deskew", "expected off, cw or ccw, got '" + o.deskew + "'");
+    }
+    if (given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
+    if (o.no_loops) scfg.loop.enabled = false;
+    if (o.print_config) {
+        std::cout << configToYaml(scfg);
+        return 0;
+    }
+    if (o.input.empty()) throw Error("INPUT", "a sequence folder is required");
+    if (o.out.empty()) throw Error("--out", "is required");
     if (o.start < 0) throw Error("--start", "must be >= 0");
     if (!(o.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
     auto seq = io::openSequence(o.input);
@@ -102,10 +101,6 @@ int runRun(const RunOptions& o) {
     const std::size_t last = o.count < 0 ? seq->size() : std::min(seq->size(), first + std::size_t(o.count));
     if (last <= first) throw Error("--count", "selects no scans");
 
-    graph::SlamConfig scfg;
-    scfg.odometry = cfg;
-    scfg.edge_model = graph::edgeModelFromString(o.edge_model);
-    scfg.loop.enabled = !o.no_loops;
     graph::Slam slam(scfg);
     std::ostringstream odo_tum;
     std::vector<odometry::OdometryStep> steps;
@@ -167,7 +162,7 @@ int runRun(const RunOptions& o) {
     const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     nlohmann::ordered_json j;
     j["input"] = o.input;
-    j["config"] = configJson(cfg);
+    j["config"] = nlohmann::ordered_json::parse(configToJson(scfg));
     j["scans"] = scans;
     j["keyframes"] = keyframes;
     j["loops_accepted"] = loops_accepted;
@@ -210,8 +205,11 @@ int runRun(const RunOptions& o) {
 Action addRunCommand(CLI::App& app) {
     auto o = std::make_shared<RunOptions>();
     CLI::App* sub = app.add_subcommand("run", "LiDAR odometry over a sequence of scans");
-    sub->add_option("INPUT", o->input, "folder: KITTI layout or *.pcd/*.ply/*.bin")->required();
-    sub->add_option("--out", o->out, "output folder")->required();
+    o->cli = sub;
+    sub->add_option("INPUT", o->input, "folder: KITTI layout or *.pcd/*.ply/*.bin");
+    sub->add_option("--out", o->out, "output folder");
+    sub->add_option("--config", o->config, "YAML file overriding the mode's defaults (keys as --print-config)");
+    sub->add_flag("--print-config", o->print_config, "print the effective configuration as YAML and exit");
     sub->add_option("--mode", o->mode, "paper (scan-to-scan, as the paper) | default (scan-to-map)");
     sub->add_option("--start", o->start, "first scan index (default 0)");
     sub->add_option("--count", o->count, "number of scans (default all)");

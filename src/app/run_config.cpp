@@ -1,0 +1,183 @@
+#include "run_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "ndtslam/core/error.hpp"
+
+namespace ndtslam::app {
+
+namespace {
+
+// One table of (key -> reader, writer) pairs so that printing and parsing cannot drift apart.
+struct Field {
+    std::function<void(const YAML::Node&)> read;
+    std::function<void(YAML::Emitter&)> write;
+};
+
+template <typename T>
+Field scalar(T& ref) {
+    return {[&ref](const YAML::Node& n) { ref = n.as<T>(); },
+            [&ref](YAML::Emitter& e) { e << ref; }};
+}
+
+Field doubles(std::vector<double>& ref) {
+    return {[&ref](const YAML::Node& n) {
+                ref = n.as<std::vector<double>>();
+                if (ref.empty()) throw YAML::Exception(n.Mark(), "needs at least one value");
+            },
+            [&ref](YAML::Emitter& e) { e << YAML::Flow << ref; }};
+}
+
+std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
+    odometry::OdometryConfig& o = c.odometry;
+    std::vector<std::pair<std::string, Field>> f;
+    f.push_back({"mode", {[&o](const YAML::Node& n) {
+                              const odometry::Mode m = odometry::modeFromString(n.as<std::string>());
+                              if (m != o.mode) {  // a mode brings its preset; later keys refine it
+                                  const odometry::OdometryConfig keep = o;
+                                  o = odometry::OdometryConfig::forMode(m);
+                                  o.paper = keep.paper;
+                              }
+                          },
+                          [&o](YAML::Emitter& e) { e << odometry::toString(o.mode); }}});
+    f.push_back({"min_range", scalar(o.min_range)});
+    f.push_back({"max_range", scalar(o.max_range)});
+    f.push_back({"remove_ego", scalar(o.remove_ego)});
+    f.push_back({"ego_box_half", {[&o](const YAML::Node& n) {
+                                      const auto v = n.as<std::vector<double>>();
+                                      if (v.size() != 3) throw YAML::Exception(n.Mark(), "needs 3 values");
+                                      o.ego_box_half = Eigen::Vector3d(v[0], v[1], v[2]);
+                                  },
+                                  [&o](YAML::Emitter& e) {
+                                      e << YAML::Flow << std::vector<double>{o.ego_box_half.x(), o.ego_box_half.y(), o.ego_box_half.z()};
+                                  }}});
+    f.push_back({"voxel", scalar(o.voxel)});
+    f.push_back({"vertical_correction_deg", scalar(o.vertical_correction_deg)});
+    f.push_back({"deskew", {[&o](const YAML::Node& n) {
+                                const std::string s = n.as<std::string>();
+                                if (s == "off") o.deskew_azimuth = 0;
+                                else if (s == "cw") o.deskew_azimuth = -1;
+                                else if (s == "ccw") o.deskew_azimuth = 1;
+                                else throw YAML::Exception(n.Mark(), "expected off, cw or ccw");
+                            },
+                            [&o](YAML::Emitter& e) {
+                                e << (o.deskew_azimuth == 0 ? "off" : o.deskew_azimuth < 0 ? "cw" : "ccw");
+                            }}});
+    f.push_back({"resolutions", doubles(o.resolutions)});
+    f.push_back({"first_resolutions", doubles(o.first_resolutions)});
+    f.push_back({"neighbors", {[&o](const YAML::Node& n) { o.ndt.neighbors = ndt::neighborSearchFromString(n.as<std::string>()); },
+                               [&o](YAML::Emitter& e) { e << ndt::toString(o.ndt.neighbors); }}});
+    f.push_back({"transformation_epsilon", scalar(o.ndt.transformation_epsilon)});
+    f.push_back({"step_size", scalar(o.ndt.step_size)});
+    f.push_back({"max_iterations", scalar(o.ndt.max_iterations)});
+    f.push_back({"outlier_ratio", scalar(o.ndt.outlier_ratio)});
+    f.push_back({"min_points_per_cell", scalar(o.ndt.min_points_per_cell)});
+    f.push_back({"min_eigen_ratio", scalar(o.ndt.min_eigen_ratio)});
+    f.push_back({"num_threads", scalar(o.ndt.num_threads)});
+    f.push_back({"keyframe_distance", scalar(o.keyframe_distance)});
+    f.push_back({"keyframe_angle_deg", scalar(o.keyframe_angle_deg)});
+    f.push_back({"local_map_keyframes", scalar(o.local_map_keyframes)});
+    f.push_back({"map_voxel", scalar(o.map_voxel)});
+    f.push_back({"C_t", scalar(o.paper.C_t)});
+    f.push_back({"C_N", scalar(o.paper.C_N)});
+    f.push_back({"C_p", scalar(o.paper.C_p)});
+    f.push_back({"C_r", scalar(o.paper.C_r)});
+    f.push_back({"machine_time", scalar(o.paper.machine_time)});
+    f.push_back({"edge_model", {[&c](const YAML::Node& n) { c.edge_model = graph::edgeModelFromString(n.as<std::string>()); },
+                                [&c](YAML::Emitter& e) { e << graph::toString(c.edge_model); }}});
+    f.push_back({"fixed_sigma_t", scalar(c.fixed_sigma_t)});
+    f.push_back({"fixed_sigma_r_deg", scalar(c.fixed_sigma_r_deg)});
+    f.push_back({"loops", scalar(c.loop.enabled)});
+    f.push_back({"loop_min_travel", scalar(c.loop.min_travel)});
+    f.push_back({"loop_max_distance", scalar(c.loop.max_distance)});
+    f.push_back({"loop_max_residual", scalar(c.loop.max_residual)});
+    f.push_back({"loop_min_matched", scalar(c.loop.min_matched)});
+    f.push_back({"loop_resolutions", doubles(c.loop.resolutions)});
+    return f;
+}
+
+}  // namespace
+
+std::string configToYaml(const graph::SlamConfig& config) {
+    graph::SlamConfig c = config;
+    YAML::Emitter e;
+    e.SetDoublePrecision(10);
+    e << YAML::BeginMap;
+    for (auto& [key, field] : fields(c)) {
+        e << YAML::Key << key << YAML::Value;
+        field.write(e);
+    }
+    e << YAML::EndMap;
+    return std::string(e.c_str()) + "\n";
+}
+
+void applyYamlConfig(const std::string& path, graph::SlamConfig& config) {
+    std::ifstream probe(path);
+    if (!probe) throw Error(path, "cannot open config file");
+    YAML::Node root;
+    try {
+        root = YAML::LoadFile(path);
+    } catch (const YAML::Exception& ex) {
+        throw Error(path, std::string("not valid YAML: ") + ex.what());
+    }
+    if (root.IsNull()) return;  // empty file: defaults
+    if (!root.IsMap()) throw Error(path, "expected a map of key: value");
+    auto table = fields(config);
+    // `mode` first: it resets the other fields to its preset.
+    if (root["mode"]) {
+        try {
+            table.front().second.read(root["mode"]);
+        } catch (const YAML::Exception& ex) {
+            throw Error(path, "key 'mode': " + std::string(ex.what()));
+        }
+    }
+    for (const auto& kv : root) {
+        const std::string key = kv.first.as<std::string>();
+        if (key == "mode") continue;
+        auto it = std::find_if(table.begin(), table.end(), [&](const auto& p) { return p.first == key; });
+        if (it == table.end()) throw Error(path, "unknown key '" + key + "' (see ndtslam run --print-config)");
+        try {
+            it->second.read(kv.second);
+        } catch (const YAML::Exception& ex) {
+            throw Error(path, "key '" + key + "': bad value (" + ex.msg + ")");
+        } catch (const Error& ex) {
+            throw Error(path, "key '" + key + "': " + ex.problem());
+        }
+    }
+}
+
+}  // namespace ndtslam::app
+
+namespace ndtslam::app {
+
+namespace {
+nlohmann::ordered_json toJson(const YAML::Node& n) {
+    if (n.IsSequence()) {
+        nlohmann::ordered_json a = nlohmann::ordered_json::array();
+        for (const auto& x : n) a.push_back(toJson(x));
+        return a;
+    }
+    if (n.IsMap()) {
+        nlohmann::ordered_json o = nlohmann::ordered_json::object();
+        for (const auto& kv : n) o[kv.first.as<std::string>()] = toJson(kv.second);
+        return o;
+    }
+    const std::string s = n.as<std::string>();
+    if (s == "true" || s == "false") return s == "true";
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (end != s.c_str() && *end == '\0') return v;
+    return s;
+}
+}  // namespace
+
+std::string configToJson(const graph::SlamConfig& config) {
+    return toJson(YAML::Load(configToYaml(config))).dump();
+}
+
+}  // namespace ndtslam::app

@@ -1,0 +1,19 @@
+#pragma once
+#include <string>
+
+#include "ndtslam/graph/slam.hpp"
+
+namespace ndtslam::app {
+
+// The effective `ndtslam run` configuration as YAML (what --print-config shows and what
+// --config reads back: one source of truth for every default).
+std::string configToYaml(const graph::SlamConfig& config);
+
+// Overrides fields from a YAML file; unknown keys and bad values are errors naming the file
+// and the key.
+void applyYamlConfig(const std::string& path, graph::SlamConfig& config);
+
+// The same configuration as a JSON object text (for run.json).
+std::string configToJson(const graph::SlamConfig& config);
+
+}  // namespace ndtslam::app
