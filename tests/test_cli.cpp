@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -284,4 +285,28 @@ TEST(Cli, RunConfigRoundTripsAndRejectsUnknownKeys) {
     EXPECT_EQ(b.exit_code, 2);
     EXPECT_NE(b.err.find("bad.yaml: unknown key 'voxle'"), std::string::npos) << b.err;
     EXPECT_FALSE(std::filesystem::exists(tmp.file("o")));
+}
+
+TEST(Cli, RunEdgeModelsGiveDifferentRadii) {
+    // Same odometry, three edge models: the radius95 of the last scan differs (paper's eq 8-10
+    // is the most pessimistic on KITTI, the scaled Hessian the least).
+    TempDir tmp;
+    std::map<std::string, double> last;
+    for (const std::string m : {"paper", "hessian", "fixed"}) {
+        const CommandResult r = runCommand("run " + dataPath("kitti00/seq") + " --count 12 --quiet --edge-model " + m +
+                                           " --out " + tmp.file(m));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        std::ifstream f(tmp.file(m + "/reliability.csv"));
+        std::string line, prev;
+        while (std::getline(f, line)) prev = line;
+        std::vector<std::string> c;
+        std::stringstream ss(prev);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) c.push_back(cell);
+        last[m] = std::stod(c[6]);
+        EXPECT_GT(last[m], 0.0) << m;
+    }
+    EXPECT_GT(last["paper"], last["fixed"]);
+    EXPECT_GT(last["fixed"], last["hessian"]);
+    EXPECT_EQ(runCommand("run " + dataPath("kitti00/seq") + " --edge-model magic --out " + tmp.file("x")).exit_code, 2);
 }

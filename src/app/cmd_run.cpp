@@ -222,7 +222,7 @@ Action addRunCommand(CLI::App& app) {
                     "from the azimuth of a sensor spinning clockwise / counter-clockwise seen "
                     "from above (KITTI's HDL-64E: cw)");
     sub->add_option("--edge-model", o->edge_model,
-                    "information of odometry edges: paper (eq 8-10) | fixed");
+                    "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed");
     sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
     sub->add_flag("--quiet", o->quiet, "no progress or summary on stderr");
     return [o] { return runRun(*o); };

@@ -90,6 +90,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"machine_time", scalar(o.paper.machine_time)});
     f.push_back({"edge_model", {[&c](const YAML::Node& n) { c.edge_model = graph::edgeModelFromString(n.as<std::string>()); },
                                 [&c](YAML::Emitter& e) { e << graph::toString(c.edge_model); }}});
+    f.push_back({"hessian_scale", scalar(c.hessian_scale)});
     f.push_back({"fixed_sigma_t", scalar(c.fixed_sigma_t)});
     f.push_back({"fixed_sigma_r_deg", scalar(c.fixed_sigma_r_deg)});
     f.push_back({"loops", scalar(c.loop.enabled)});

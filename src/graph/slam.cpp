@@ -3,6 +3,7 @@
 #include "ndtslam/graph/slam.hpp"
 
 #include <chrono>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "ndtslam/core/error.hpp"
@@ -17,10 +18,37 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 EdgeModel edgeModelFromString(const std::string& s) {
     if (s == "paper") return EdgeModel::Paper;
+    if (s == "hessian") return EdgeModel::Hessian;
     if (s == "fixed") return EdgeModel::Fixed;
-    throw Error("--edge-model", "unknown model '" + s + "' (expected paper or fixed)");
+    throw Error("--edge-model", "unknown model '" + s + "' (expected paper, hessian or fixed)");
 }
-std::string toString(EdgeModel m) { return m == EdgeModel::Paper ? "paper" : "fixed"; }
+std::string toString(EdgeModel m) {
+    switch (m) {
+        case EdgeModel::Paper: return "paper";
+        case EdgeModel::Hessian: return "hessian";
+        case EdgeModel::Fixed: return "fixed";
+    }
+    return "?";
+}
+
+namespace {
+// The NDT Hessian is over the pose perturbation (t + dt, exp(w) R) in the target frame. For a
+// scan-to-scan match that is the edge's own frame; for scan-to-map it is the world frame, and
+// the edge residual of keyframe a -> b sees the perturbation rotated by R_a' (both blocks).
+Matrix6d hessianInformation(const Matrix6d& H, double scale, const Eigen::Matrix3d& R_target_edge) {
+    Matrix6d J = Matrix6d::Zero();
+    J.topLeftCorner<3, 3>() = R_target_edge.transpose();
+    J.bottomRightCorner<3, 3>() = R_target_edge.transpose();
+    Matrix6d info = scale * (J * H * J.transpose());
+    info = 0.5 * (info + info.transpose());
+    // Keep it positive definite where the match is degenerate (eigenvalue floor).
+    Eigen::SelfAdjointEigenSolver<Matrix6d> es(info);
+    Vector6d ev = es.eigenvalues();
+    const double floor = std::max(1e-9, 1e-6 * ev.maxCoeff());
+    for (int k = 0; k < 6; ++k) ev[k] = std::max(ev[k], floor);
+    return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+}
+}  // namespace
 
 LoopCheck verifyLoop(const PointCloud& source, const PointCloud& target,
                      const Eigen::Isometry3d& guess, const LoopConfig& config,
@@ -59,11 +87,15 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
             e.i = k - 1;
             e.j = k;
             e.T_i_j = prev.inverse() * s.T_world_sensor;
-            if (config_.edge_model == EdgeModel::Paper && config_.odometry.mode == odometry::Mode::Paper) {
-                e.information = s.uncertainty.information;  // eq 8-10 of this scan's match
-            } else if (config_.edge_model == EdgeModel::Paper) {
-                // Scan-to-map: the match of this keyframe stands for the whole edge.
+            if (config_.edge_model == EdgeModel::Paper) {
+                // eq 8-10 of this scan's match (scan-to-map: the keyframe's match stands for
+                // the whole edge).
                 e.information = s.uncertainty.information;
+            } else if (config_.edge_model == EdgeModel::Hessian) {
+                const Eigen::Matrix3d R = config_.odometry.mode == odometry::Mode::Paper
+                                              ? Eigen::Matrix3d(Eigen::Matrix3d::Identity())
+                                              : Eigen::Matrix3d(prev.linear());
+                e.information = hessianInformation(s.registration.hessian, config_.hessian_scale, R);
             } else {
                 e.information.setZero();
                 e.information.topLeftCorner<3, 3>() =

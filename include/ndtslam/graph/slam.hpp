@@ -9,7 +9,9 @@
 
 namespace ndtslam::graph {
 
-enum class EdgeModel { Paper, Fixed };  // information of odometry edges
+// Information of odometry edges: the paper's eq 8-10; the NDT Hessian at the optimum
+// (Laplace approximation, scaled); or a fixed covariance (Autoware style).
+enum class EdgeModel { Paper, Hessian, Fixed };
 EdgeModel edgeModelFromString(const std::string& s);
 std::string toString(EdgeModel m);
 
@@ -28,6 +30,9 @@ struct SlamConfig {
     odometry::OdometryConfig odometry;
     EdgeModel edge_model = EdgeModel::Paper;
     double fixed_sigma_t = 0.05, fixed_sigma_r_deg = 0.2;  // EdgeModel::Fixed
+    // EdgeModel::Hessian: information = scale x H (H of the NDT cost, which is not a negative
+    // log-likelihood: the scale is provisional, 5e-3 gives about 2 cm on KITTI; to be fitted).
+    double hessian_scale = 5e-3;
     LoopConfig loop;
 };
 
