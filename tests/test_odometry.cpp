@@ -159,3 +159,34 @@ TEST(Sequence, KittiLayoutAndTimes) {
     EXPECT_DOUBLE_EQ(bare->time(2), 0.2);
     EXPECT_THROW(io::openSequence(tmp.file("nope")), Error);
 }
+
+TEST(Odometry, KeyframeRateStepsOfUpToTwelveMetres) {
+    // The five KITTI 07 keyframes, 3-12 m and up to ~45 deg apart, as a sequence: the first
+    // step has no motion estimate and the later ones break constant velocity, so this needs
+    // the wide coarse-to-fine basin. Each relative pose within 5 cm / 0.3 deg of graph.txt's.
+    std::vector<Eigen::Isometry3d> ref;
+    {
+        std::ifstream f(dataPath("kitti07_keyframes/graph.txt"));
+        std::string id;
+        double x, y, z, qx, qy, qz, qw;
+        while (f >> id >> x >> y >> z >> qx >> qy >> qz >> qw) {
+            Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+            T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+            T.translation() = Eigen::Vector3d(x, y, z);
+            ref.push_back(T);
+        }
+    }
+    ASSERT_EQ(ref.size(), 5u);
+    odometry::Odometry odo(odometry::OdometryConfig::forMode(odometry::Mode::Default));
+    std::vector<Eigen::Isometry3d> est;
+    for (int i = 0; i < 5; ++i) {
+        const PointCloud c = io::readPointCloud(dataPath("kitti07_keyframes/00000" + std::to_string(i) + "/points.bin"));
+        est.push_back(odo.process(0.5 * i, c).T_world_sensor);
+    }
+    for (int i = 1; i < 5; ++i) {
+        const Eigen::Isometry3d d_ref = ref[std::size_t(i - 1)].inverse() * ref[std::size_t(i)];
+        const Eigen::Isometry3d d_est = est[std::size_t(i - 1)].inverse() * est[std::size_t(i)];
+        EXPECT_LT(translationError(d_est, d_ref), 0.05) << i;
+        EXPECT_LT(rad2deg(rotationError(d_est, d_ref)), 0.3) << i;
+    }
+}

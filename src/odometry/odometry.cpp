@@ -106,20 +106,20 @@ void Odometry::rebuildLocalMap() {
         all.points.insert(all.points.end(), w.points.begin(), w.points.end());
     }
     local_map_ = voxelDownsample(all, config_.map_voxel);
-    auto build = [&](const std::vector<double>& res, std::vector<std::unique_ptr<ndt::Registration>>& out) {
-        out.clear();
-        for (std::size_t l = 0; l < res.size(); ++l) {
-            ndt::NdtConfig c = config_.ndt;
-            c.resolution = res[l];
-            c.compute_residual = config_.ndt.compute_residual && l + 1 == res.size();
-            out.push_back(std::make_unique<ndt::Registration>(c));
-            out.back()->setTarget(local_map_);
-        }
-    };
-    // The coarse-to-fine schedule of the first step is needed once only.
-    if (steps_ == 0) build(config_.first_resolutions, first_levels_);
-    else first_levels_.clear();
-    build(config_.resolutions, levels_);
+    buildLevels(config_.resolutions, levels_);
+    first_levels_.clear();  // the wide schedule is built when needed
+}
+
+void Odometry::buildLevels(const std::vector<double>& res,
+                           std::vector<std::unique_ptr<ndt::Registration>>& out) const {
+    out.clear();
+    for (std::size_t l = 0; l < res.size(); ++l) {
+        ndt::NdtConfig c = config_.ndt;
+        c.resolution = res[l];
+        c.compute_residual = config_.ndt.compute_residual && l + 1 == res.size();
+        out.push_back(std::make_unique<ndt::Registration>(c));
+        out.back()->setTarget(local_map_);
+    }
 }
 
 namespace {
@@ -177,7 +177,25 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         previous_ = *cloud;
     } else {
         const Eigen::Isometry3d guess = last_pose_ * velocity_;
-        s.registration = alignLevels(steps_ == 1 ? first_levels_ : levels_, *cloud, guess);
+        auto wide = [&]() -> const std::vector<std::unique_ptr<ndt::Registration>>& {
+            if (first_levels_.empty()) buildLevels(config_.first_resolutions, first_levels_);
+            return first_levels_;
+        };
+        if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
+            s.registration = alignLevels(wide(), *cloud, guess);
+        } else {
+            s.registration = alignLevels(levels_, *cloud, guess);
+            // A poor match (few points in cells, or no convergence) means the prediction was
+            // off (a turn at keyframe rate, a stop): retry with the wide schedule from the
+            // prediction and from no motion, keep the most likely (NVTL at the finest level).
+            if (s.registration.matched_fraction < config_.reinit_min_matched || !s.registration.converged) {
+                for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
+                    const ndt::RegistrationResult r = alignLevels(wide(), *cloud, g);
+                    if (r.nvtl > s.registration.nvtl) s.registration = r;
+                }
+                s.reinitialized = true;
+            }
+        }
         s.T_world_sensor = s.registration.T_target_source;
         s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
     }

@@ -36,7 +36,9 @@ struct OdometryConfig {
     // Registration.
     ndt::NdtConfig ndt;
     std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
-    std::vector<double> first_resolutions = {4.0, 2.0, 1.0};  // first step: no motion estimate
+    std::vector<double> first_resolutions = {8.0, 4.0, 2.0, 1.0};  // first step: no motion estimate
+    // Below this share of source points in cells a step is re-tried with first_resolutions.
+    double reinit_min_matched = 0.6;
     // Keyframes and local map (default mode).
     // Chosen on KITTI 00 frames 0-100 (see README): against 1 m / 20 keyframes / 0.2 m voxels
     // these give the same ATE (1.52 vs 1.55 m) at a third of the time (17.7 vs 50.6 ms/scan).
@@ -57,6 +59,7 @@ struct OdometryStep {
     ndt::RegistrationResult registration;  // of this scan's match (empty for the first scan)
     uncertainty::PaperUncertainty uncertainty;
     bool keyframe = false;
+    bool reinitialized = false;  // the wide schedule was tried (poor first match)
     std::size_t points = 0;  // after preprocessing
     double preprocess_ms = 0.0, register_ms = 0.0, map_ms = 0.0;
 };
@@ -83,12 +86,14 @@ public:
 
 private:
     void rebuildLocalMap();
+    void buildLevels(const std::vector<double>& res,
+                     std::vector<std::unique_ptr<ndt::Registration>>& out) const;
     OdometryConfig config_;
     std::vector<std::pair<Eigen::Isometry3d, std::shared_ptr<const PointCloud>>> keyframes_;
     // One registration per resolution on the current local map, rebuilt only when the map
     // changes (a keyframe): the voxel maps and the residual k-d tree are reused across scans.
     std::vector<std::unique_ptr<ndt::Registration>> levels_;
-    std::vector<std::unique_ptr<ndt::Registration>> first_levels_;
+    mutable std::vector<std::unique_ptr<ndt::Registration>> first_levels_;
     PointCloud previous_;                       // paper mode
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // last T_prev_curr
