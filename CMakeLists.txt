@@ -26,6 +26,7 @@ list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 find_package(Ceres 2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(GDAL CONFIG REQUIRED)
 # PCL is used only behind the io boundary (PCD/PLY) and as the reference NDT in tests/bench.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io registration)
 

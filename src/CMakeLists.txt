@@ -32,10 +32,16 @@ add_library(ndtslam_graph STATIC graph/pose_graph.cpp graph/slam.cpp)
 target_link_libraries(ndtslam_graph PUBLIC ndtslam_odometry ndtslam_core PRIVATE Ceres::ceres)
 ndtslam_target_options(ndtslam_graph)
 
+# GDAL stays private to urban's reader.
+add_library(ndtslam_urban STATIC urban/skyplot.cpp urban/buildings_io.cpp)
+target_link_libraries(ndtslam_urban PUBLIC ndtslam_io ndtslam_core PRIVATE GDAL::GDAL ${GeographicLib_LIBRARIES})
+target_include_directories(ndtslam_urban SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+ndtslam_target_options(ndtslam_urban)
+
 add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
-               app/output.cpp app/progress.cpp app/run_config.cpp)
+               app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph yaml-cpp CLI11::CLI11
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban yaml-cpp CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_cli)

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
     ndtslam::app::Action reg = ndtslam::app::addRegisterCommand(app);
     ndtslam::app::Action ev = ndtslam::app::addEvalCommand(app);
     ndtslam::app::Action run = ndtslam::app::addRunCommand(app);
+    ndtslam::app::Action sky = ndtslam::app::addSkyplotCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("register")) return reg();
         if (app.got_subcommand("eval")) return ev();
         if (app.got_subcommand("run")) return run();
+        if (app.got_subcommand("skyplot")) return sky();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;
