@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
@@ -188,4 +189,92 @@ TEST(Skyplot, CliWritesSkyplotAndSummary) {
     EXPECT_NE(bad.err.find("nope.geojson: no such file"), std::string::npos) << bad.err;
     EXPECT_FALSE(std::filesystem::exists(tmp.file("o2")));
     EXPECT_EQ(runCommand("skyplot --buildings " + tmp.file("c.geojson") + " --out " + tmp.file("o3")).exit_code, 2);
+}
+
+namespace {
+bool inside(const std::vector<Eigen::Vector2d>& ring, const Eigen::Vector2d& p) {
+    bool in = false;
+    for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++)
+        if ((ring[i].y() > p.y()) != (ring[j].y() > p.y()) &&
+            p.x() < (ring[j].x() - ring[i].x()) * (p.y() - ring[i].y()) / (ring[j].y() - ring[i].y()) + ring[i].x())
+            in = !in;
+    return in;
+}
+}  // namespace
+
+TEST(CityJson, RealModelsLoadInTheirCoordinateSystems) {
+    io::Geodetic o;
+    urban::BuildingReadOptions dh;
+    dh.crs = "EPSG:7415";  // the Den Haag file does not name it (RD New + NAP)
+    const auto den_haag = urban::readBuildings(dataPath("buildings/DenHaag_01.cityjson_v0.8.json"), dh, std::nullopt, &o);
+    EXPECT_NEAR(o.lat, 52.08, 0.05);  // The Hague
+    EXPECT_NEAR(o.lon, 4.30, 0.05);
+    const auto rotterdam = urban::readBuildings(dataPath("buildings/Rotterdam_3-20-DELFSHAVEN.cityjson_v0.2.json"), {}, std::nullopt, &o);
+    EXPECT_EQ(rotterdam.size(), 853u);  // names EPSG:7415 itself
+    EXPECT_NEAR(o.lat, 51.91, 0.05);
+    urban::BuildingReadOptions mu;
+    mu.crs = "EPSG:31468";  // the file says a dummy EPSG 1234
+    EXPECT_EQ(urban::readBuildings(dataPath("buildings/Munich_LOD2_4424_5482_solid.cityjson_v0.1.json"), mu, std::nullopt).size(), 111u);
+    EXPECT_THROW(urban::readBuildings(dataPath("buildings/Munich_LOD2_4424_5482_solid.cityjson_v0.1.json"), {}, std::nullopt), Error);
+
+    // Roof heights from the geometry agree with the file's own AbsoluteRidgeHeight attribute.
+    std::ifstream f(dataPath("buildings/DenHaag_01.cityjson_v0.8.json"));
+    const nlohmann::json j = nlohmann::json::parse(f);
+    std::map<std::string, double> ridge;
+    for (const auto& [id, obj] : j["CityObjects"].items())
+        if (obj.contains("attributes") && obj["attributes"].contains("AbsoluteRidgeHeight"))
+            ridge[id] = obj["attributes"]["AbsoluteRidgeHeight"].get<double>();
+    int compared = 0, agree = 0;
+    for (const auto& b : den_haag) {
+        const auto it = ridge.find(b.id);
+        if (it == ridge.end()) continue;
+        ++compared;
+        agree += std::abs(b.top - it->second) < 0.05;
+    }
+    EXPECT_GT(compared, 1000);
+    EXPECT_GT(agree, compared * 95 / 100) << agree << " of " << compared;
+}
+
+TEST(CityJson, SkyplotAlongAStreetMatchesBruteForceRayMarching) {
+    // Mask elevations in Den Haag at street points: exact ray-edge intersection against an
+    // independent brute force (march along the ray in 5 cm steps, point-in-polygon).
+    urban::BuildingReadOptions dh;
+    dh.crs = "EPSG:7415";
+    io::Geodetic o;
+    const auto b = urban::readBuildings(dataPath("buildings/DenHaag_01.cityjson_v0.8.json"), dh, std::nullopt, &o);
+    const urban::BuildingIndex index(b);
+    Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+    for (const auto& x : b)
+        for (const auto& p : x.rings[0]) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    int tested = 0;
+    double sum_u = 0.0;
+    for (int k = 0; k < 40 && tested < 3; ++k) {
+        const Eigen::Vector2d p = lo + (hi - lo).cwiseProduct(Eigen::Vector2d(0.3 + 0.01 * k, 0.5));
+        bool in_building = false;
+        for (const auto& x : b) in_building |= inside(x.rings[0], p);
+        if (in_building) continue;
+        const Eigen::Vector3d rx(p.x(), p.y(), 4.0);  // about 1.5 m above the street (NAP)
+        urban::SkyplotConfig cfg;
+        cfg.azimuth_step_deg = 10.0;
+        cfg.max_range = 150.0;
+        const std::vector<double> exact = urban::skyplot(index, rx, cfg);
+        const std::vector<int> near = index.near(p, 150.0);
+        for (int a = 0; a < 36; ++a) {
+            const double az = deg2rad(10.0 * a);
+            const Eigen::Vector2d d(std::sin(az), std::cos(az));
+            double best = 0.0;
+            for (double s = 0.05; s <= 150.0; s += 0.05) {
+                const Eigen::Vector2d q = p + s * d;
+                for (int i : near)
+                    if (b[std::size_t(i)].top > rx.z() && inside(b[std::size_t(i)].rings[0], q))
+                        best = std::max(best, rad2deg(std::atan2(b[std::size_t(i)].top - rx.z(), s)));
+            }
+            // 5 cm steps enter a wall up to 5 cm late: a fraction of a degree at street distances.
+            EXPECT_NEAR(exact[std::size_t(a)], best, 0.5) << "point " << k << " azimuth " << 10 * a;
+        }
+        sum_u += urban::urbanization(exact);
+        ++tested;
+    }
+    EXPECT_EQ(tested, 3);
+    EXPECT_GT(sum_u / tested, 5.0);  // a town centre: buildings on most sides
 }

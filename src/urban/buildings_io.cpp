@@ -7,9 +7,12 @@
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "ndtslam/core/error.hpp"
 
@@ -59,6 +62,180 @@ void collectRings(const OGRGeometry* g, std::vector<std::vector<Eigen::Vector3d>
     }
 }
 
+// Source CRS -> WGS84 -> local ENU about the origin (the first point when none is given).
+class Projector {
+public:
+    Projector(const std::string& path, const OGRSpatialReference* src, const std::optional<io::Geodetic>& origin,
+              io::Geodetic* used)
+        : path_(path), used_(used) {
+        wgs84_.importFromEPSG(4326);
+        wgs84_.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);  // lon, lat
+        if (src) {
+            src_.reset(src->Clone());
+            src_->SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+            ct_.reset(OGRCreateCoordinateTransformation(src_.get(), &wgs84_));
+            if (!ct_) throw Error(path, "cannot transform its coordinate system to WGS84 (try --crs)");
+        }
+        if (origin) {
+            enu_.reset(new GeographicLib::LocalCartesian(origin->lat, origin->lon, origin->h));
+            if (used_) *used_ = *origin;
+        }
+    }
+    Eigen::Vector2d operator()(double x, double y, const std::string& id) {
+        double z = 0.0;
+        if (ct_ && !ct_->Transform(1, &x, &y, &z))
+            throw Error(path_, "building " + id + ": coordinate transformation failed");
+        if (!std::isfinite(x) || !std::isfinite(y) || std::abs(y) > 90.0)
+            throw Error(path_, "building " + id + " has invalid coordinates (wrong --crs?)");
+        if (!enu_) {
+            enu_.reset(new GeographicLib::LocalCartesian(y, x, 0.0));
+            if (used_) *used_ = io::Geodetic{y, x, 0.0};
+        }
+        double e = 0, n = 0, u = 0;
+        enu_->Forward(y, x, 0.0, e, n, u);
+        return Eigen::Vector2d(e, n);
+    }
+
+private:
+    std::string path_;
+    io::Geodetic* used_;
+    OGRSpatialReference wgs84_;
+    std::unique_ptr<OGRSpatialReference> src_;
+    std::unique_ptr<OGRCoordinateTransformation> ct_;
+    std::unique_ptr<GeographicLib::LocalCartesian> enu_;
+};
+
+double ringArea(const std::vector<Eigen::Vector3d>& r) {
+    double a = 0.0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        const auto& p = r[i];
+        const auto& q = r[(i + 1) % r.size()];
+        a += p.x() * q.y() - q.x() * p.y();
+    }
+    return 0.5 * std::abs(a);
+}
+
+// Convex hull (monotone chain) of 2D points, for footprints without a ground surface.
+std::vector<Eigen::Vector3d> hull(std::vector<Eigen::Vector3d> p) {
+    std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
+        return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+    });
+    if (p.size() < 3) return p;
+    auto cross = [](const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+    };
+    std::vector<Eigen::Vector3d> h(2 * p.size());
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+        h[k++] = p[i];
+    }
+    for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+        while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+        h[k++] = p[i - 1];
+    }
+    h.resize(k - 1);
+    return h;
+}
+
+// Collects the rings of a CityJSON geometry's boundaries at any nesting depth.
+void cityRings(const nlohmann::json& b, std::vector<std::vector<int>>& rings) {
+    if (!b.is_array() || b.empty()) return;
+    if (b[0].is_number_integer()) {
+        std::vector<int> r;
+        for (const auto& v : b) r.push_back(v.get<int>());
+        rings.push_back(std::move(r));
+        return;
+    }
+    for (const auto& c : b) cityRings(c, rings);
+}
+
+std::vector<Building> readCityJson(const std::string& path, const nlohmann::json& j,
+                                   const BuildingReadOptions& opt,
+                                   const std::optional<io::Geodetic>& origin, io::Geodetic* used) {
+    // CRS: --crs, else metadata.referenceSystem (1.x) or metadata.crs.epsg (0.x).
+    OGRSpatialReference srs;
+    std::string crs = opt.crs;
+    if (crs.empty() && j.contains("metadata")) {
+        const auto& m = j["metadata"];
+        if (m.contains("referenceSystem") && m["referenceSystem"].is_string()) {
+            const std::string rs = m["referenceSystem"].get<std::string>();
+            const auto p = rs.find_last_of(":/");
+            crs = "EPSG:" + rs.substr(p + 1);
+        } else if (m.contains("crs") && m["crs"].contains("epsg")) {
+            crs = "EPSG:" + std::to_string(m["crs"]["epsg"].get<int>());
+        }
+    }
+    if (crs.empty()) throw Error(path, "names no coordinate system: give --crs EPSG:NNNN");
+    if (srs.SetFromUserInput(crs.c_str()) != OGRERR_NONE)
+        throw Error(path, "unknown coordinate system " + crs + " (give --crs EPSG:NNNN)");
+    Projector project(path, &srs, origin, used);
+    Eigen::Vector3d scale(1, 1, 1), translate(0, 0, 0);
+    if (j.contains("transform")) {
+        for (int a = 0; a < 3; ++a) {
+            scale[a] = j["transform"]["scale"][a].get<double>();
+            translate[a] = j["transform"]["translate"][a].get<double>();
+        }
+    }
+    const auto& V = j.at("vertices");
+    auto vertex = [&](int i) {
+        if (i < 0 || std::size_t(i) >= V.size()) throw Error(path, "vertex index " + std::to_string(i) + " out of range");
+        const auto& v = V[std::size_t(i)];
+        return Eigen::Vector3d(v[0].get<double>() * scale.x() + translate.x(),
+                               v[1].get<double>() * scale.y() + translate.y(),
+                               v[2].get<double>() * scale.z() + translate.z());
+    };
+    std::vector<Building> out;
+    for (const auto& [id, obj] : j.at("CityObjects").items()) {
+        const std::string type = obj.value("type", "");
+        if (type != "Building" && type != "BuildingPart") continue;
+        if (!obj.contains("geometry") || obj["geometry"].empty()) continue;  // its parts carry it
+        // The most detailed geometry.
+        const nlohmann::json* best = nullptr;
+        double best_lod = -1;
+        for (const auto& g : obj["geometry"]) {
+            double lod = 0;
+            if (g.contains("lod")) lod = g["lod"].is_string() ? std::stod(g["lod"].get<std::string>()) : g["lod"].get<double>();
+            if (lod > best_lod) best_lod = lod, best = &g;
+        }
+        std::vector<std::vector<int>> rings;
+        cityRings((*best)["boundaries"], rings);
+        if (rings.empty()) continue;
+        double zmin = 1e300, zmax = -1e300;
+        std::vector<Eigen::Vector3d> all;
+        std::vector<std::vector<Eigen::Vector3d>> pts;
+        for (const auto& r : rings) {
+            std::vector<Eigen::Vector3d> ring;
+            for (int i : r) ring.push_back(vertex(i)), zmin = std::min(zmin, ring.back().z()),
+                                                       zmax = std::max(zmax, ring.back().z());
+            all.insert(all.end(), ring.begin(), ring.end());
+            pts.push_back(std::move(ring));
+        }
+        // Footprint: the largest surface lying at the building's lowest height (the ground
+        // surface of LoD1/LoD2 solids); else the convex hull of all vertices.
+        const std::vector<Eigen::Vector3d>* foot = nullptr;
+        double area = 0.0;
+        for (const auto& r : pts) {
+            if (r.size() < 3) continue;
+            bool ground = true;
+            for (const auto& p : r) ground = ground && p.z() < zmin + 0.05;
+            if (ground && ringArea(r) > area) area = ringArea(r), foot = &r;
+        }
+        const std::vector<Eigen::Vector3d> hulled = foot ? std::vector<Eigen::Vector3d>{} : hull(all);
+        const std::vector<Eigen::Vector3d>& fp = foot ? *foot : hulled;
+        if (fp.size() < 3) continue;
+        Building b;
+        b.id = id;
+        std::vector<Eigen::Vector2d> ring2;
+        for (const auto& p : fp) ring2.push_back(project(p.x(), p.y(), id));
+        b.rings.push_back(std::move(ring2));
+        b.top = zmax;  // the model's roof height, in its vertical datum (e.g. NAP)
+        out.push_back(std::move(b));
+    }
+    if (out.empty()) throw Error(path, "contains no buildings with geometry");
+    return out;
+}
+
 }  // namespace
 
 std::vector<Building> readBuildings(const std::string& path, const BuildingReadOptions& opt,
@@ -66,11 +243,32 @@ std::vector<Building> readBuildings(const std::string& path, const BuildingReadO
                                     io::Geodetic* used_origin, std::vector<std::string>* warnings) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(path, "no such file");
+    // GDAL/PROJ print their own diagnostics; ours is the one Error line.
+    struct QuietGdal {
+        QuietGdal() { CPLPushErrorHandler(CPLQuietErrorHandler); }
+        ~QuietGdal() { CPLPopErrorHandler(); }
+    } quiet;
+    {
+        // CityJSON (not read by OGR): a .json / .cityjson object with CityObjects and vertices.
+        std::string ext = std::filesystem::path(path).extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+        if (ext == ".json" || ext == ".cityjson") {
+            std::ifstream in(path);
+            nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+            if (ext == ".cityjson" && j.is_discarded()) throw Error(path, "not valid JSON");
+            // "CityModel" in CityJSON 0.1-0.2.
+            if (!j.is_discarded() && j.is_object() && j.contains("CityObjects") && j.contains("vertices")) {
+                try {
+                    return readCityJson(path, j, opt, origin, used_origin);
+                } catch (const nlohmann::json::exception& e) {
+                    throw Error(path, std::string("malformed CityJSON: ") + e.what());
+                }
+            }
+        }
+    }
     GDALAllRegister();
-    CPLPushErrorHandler(CPLQuietErrorHandler);
     std::unique_ptr<GDALDataset, DatasetCloser> ds(
         static_cast<GDALDataset*>(GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
-    CPLPopErrorHandler();
     if (!ds) throw Error(path, "not a vector format GDAL/OGR can read");
     OGRSpatialReference wgs84;
     wgs84.importFromEPSG(4326);
