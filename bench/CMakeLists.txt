@@ -20,3 +20,8 @@ add_executable(bench_pipeline pipeline.cpp)
 target_link_libraries(bench_pipeline PRIVATE ndtslam_graph ndtslam_eval ndtslam_io)
 ndtslam_target_options(bench_pipeline)
 set_target_properties(bench_pipeline PROPERTIES OUTPUT_NAME pipeline)
+
+add_executable(bench_skyplot skyplot.cpp)
+target_link_libraries(bench_skyplot PRIVATE ndtslam_urban)
+ndtslam_target_options(bench_skyplot)
+set_target_properties(bench_skyplot PROPERTIES OUTPUT_NAME skyplot)

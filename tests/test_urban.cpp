@@ -278,3 +278,29 @@ TEST(CityJson, SkyplotAlongAStreetMatchesBruteForceRayMarching) {
     EXPECT_EQ(tested, 3);
     EXPECT_GT(sum_u / tested, 5.0);  // a town centre: buildings on most sides
 }
+
+TEST(Skyplot, CliAlongATrajectory) {
+    // Five epochs walking north along the canyon's centre line, then one in the open 2 km away.
+    TempDir tmp;
+    writeFile(tmp.file("c.geojson"), geojson(canyon()));
+    std::string tum;
+    for (int i = 0; i < 5; ++i) tum += std::to_string(i) + " 0 " + std::to_string(20 * i) + " 0 0 0 0 1\n";
+    tum += "5 2000 0 0 0 0 0 1\n";
+    writeFile(tmp.file("t.tum"), tum);
+    std::ostringstream origin;
+    origin << std::setprecision(12) << kLat0 << "," << kLon0 << ",0";
+    const CommandResult r = runCommand("skyplot --buildings " + tmp.file("c.geojson") + " --trajectory " + tmp.file("t.tum") +
+                                       " --origin " + origin.str() + " --out " + tmp.file("out"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream u(tmp.file("out/urbanization.csv"));
+    std::string line;
+    std::vector<std::string> rows;
+    while (std::getline(u, line)) rows.push_back(line);
+    ASSERT_EQ(rows.size(), 7u);
+    EXPECT_NE(rows.back().find(",sparse"), std::string::npos) << rows.back();  // in the open
+    std::ifstream f(tmp.file("out/summary.json"));
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["epochs"].get<int>(), 6);
+    EXPECT_NEAR(j["class_share"]["sparse"].get<double>(), 1.0 / 6.0, 1e-9);
+    EXPECT_TRUE(std::filesystem::exists(tmp.file("out/urbanization.svg")));
+}
