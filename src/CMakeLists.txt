@@ -33,7 +33,7 @@ target_link_libraries(ndtslam_graph PUBLIC ndtslam_odometry ndtslam_core PRIVATE
 ndtslam_target_options(ndtslam_graph)
 
 # GDAL stays private to urban's reader.
-add_library(ndtslam_urban STATIC urban/skyplot.cpp urban/buildings_io.cpp)
+add_library(ndtslam_urban STATIC urban/skyplot.cpp urban/buildings_io.cpp urban/traffic.cpp)
 target_link_libraries(ndtslam_urban PUBLIC ndtslam_io ndtslam_core PRIVATE GDAL::GDAL ${GeographicLib_LIBRARIES})
 target_include_directories(ndtslam_urban SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 ndtslam_target_options(ndtslam_urban)

@@ -185,11 +185,18 @@ TEST(Cli, EvalAgainstGnssLogInEnu) {
 TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     TempDir tmp;
     const std::string out = tmp.file("run");
-    const CommandResult r = runCommand("run " + dataPath("kitti00/seq") + " --count 8 --quiet --out " + out);
+    const CommandResult r = runCommand("run " + dataPath("kitti00/seq") + " --count 8 --quiet --traffic --out " + out);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet
     EXPECT_EQ(listFiles(out), (std::vector<std::string>{"loops.csv", "map.pcd", "odometry.tum", "reliability.csv",
-                                                        "run.json", "trajectory.kitti", "trajectory.tum"}));
+                                                        "run.json", "traffic.csv", "trajectory.kitti", "trajectory.tum"}));
+    {
+        std::ifstream tf(out + "/traffic.csv");
+        std::string l;
+        int n = 0;
+        while (std::getline(tf, l)) ++n;
+        EXPECT_EQ(n, 9);  // header + 8 scans
+    }
     const io::Trajectory t = io::readTum(out + "/trajectory.tum");
     ASSERT_EQ(t.size(), 8u);
     EXPECT_LT(t[0].T.translation().norm(), 1e-9);  // world = first scan's frame

@@ -304,3 +304,58 @@ TEST(Skyplot, CliAlongATrajectory) {
     EXPECT_NEAR(j["class_share"]["sparse"].get<double>(), 1.0 / 6.0, 1e-9);
     EXPECT_TRUE(std::filesystem::exists(tmp.file("out/urbanization.svg")));
 }
+
+#include "ndtslam/urban/traffic.hpp"
+
+namespace {
+// Points on the surface of a box (no bottom), 10 cm spacing.
+void addBox(PointCloud& c, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    for (double x = lo.x(); x <= hi.x(); x += 0.1)
+        for (double y = lo.y(); y <= hi.y(); y += 0.1) c.points.emplace_back(float(x), float(y), float(hi.z()));
+    for (double z = lo.z(); z <= hi.z(); z += 0.1) {
+        for (double x = lo.x(); x <= hi.x(); x += 0.1) {
+            c.points.emplace_back(float(x), float(lo.y()), float(z));
+            c.points.emplace_back(float(x), float(hi.y()), float(z));
+        }
+        for (double y = lo.y(); y <= hi.y(); y += 0.1) {
+            c.points.emplace_back(float(lo.x()), float(y), float(z));
+            c.points.emplace_back(float(hi.x()), float(y), float(z));
+        }
+    }
+}
+PointCloud street(double car_x) {
+    PointCloud c;
+    const double g = -1.7;  // sensor 1.7 m above the road
+    for (double x = -25; x <= 25; x += 0.3)
+        for (double y = -25; y <= 25; y += 0.3) c.points.emplace_back(float(x), float(y), float(g));
+    addBox(c, {car_x, 2.0, g}, {car_x + 4.5, 3.8, g + 1.5});   // a car
+    addBox(c, {-14.0, -5.0, g}, {-3.0, -2.5, g + 4.5});         // a double-decker bus
+    addBox(c, {-15.0, 15.0, g}, {15.0, 15.3, g + 3.0});         // a wall
+    addBox(c, {5.0, -8.0, g}, {5.3, -7.7, g + 4.0});            // a pole
+    return c;
+}
+}  // namespace
+
+TEST(Traffic, CountsCarsAndBusesNotWallsAndMarksTheMovingOne) {
+    urban::TrafficConfig cfg;
+    const auto first = urban::detectVehicles(street(6.0), cfg);
+    ASSERT_EQ(first.size(), 2u);
+    bool bus = false;
+    for (const auto& v : first) bus |= v.height > 4.0 && v.length > 10.0;
+    EXPECT_TRUE(bus);
+    // 0.1 s later the car is 1 m further (10 m/s); the ego stood still.
+    auto second = urban::detectVehicles(street(7.0), cfg);
+    ASSERT_EQ(second.size(), 2u);
+    urban::markMoving(second, first, Eigen::Isometry3d::Identity(), 0.1, cfg);
+    int moving = 0;
+    for (const auto& v : second) {
+        moving += v.moving;
+        if (v.moving) {
+            EXPECT_NEAR(v.centre.x(), 9.25, 0.2);  // the car centre
+        }
+    }
+    EXPECT_EQ(moving, 1);
+    EXPECT_EQ(urban::trafficClass(3, cfg), "normal");
+    EXPECT_EQ(urban::trafficClass(10, cfg), "dense");
+    EXPECT_EQ(urban::trafficClass(6.5, cfg), "intermediate");
+}

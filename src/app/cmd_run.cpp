@@ -14,6 +14,7 @@
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/graph/slam.hpp"
 #include "ndtslam/odometry/odometry.hpp"
+#include "ndtslam/urban/traffic.hpp"
 #include "output.hpp"
 #include "progress.hpp"
 #include "run_config.hpp"
@@ -35,6 +36,7 @@ struct RunOptions {
     std::string deskew = "off";
     std::string edge_model = "paper";
     bool no_loops = false;
+    bool traffic = false;
 };
 
 std::string tumLine(double t, const Eigen::Isometry3d& T) {
@@ -102,8 +104,12 @@ int runRun(const RunOptions& o) {
     if (last <= first) throw Error("--count", "selects no scans");
 
     graph::Slam slam(scfg);
-    std::ostringstream odo_tum;
+    std::ostringstream odo_tum, traffic_csv;
     std::vector<odometry::OdometryStep> steps;
+    const urban::TrafficConfig tcfg;
+    std::vector<urban::Vehicle> prev_vehicles;
+    double prev_t = 0.0, vehicle_sum = 0.0;
+    traffic_csv << "t,vehicles,moving,parked,class\n" << std::setprecision(9);
     Progress progress(last - first, o.quiet);
     double load_ms = 0, pre_ms = 0, reg_ms = 0, map_ms = 0;
     std::size_t keyframes = 0;
@@ -122,6 +128,17 @@ int runRun(const RunOptions& o) {
         map_ms += s.map_ms;
         keyframes += s.keyframe ? 1 : 0;
         odo_tum << tumLine(s.t, s.T_world_sensor);
+        if (o.traffic) {
+            std::vector<urban::Vehicle> v = urban::detectVehicles(scan, tcfg);
+            if (i > first) urban::markMoving(v, prev_vehicles, s.T_prev_curr, s.t - prev_t, tcfg);
+            int moving = 0;
+            for (const auto& x : v) moving += x.moving ? 1 : 0;
+            traffic_csv << s.t << ',' << v.size() << ',' << moving << ',' << int(v.size()) - moving << ','
+                        << urban::trafficClass(double(v.size()), tcfg) << '\n';
+            vehicle_sum += double(v.size());
+            prev_vehicles = std::move(v);
+            prev_t = s.t;
+        }
         s.registration.hessian.setZero();  // not needed past this point
         steps.push_back(s);
         progress.update(i - first + 1);
@@ -166,6 +183,10 @@ int runRun(const RunOptions& o) {
     j["scans"] = scans;
     j["keyframes"] = keyframes;
     j["loops_accepted"] = loops_accepted;
+    if (o.traffic) {
+        j["traffic_mean_vehicles"] = vehicle_sum / double(scans);
+        j["traffic_class"] = urban::trafficClass(vehicle_sum / double(scans), tcfg);
+    }
     j["loop_candidates"] = slam.loops().size();
     j["map_points"] = map.size();
     j["time_s"] = time_s;
@@ -180,12 +201,14 @@ int runRun(const RunOptions& o) {
     const std::string staged = o.out + "/.map.pcd.staged";
     io::writePcd(staged, map);
     try {
-        writeAll(o.out, {{"odometry.tum", odo_tum.str()},
+        std::vector<std::pair<std::string, std::string>> files = {{"odometry.tum", odo_tum.str()},
                          {"trajectory.tum", tum.str()},
                          {"trajectory.kitti", kitti.str()},
                          {"reliability.csv", rel.str()},
                          {"loops.csv", loops.str()},
-                         {"run.json", j.dump(2) + "\n"}});
+                         {"run.json", j.dump(2) + "\n"}};
+        if (o.traffic) files.push_back({"traffic.csv", traffic_csv.str()});
+        writeAll(o.out, files);
     } catch (...) {
         std::filesystem::remove(staged, ec);
         throw;
@@ -224,6 +247,8 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--edge-model", o->edge_model,
                     "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed");
     sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
+    sub->add_flag("--traffic", o->traffic,
+                  "count vehicles within 20 m per scan (moving / parked) into traffic.csv");
     sub->add_flag("--quiet", o->quiet, "no progress or summary on stderr");
     return [o] { return runRun(*o); };
 }

@@ -1,0 +1,43 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "ndtslam/core/point_cloud.hpp"
+
+namespace ndtslam::urban {
+
+// Vehicle detection for the paper's traffic density (normal: 2-5 vehicles around the ego,
+// dense: 8-12): ground removal, clustering of above-ground points, box bounds.
+struct TrafficConfig {
+    double radius = 20.0;            // m around the ego (horizontal)
+    double ground_cell = 2.0;        // m: ground height = lowest point of the cell
+    double min_height_above_ground = 0.3, max_height_above_ground = 5.0;
+    double cluster_voxel = 0.5;      // m: occupied voxels touching (26-neighbourhood) join
+    int min_points = 20;
+    // Vehicle boxes (oriented in the ground plane): cars, vans, trucks, 4.5 m double-deckers.
+    double min_length = 2.5, max_length = 14.0, min_width = 1.2, max_width = 3.0;
+    double min_height = 1.0, max_height = 4.8;
+    double moving_speed = 1.0;       // m/s: faster than this between scans is moving
+    int normal_max = 5, dense_min = 8;
+};
+
+struct Vehicle {
+    Eigen::Vector3d centre;  // sensor frame
+    double length = 0, width = 0, height = 0;
+    std::size_t points = 0;
+    bool moving = false;
+};
+
+// Vehicles in one scan (sensor frame).
+std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig& config);
+
+// Marks vehicles that moved since the previous scan: T_prev_curr is the ego motion, dt the time
+// between the scans. A vehicle without a match within 3 m is left as not moving.
+void markMoving(std::vector<Vehicle>& current, const std::vector<Vehicle>& previous,
+                const Eigen::Isometry3d& T_prev_curr, double dt, const TrafficConfig& config);
+
+// "light" (0-1), "normal" (2..normal_max), "intermediate" (between), "dense" (>= dense_min).
+std::string trafficClass(double vehicles, const TrafficConfig& config);
+
+}  // namespace ndtslam::urban

@@ -1,0 +1,129 @@
+// Traffic density from LiDAR (issue: the paper counted vehicles around the ego by hand).
+#include "ndtslam/urban/traffic.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "ndtslam/core/voxel_hash.hpp"
+
+namespace ndtslam::urban {
+
+std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig& c) {
+    // 1. Ground: lowest z per horizontal cell (with its 8 neighbours, to bridge car roofs that
+    //    fill a whole cell).
+    const double inv_g = 1.0 / c.ground_cell;
+    VoxelIndexMap gidx(scan.size() / 8 + 16);
+    std::vector<double> gmin;
+    std::vector<Eigen::Array3i> gcoords;
+    auto gkey = [&](const Eigen::Vector3d& p, Eigen::Array3i& v) {
+        v = Eigen::Array3i(int(std::floor(p.x() * inv_g)), int(std::floor(p.y() * inv_g)), 0);
+        return packVoxel(v.x(), v.y(), 0);
+    };
+    for (const auto& pf : scan.points) {
+        const Eigen::Vector3d p = pf.cast<double>();
+        if (p.head<2>().norm() > c.radius + 2 * c.ground_cell) continue;
+        Eigen::Array3i v;
+        bool ins = false;
+        const std::int32_t i = gidx.findOrInsert(gkey(p, v), std::int32_t(gmin.size()), ins);
+        if (ins) gmin.push_back(p.z()), gcoords.push_back(v);
+        else gmin[std::size_t(i)] = std::min(gmin[std::size_t(i)], p.z());
+    }
+    auto ground = [&](const Eigen::Vector3d& p) {
+        Eigen::Array3i v;
+        gkey(p, v);
+        double g = 1e300;
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy) {
+                const std::int32_t i = gidx.find(packVoxel(v.x() + dx, v.y() + dy, 0));
+                if (i >= 0) g = std::min(g, gmin[std::size_t(i)]);
+            }
+        return g;
+    };
+    // 2. Above-ground points within the radius, voxelised; 3. connected voxels form clusters.
+    const double inv_c = 1.0 / c.cluster_voxel;
+    VoxelIndexMap vidx(scan.size() / 4 + 16);
+    std::vector<Eigen::Array3i> vox;
+    std::vector<std::vector<Eigen::Vector3d>> vpts;
+    for (const auto& pf : scan.points) {
+        const Eigen::Vector3d p = pf.cast<double>();
+        if (p.head<2>().norm() > c.radius) continue;
+        const double hg = p.z() - ground(p);
+        if (hg < c.min_height_above_ground || hg > c.max_height_above_ground) continue;
+        Eigen::Array3i v;
+        if (!voxelCoords(p, inv_c, v)) continue;
+        bool ins = false;
+        const std::int32_t i = vidx.findOrInsert(packVoxel(v.x(), v.y(), v.z()), std::int32_t(vox.size()), ins);
+        if (ins) vox.push_back(v), vpts.emplace_back();
+        vpts[std::size_t(i)].push_back(p);
+    }
+    std::vector<int> label(vox.size(), -1);
+    std::vector<Vehicle> out;
+    for (std::size_t s = 0; s < vox.size(); ++s) {
+        if (label[s] >= 0) continue;
+        std::vector<std::size_t> stack{s}, members;
+        label[s] = int(s);
+        while (!stack.empty()) {
+            const std::size_t k = stack.back();
+            stack.pop_back();
+            members.push_back(k);
+            for (int dx = -1; dx <= 1; ++dx)
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dz = -1; dz <= 1; ++dz) {
+                        const std::int32_t n = vidx.find(packVoxel(vox[k].x() + dx, vox[k].y() + dy, vox[k].z() + dz));
+                        if (n >= 0 && label[std::size_t(n)] < 0) label[std::size_t(n)] = int(s), stack.push_back(std::size_t(n));
+                    }
+        }
+        // 4. Oriented box in the ground plane (PCA of x, y), height from the ground.
+        std::vector<Eigen::Vector3d> pts;
+        for (std::size_t k : members) pts.insert(pts.end(), vpts[k].begin(), vpts[k].end());
+        if (int(pts.size()) < c.min_points) continue;
+        Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+        for (const auto& p : pts) mean += p.head<2>();
+        mean /= double(pts.size());
+        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+        for (const auto& p : pts) cov += (p.head<2>() - mean) * (p.head<2>() - mean).transpose();
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+        const Eigen::Vector2d axis = es.eigenvectors().col(1), side(-axis.y(), axis.x());
+        double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300, z1 = -1e300, gz = 1e300;
+        for (const auto& p : pts) {
+            const Eigen::Vector2d d = p.head<2>() - mean;
+            a0 = std::min(a0, d.dot(axis)), a1 = std::max(a1, d.dot(axis));
+            b0 = std::min(b0, d.dot(side)), b1 = std::max(b1, d.dot(side));
+            z1 = std::max(z1, p.z());
+        }
+        gz = ground(Eigen::Vector3d(mean.x(), mean.y(), 0.0));
+        Vehicle v;
+        v.length = a1 - a0;
+        v.width = b1 - b0;
+        v.height = z1 - gz;
+        v.points = pts.size();
+        const Eigen::Vector2d ctr = mean + axis * 0.5 * (a0 + a1) + side * 0.5 * (b0 + b1);
+        v.centre = Eigen::Vector3d(ctr.x(), ctr.y(), gz + 0.5 * v.height);
+        if (v.length < c.min_length || v.length > c.max_length || v.width < c.min_width ||
+            v.width > c.max_width || v.height < c.min_height || v.height > c.max_height)
+            continue;
+        out.push_back(v);
+    }
+    return out;
+}
+
+void markMoving(std::vector<Vehicle>& cur, const std::vector<Vehicle>& prev,
+                const Eigen::Isometry3d& T_prev_curr, double dt, const TrafficConfig& c) {
+    if (!(dt > 0.0)) return;
+    for (Vehicle& v : cur) {
+        const Eigen::Vector3d p = T_prev_curr * v.centre;  // into the previous scan's frame
+        double best = 3.0;
+        for (const Vehicle& q : prev) best = std::min(best, (q.centre - p).head<2>().norm());
+        v.moving = best < 3.0 && best / dt > c.moving_speed;
+    }
+}
+
+std::string trafficClass(double n, const TrafficConfig& c) {
+    if (n < 2.0) return "light";
+    if (n <= double(c.normal_max)) return "normal";
+    if (n < double(c.dense_min)) return "intermediate";
+    return "dense";
+}
+
+}  // namespace ndtslam::urban
