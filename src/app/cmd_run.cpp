@@ -227,7 +227,7 @@ int runRun(const RunOptions& o) {
 
 Action addRunCommand(CLI::App& app) {
     auto o = std::make_shared<RunOptions>();
-    CLI::App* sub = app.add_subcommand("run", "LiDAR odometry over a sequence of scans");
+    CLI::App* sub = app.add_subcommand("run", "NDT odometry, pose graph and loop closure over a sequence of scans");
     o->cli = sub;
     sub->add_option("INPUT", o->input, "folder: KITTI layout or *.pcd/*.ply/*.bin");
     sub->add_option("--out", o->out, "output folder");
