@@ -39,7 +39,8 @@ target_include_directories(ndtslam_urban SYSTEM PRIVATE ${GeographicLib_INCLUDE_
 ndtslam_target_options(ndtslam_urban)
 
 add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
-               app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp)
+               app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp
+               app/cmd_info.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban yaml-cpp CLI11::CLI11

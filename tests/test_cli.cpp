@@ -317,3 +317,14 @@ TEST(Cli, RunEdgeModelsGiveDifferentRadii) {
     EXPECT_GT(last["fixed"], last["hessian"]);
     EXPECT_EQ(runCommand("run " + dataPath("kitti00/seq") + " --edge-model magic --out " + tmp.file("x")).exit_code, 2);
 }
+
+TEST(Cli, InfoDescribesFoldersAndFiles) {
+    const CommandResult a = runCommand("info " + dataPath("kitti00/seq"));
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    EXPECT_NE(a.out.find("31 scans"), std::string::npos) << a.out;
+    EXPECT_NE(a.out.find("10.00 Hz"), std::string::npos) << a.out;
+    const CommandResult b = runCommand("info " + dataPath("kitti07_keyframes/000000/points.bin"));
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    EXPECT_NE(b.out.find("12-byte records"), std::string::npos) << b.out;
+    EXPECT_EQ(runCommand("info /nonexistent").exit_code, 2);
+}

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     ndtslam::app::Action ev = ndtslam::app::addEvalCommand(app);
     ndtslam::app::Action run = ndtslam::app::addRunCommand(app);
     ndtslam::app::Action sky = ndtslam::app::addSkyplotCommand(app);
+    ndtslam::app::Action info = ndtslam::app::addInfoCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("eval")) return ev();
         if (app.got_subcommand("run")) return run();
         if (app.got_subcommand("skyplot")) return sky();
+        if (app.got_subcommand("info")) return info();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;
