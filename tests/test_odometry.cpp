@@ -164,18 +164,7 @@ TEST(Odometry, KeyframeRateStepsOfUpToTwelveMetres) {
     // The five KITTI 07 keyframes, 3-12 m and up to ~45 deg apart, as a sequence: the first
     // step has no motion estimate and the later ones break constant velocity, so this needs
     // the wide coarse-to-fine basin. Each relative pose within 5 cm / 0.3 deg of graph.txt's.
-    std::vector<Eigen::Isometry3d> ref;
-    {
-        std::ifstream f(dataPath("kitti07_keyframes/graph.txt"));
-        std::string id;
-        double x, y, z, qx, qy, qz, qw;
-        while (f >> id >> x >> y >> z >> qx >> qy >> qz >> qw) {
-            Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-            T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-            T.translation() = Eigen::Vector3d(x, y, z);
-            ref.push_back(T);
-        }
-    }
+    const std::vector<Eigen::Isometry3d> ref = kitti07Poses();
     ASSERT_EQ(ref.size(), 5u);
     odometry::Odometry odo(odometry::OdometryConfig::forMode(odometry::Mode::Default));
     std::vector<Eigen::Isometry3d> est;

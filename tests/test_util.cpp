@@ -63,6 +63,20 @@ Eigen::Isometry3d kittiTr(const std::string& path) {
 }
 }  // namespace
 
+std::vector<Eigen::Isometry3d> kitti07Poses() {
+    std::vector<Eigen::Isometry3d> poses;
+    std::ifstream f(dataPath("kitti07_keyframes/graph.txt"));
+    std::string id;
+    double x, y, z, qx, qy, qz, qw;
+    while (f >> id >> x >> y >> z >> qx >> qy >> qz >> qw) {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+        T.translation() = Eigen::Vector3d(x, y, z);
+        poses.push_back(T);
+    }
+    return poses;
+}
+
 ScanPair loadPair(const std::string& name) {
     ScanPair p;
     p.name = name;
@@ -78,16 +92,7 @@ ScanPair loadPair(const std::string& name) {
         auto kf = [](int i) {
             return dataPath("kitti07_keyframes/00000" + std::to_string(i) + "/points.bin");
         };
-        std::vector<Eigen::Isometry3d> poses;
-        std::ifstream f(dataPath("kitti07_keyframes/graph.txt"));
-        std::string id;
-        double x, y, z, qx, qy, qz, qw;
-        while (f >> id >> x >> y >> z >> qx >> qy >> qz >> qw) {
-            Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-            T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-            T.translation() = Eigen::Vector3d(x, y, z);
-            poses.push_back(T);
-        }
+        const std::vector<Eigen::Isometry3d> poses = kitti07Poses();
         p.source = io::readPointCloud(kf(s));
         p.target = io::readPointCloud(kf(t));
         p.T_target_source = poses.at(std::size_t(t)).inverse() * poses.at(std::size_t(s));

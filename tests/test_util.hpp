@@ -25,6 +25,9 @@ struct ScanPair {
 // (KITTI 07 keyframes S -> T, reference poses from graph.txt).
 ScanPair loadPair(const std::string& name);
 
+// Poses of the five KITTI 07 keyframes (graph.txt: world_T_lidar).
+std::vector<Eigen::Isometry3d> kitti07Poses();
+
 // Pose perturbation by `trans` metres and `rot_deg` degrees along fixed unit directions.
 Eigen::Isometry3d perturbation(double trans, double rot_deg, int variant);
 
