@@ -113,6 +113,13 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
             tryLoop(k);
             loop_ms += msSince(t1);
         }
+        // Incremental: keeps loop candidates searched on optimised positions. Without loops
+        // an odometry chain is already at its optimum, so this only costs after a loop.
+        if (config_.optimize_every > 0 && k > 0 && k % config_.optimize_every == 0 && has_loop_edges_) {
+            const auto t2 = std::chrono::steady_clock::now();
+            graph_.optimize(10);
+            graph_ms += msSince(t2);
+        }
     }
     scan_kf_.push_back(int(kf_scan_.size()) - 1);
     return s;
@@ -154,6 +161,7 @@ void Slam::tryLoop(int k) {
         e.information = uncertainty::paperUncertainty(c.registration, config_.odometry.paper).information;
         e.robust = true;
         graph_.addEdge(e);
+        has_loop_edges_ = true;
         graph_.optimize(20);  // incremental: cheap at keyframe scale
         rec.accepted = graph_.edgeActive(graph_.edges().size() - 1);
     }

@@ -34,6 +34,8 @@ struct SlamConfig {
     // log-likelihood: the scale is provisional, 5e-3 gives about 2 cm on KITTI; to be fitted).
     double hessian_scale = 5e-3;
     LoopConfig loop;
+    // Incremental optimisation every this many keyframes (0 = only at loops and the end).
+    int optimize_every = 10;
 };
 
 struct LoopRecord {
@@ -82,6 +84,7 @@ private:
     std::vector<Eigen::Isometry3d> optimized_;
     std::vector<double> radius95_;
     std::vector<LoopRecord> loops_;
+    bool has_loop_edges_ = false;
 };
 
 }  // namespace ndtslam::graph
