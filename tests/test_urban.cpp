@@ -359,3 +359,44 @@ TEST(Traffic, CountsCarsAndBusesNotWallsAndMarksTheMovingOne) {
     EXPECT_EQ(urban::trafficClass(10, cfg), "dense");
     EXPECT_EQ(urban::trafficClass(6.5, cfg), "intermediate");
 }
+
+TEST(Skyplot, KmlExtrudedOutlinesWithAbsoluteRoofAltitude) {
+    // KML building models store a closed LINESTRING Z outline at the roof altitude
+    // (extrude=1, altitudeMode=absolute): --height-from z. The canyon again, roofs at 30 m.
+    const GeographicLib::LocalCartesian enu(kLat0, kLon0, 0.0);
+    std::ostringstream k;
+    k << std::setprecision(12)
+      << "<?xml version=\"1.0\" encoding=\"UTF-8\"?><kml xmlns=\"http://www.opengis.net/kml/2.2\"><Document>";
+    for (const auto& fp : canyon()) {
+        k << "<Placemark><LineString><extrude>1</extrude><altitudeMode>absolute</altitudeMode><coordinates>";
+        const auto& ring = fp.rings[0];
+        for (std::size_t i = 0; i <= ring.size(); ++i) {
+            double lat, lon, h;
+            enu.Reverse(ring[i % ring.size()].x(), ring[i % ring.size()].y(), 0.0, lat, lon, h);
+            k << lon << "," << lat << ",30 ";
+        }
+        k << "</coordinates></LineString></Placemark>";
+    }
+    k << "</Document></kml>";
+    TempDir tmp;
+    writeFile(tmp.file("c.kml"), k.str());
+    urban::BuildingReadOptions o;
+    o.height_from_z = true;
+    const std::vector<double> m = skyplotOf(tmp.file("c.kml"), o);
+    EXPECT_NEAR(m[90], rad2deg(std::atan(3.0)), 0.1);
+    EXPECT_NEAR(m[0], 0.0, 1e-9);
+}
+
+TEST(Skyplot, OverlappingFootprintsAreSeparateBuildings) {
+    // A 60 m tower on a 10 m podium (overlapping footprints): east of the receiver the podium
+    // wall is at 10 m and the tower wall at 20 m: the mask is the tower's atan(60/20) = 71.6,
+    // above the podium's atan(10/10) = 45.
+    TempDir tmp;
+    writeFile(tmp.file("t.geojson"), geojson({{{rect(10, -20, 50, 20)}, 10.0}, {{rect(20, -10, 40, 10)}, 60.0}}));
+    const auto b = urban::readBuildings(tmp.file("t.geojson"), {}, io::Geodetic{kLat0, kLon0, 0.0});
+    EXPECT_EQ(b.size(), 2u);
+    const std::vector<double> m = urban::skyplot(urban::BuildingIndex(b), Eigen::Vector3d::Zero(), {});
+    EXPECT_NEAR(m[90], rad2deg(std::atan(60.0 / 20.0)), 0.1);
+    // Towards the podium's corner beyond the tower's extent the podium alone shows.
+    EXPECT_NEAR(m[90 + 60], rad2deg(std::atan2(10.0, 10.0 / std::cos(deg2rad(60.0)))), 0.5);
+}
