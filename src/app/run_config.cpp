@@ -80,6 +80,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"min_points_per_cell", scalar(o.ndt.min_points_per_cell)});
     f.push_back({"min_eigen_ratio", scalar(o.ndt.min_eigen_ratio)});
     f.push_back({"num_threads", scalar(o.ndt.num_threads)});
+    f.push_back({"residual_max_points", scalar(o.ndt.residual_max_points)});
     f.push_back({"keyframe_distance", scalar(o.keyframe_distance)});
     f.push_back({"keyframe_angle_deg", scalar(o.keyframe_angle_deg)});
     f.push_back({"local_map_keyframes", scalar(o.local_map_keyframes)});

@@ -319,14 +319,19 @@ double Registration::meanResidual(const PointCloud& source, const Eigen::Isometr
     double sum = 0.0;
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d t = T.translation();
-    for (const auto& p : source.points) {
-        const Eigen::Vector3f x = (R * p.cast<double>() + t).cast<float>();
+    const std::size_t n = source.size();
+    const std::size_t m = config_.residual_max_points > 0
+                              ? std::min<std::size_t>(n, std::size_t(config_.residual_max_points))
+                              : n;
+    for (std::size_t k = 0; k < m; ++k) {
+        const std::size_t i = m == n ? k : (k * n) / m;  // even stride, deterministic
+        const Eigen::Vector3f x = (R * source.points[i].cast<double>() + t).cast<float>();
         std::uint32_t idx = 0;
         float d2 = 0.0f;
         impl_->kdtree->knnSearch(x.data(), 1, &idx, &d2);
         sum += std::sqrt(double(d2));
     }
-    return sum / double(source.size());
+    return sum / double(m);
 }
 
 RegistrationResult Registration::align(const PointCloud& source,

@@ -37,6 +37,9 @@ struct NdtConfig {
     NeighborSearch neighbors = NeighborSearch::Direct1;
     int num_threads = 1;
     bool compute_residual = true;  // mean nearest-neighbour distance after convergence (eq 4)
+    // Eq 4's mean over at most this many source points (an even stride through the cloud; 0 =
+    // all): a mean of 20k nearest-neighbour queries costs more than the match itself.
+    int residual_max_points = 4000;
 };
 
 // Result of one registration; frames in the name: T_target_source maps source points into the
