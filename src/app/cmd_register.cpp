@@ -163,7 +163,7 @@ Action addRegisterCommand(CLI::App& app) {
                     "ground-truth T_target_source (4x4 text): adds translation/rotation error");
     sub->add_option("--min-points", o->min_points, "points needed for a cell (default 5)");
     sub->add_option("--eigen-ratio", o->eigen_ratio,
-                    "covariance eigenvalue floor relative to the largest (default 1e-3)");
+                    "covariance eigenvalue floor relative to the largest (default 1e-2)");
     sub->add_option("--outlier-ratio", o->outlier_ratio, "uniform outlier share (default 0.55)");
     return [o] { return runRegister(*o); };
 }

@@ -167,7 +167,6 @@ int runRun(const RunOptions& o) {
         loops_accepted += l.accepted ? 1 : 0;
     }
     // Global map from the keyframe poses, voxelized.
-    const auto t_out = std::chrono::steady_clock::now();
     PointCloud map;
     const auto& kfs = slam.odometry().keyframes();
     for (std::size_t k = 0; k < kfs.size(); ++k) {
@@ -215,7 +214,6 @@ int runRun(const RunOptions& o) {
     }
     std::filesystem::rename(staged, o.out + "/map.pcd", ec);
     if (ec) throw Error(o.out + "/map.pcd", "cannot move into place");
-    (void)t_out;
     if (!o.quiet)
         std::cerr << "ndtslam run: " << scans << " scans, " << keyframes << " keyframes, "
                   << std::fixed << std::setprecision(1) << double(scans) / time_s

@@ -116,11 +116,10 @@ void Registration::Impl::buildTable(const VoxelMap& map) {
     for (std::size_t i = 0; i < cells.size(); ++i) gauss[i] = {cells[i].mean, cells[i].inv_cov};
     // Pass 1: count entries per voxel. Cell c at voxel v serves the voxels v - offset.
     const double inv_res = map.inverseResolution();
-    std::vector<VoxelKey> keys;  // cell voxel, from its mean (a mean lies in its own voxel)
-    keys.reserve(cells.size());
     table_index = VoxelIndexMap(cells.size() * std::size_t(offsets.n) / 2 + 16);
     std::vector<std::int32_t> counts;
     counts.reserve(cells.size() * std::size_t(offsets.n) / 2 + 16);
+    // Each cell's voxel, from its mean (a mean lies in its own voxel).
     std::vector<Eigen::Array3i> vox(cells.size());
     for (std::size_t i = 0; i < cells.size(); ++i) voxelCoords(cells[i].mean, inv_res, vox[i]);
     // Radius mode: a cell can only be within one resolution of a point of voxel w if its mean
@@ -413,21 +412,29 @@ RegistrationResult Registration::align(const PointCloud& source,
     return r;
 }
 
-RegistrationResult alignMultiResolution(const PointCloud& source, const PointCloud& target,
-                                        const Eigen::Isometry3d& guess, const NdtConfig& config,
-                                        const std::vector<double>& resolutions) {
+Levels makeLevels(const PointCloud& target, const NdtConfig& config,
+                  const std::vector<double>& resolutions) {
     if (resolutions.empty()) throw Error("--resolution", "needs at least one value");
-    RegistrationResult total;
-    Eigen::Isometry3d T = guess;
-    int iterations = 0, evaluations = 0;
-    double time = 0.0, target_time = 0.0;
+    Levels levels;
     for (std::size_t k = 0; k < resolutions.size(); ++k) {
         NdtConfig c = config;
         c.resolution = resolutions[k];
         c.compute_residual = config.compute_residual && k + 1 == resolutions.size();
-        Registration reg(c);
-        reg.setTarget(target);
-        total = reg.align(source, T);
+        levels.push_back(std::make_unique<Registration>(c));
+        levels.back()->setTarget(target);
+    }
+    return levels;
+}
+
+RegistrationResult alignLevels(const Levels& levels, const PointCloud& source,
+                               const Eigen::Isometry3d& guess) {
+    if (levels.empty()) throw Error("--resolution", "needs at least one value");
+    RegistrationResult total;
+    Eigen::Isometry3d T = guess;
+    int iterations = 0, evaluations = 0;
+    double time = 0.0, target_time = 0.0;
+    for (const auto& reg : levels) {
+        total = reg->align(source, T);
         T = total.T_target_source;
         iterations += total.iterations;
         evaluations += total.evaluations;
@@ -439,6 +446,12 @@ RegistrationResult alignMultiResolution(const PointCloud& source, const PointClo
     total.time_s = time;
     total.target_time_s = target_time;
     return total;
+}
+
+RegistrationResult alignMultiResolution(const PointCloud& source, const PointCloud& target,
+                                        const Eigen::Isometry3d& guess, const NdtConfig& config,
+                                        const std::vector<double>& resolutions) {
+    return alignLevels(makeLevels(target, config, resolutions), source, guess);
 }
 
 }  // namespace ndtslam::ndt

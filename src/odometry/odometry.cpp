@@ -106,41 +106,17 @@ void Odometry::rebuildLocalMap() {
         all.points.insert(all.points.end(), w.points.begin(), w.points.end());
     }
     local_map_ = voxelDownsample(all, config_.map_voxel);
-    buildLevels(config_.resolutions, levels_);
+    levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.resolutions);
     first_levels_.clear();  // the wide schedule is built when needed
 }
 
-void Odometry::buildLevels(const std::vector<double>& res,
-                           std::vector<std::unique_ptr<ndt::Registration>>& out) const {
-    out.clear();
-    for (std::size_t l = 0; l < res.size(); ++l) {
-        ndt::NdtConfig c = config_.ndt;
-        c.resolution = res[l];
-        c.compute_residual = config_.ndt.compute_residual && l + 1 == res.size();
-        out.push_back(std::make_unique<ndt::Registration>(c));
-        out.back()->setTarget(local_map_);
-    }
-}
-
 namespace {
-// Coarse to fine over prepared levels; iterations and times summed.
-ndt::RegistrationResult alignLevels(const std::vector<std::unique_ptr<ndt::Registration>>& levels,
-                                    const PointCloud& source, const Eigen::Isometry3d& guess) {
-    ndt::RegistrationResult total;
-    Eigen::Isometry3d T = guess;
-    int iterations = 0, evaluations = 0;
-    double time = 0.0;
-    for (const auto& reg : levels) {
-        total = reg->align(source, T);
-        T = total.T_target_source;
-        iterations += total.iterations;
-        evaluations += total.evaluations;
-        time += total.time_s - total.target_time_s;
-    }
-    total.iterations = iterations;
-    total.evaluations = evaluations;
-    total.time_s = time;  // the map is shared across scans: alignment time only
-    return total;
+// The local map is shared across scans: report the alignment time only.
+ndt::RegistrationResult alignShared(const ndt::Levels& levels, const PointCloud& source,
+                                    const Eigen::Isometry3d& guess) {
+    ndt::RegistrationResult r = ndt::alignLevels(levels, source, guess);
+    r.time_s -= r.target_time_s;
+    return r;
 }
 }  // namespace
 
@@ -160,37 +136,37 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         s.keyframe = true;
         keyframes_.push_back({Eigen::Isometry3d::Identity(), cloud});
         last_keyframe_pose_ = Eigen::Isometry3d::Identity();
-        if (config_.mode == Mode::Paper) previous_ = *cloud;
-        else rebuildLocalMap();
+        if (config_.mode == Mode::Default) rebuildLocalMap();
         ++steps_;
         return s;
     }
-    const std::vector<double>& res = steps_ == 1 ? config_.first_resolutions : config_.resolutions;
     t0 = Clock::now();
-    ndt::NdtConfig nc = config_.ndt;
     if (config_.mode == Mode::Paper) {
-        // Reference = previous scan, input = current scan, guess = constant velocity.
-        s.registration = ndt::alignMultiResolution(*cloud, previous_, velocity_, nc, res);
+        // Reference = previous scan (every scan is a keyframe), input = current scan,
+        // guess = constant velocity.
+        const std::vector<double>& res = steps_ == 1 ? config_.first_resolutions : config_.resolutions;
+        s.registration =
+            ndt::alignMultiResolution(*cloud, *keyframes_.back().second, velocity_, config_.ndt, res);
         s.T_prev_curr = s.registration.T_target_source;
         s.T_world_sensor = last_pose_ * s.T_prev_curr;
         s.keyframe = true;
-        previous_ = *cloud;
     } else {
         const Eigen::Isometry3d guess = last_pose_ * velocity_;
-        auto wide = [&]() -> const std::vector<std::unique_ptr<ndt::Registration>>& {
-            if (first_levels_.empty()) buildLevels(config_.first_resolutions, first_levels_);
+        auto wide = [&]() -> const ndt::Levels& {
+            if (first_levels_.empty())
+                first_levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.first_resolutions);
             return first_levels_;
         };
         if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
-            s.registration = alignLevels(wide(), *cloud, guess);
+            s.registration = alignShared(wide(), *cloud, guess);
         } else {
-            s.registration = alignLevels(levels_, *cloud, guess);
+            s.registration = alignShared(levels_, *cloud, guess);
             // A poor match (few points in cells, or no convergence) means the prediction was
             // off (a turn at keyframe rate, a stop): retry with the wide schedule from the
             // prediction and from no motion, keep the most likely (NVTL at the finest level).
             if (s.registration.matched_fraction < config_.reinit_min_matched || !s.registration.converged) {
                 for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
-                    const ndt::RegistrationResult r = alignLevels(wide(), *cloud, g);
+                    const ndt::RegistrationResult r = alignShared(wide(), *cloud, g);
                     if (r.nvtl > s.registration.nvtl) s.registration = r;
                 }
                 s.reinitialized = true;

@@ -99,8 +99,18 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
-// Coarse-to-fine: aligns at each resolution in turn (e.g. {4, 2, 1}), each from the previous
-// result; iterations and times are summed, the other fields are those of the last level.
+// Coarse-to-fine levels on one target: a registration per resolution (e.g. {4, 2, 1}); only the
+// finest computes the residual. Built once, they can align many sources (a shared local map).
+using Levels = std::vector<std::unique_ptr<Registration>>;
+Levels makeLevels(const PointCloud& target, const NdtConfig& config,
+                  const std::vector<double>& resolutions);
+
+// Aligns at each level in turn, each from the previous result; iterations, evaluations,
+// time_s and target_time_s are summed, the other fields are those of the finest level.
+RegistrationResult alignLevels(const Levels& levels, const PointCloud& source,
+                               const Eigen::Isometry3d& guess);
+
+// makeLevels + alignLevels for a one-off match.
 RegistrationResult alignMultiResolution(const PointCloud& source, const PointCloud& target,
                                         const Eigen::Isometry3d& guess, const NdtConfig& config,
                                         const std::vector<double>& resolutions);

@@ -86,15 +86,12 @@ public:
 
 private:
     void rebuildLocalMap();
-    void buildLevels(const std::vector<double>& res,
-                     std::vector<std::unique_ptr<ndt::Registration>>& out) const;
     OdometryConfig config_;
     std::vector<std::pair<Eigen::Isometry3d, std::shared_ptr<const PointCloud>>> keyframes_;
     // One registration per resolution on the current local map, rebuilt only when the map
     // changes (a keyframe): the voxel maps and the residual k-d tree are reused across scans.
-    std::vector<std::unique_ptr<ndt::Registration>> levels_;
-    mutable std::vector<std::unique_ptr<ndt::Registration>> first_levels_;
-    PointCloud previous_;                       // paper mode
+    ndt::Levels levels_;
+    ndt::Levels first_levels_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // last T_prev_curr
     Eigen::Isometry3d last_keyframe_pose_ = Eigen::Isometry3d::Identity();
