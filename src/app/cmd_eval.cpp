@@ -81,12 +81,6 @@ int runCompare(const std::vector<std::string>& runs) {
     return 0;
 }
 
-std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t n) {
-    const std::vector<double> v = parseNumberList(option, text);
-    if (v.size() != n) throw Error(option, "needs " + std::to_string(n) + " comma-separated numbers");
-    return v;
-}
-
 // Radii per epoch: `ndtslam run`'s reliability.csv (columns found by name: t, reliability_m,
 // radius95_m) or any "t,radius_m" CSV (the second column is the reliability).
 struct ReliabilityInput {
@@ -147,7 +141,7 @@ io::Trajectory load(const std::string& path, const std::string& format, const st
         const io::GnssColumns cols = io::parseGnssColumns(gnss->gt_columns);
         std::optional<io::Geodetic> origin;
         if (!gnss->origin.empty()) {
-            const std::vector<double> o = numbers("--origin", gnss->origin, 3);
+            const std::vector<double> o = parseNumberList("--origin", gnss->origin, 3);
             if (std::abs(o[0]) > 90.0) throw Error("--origin", "latitude out of range");
             origin = io::Geodetic{o[0], o[1], o[2]};
         }
@@ -177,7 +171,7 @@ int runEval(const EvalOptions& o) {
     if (!(o.max_dt > 0.0)) throw Error("--max-dt", "must be positive seconds");
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     if (!o.extrinsic.empty()) {
-        const std::vector<double> e = numbers("--extrinsic", o.extrinsic, 6);
+        const std::vector<double> e = parseNumberList("--extrinsic", o.extrinsic, 6);
         X = poseFromXYZRPY(e[0], e[1], e[2], deg2rad(e[3]), deg2rad(e[4]), deg2rad(e[5]));
     }
     ReliabilityInput rin;

@@ -35,6 +35,12 @@ std::vector<double> parseNumberList(const std::string& option, const std::string
     return out;
 }
 
+std::vector<double> parseNumberList(const std::string& option, const std::string& text, std::size_t n) {
+    const std::vector<double> v = parseNumberList(option, text);
+    if (v.size() != n) throw Error(option, "needs " + std::to_string(n) + " comma-separated numbers");
+    return v;
+}
+
 namespace {
 
 struct RegisterOptions {

@@ -83,12 +83,6 @@ std::string routeSvg(const std::vector<double>& t, const std::vector<double>& u,
     return s.str();
 }
 
-std::vector<double> three(const std::string& option, const std::string& text) {
-    const std::vector<double> v = parseNumberList(option, text);
-    if (v.size() != 3) throw Error(option, "needs 3 comma-separated numbers");
-    return v;
-}
-
 int runSkyplot(const SkyplotOptions& o) {
     const int modes = int(!o.at.empty()) + int(!o.at_llh.empty()) + int(!o.trajectory.empty());
     if (modes != 1) throw Error("skyplot", "give exactly one of --at, --at-llh, --trajectory");
@@ -110,17 +104,17 @@ int runSkyplot(const SkyplotOptions& o) {
     bo.crs = o.crs;
     std::optional<io::Geodetic> origin;
     if (!o.origin.empty()) {
-        const auto v = three("--origin", o.origin);
+        const auto v = parseNumberList("--origin", o.origin, 3);
         origin = io::Geodetic{v[0], v[1], v[2]};
     } else if (!o.at_llh.empty()) {
-        const auto v = three("--at-llh", o.at_llh);
+        const auto v = parseNumberList("--at-llh", o.at_llh, 3);
         origin = io::Geodetic{v[0], v[1], v[2]};
     }
     // Receivers in ENU (z relative to the origin's height) before reading (fail fast).
     std::vector<double> times;
     std::vector<Eigen::Vector3d> rx;
     if (!o.at.empty()) {
-        const auto v = three("--at", o.at);
+        const auto v = parseNumberList("--at", o.at, 3);
         rx.emplace_back(v[0], v[1], v[2]), times.push_back(0.0);
     } else if (!o.at_llh.empty()) {
         rx.emplace_back(0.0, 0.0, 0.0), times.push_back(0.0);

@@ -15,5 +15,7 @@ Action addInfoCommand(CLI::App& app);
 
 // Parses "a,b,c" into numbers; throws ndtslam::Error naming `option` on a bad value.
 std::vector<double> parseNumberList(const std::string& option, const std::string& text);
+// The same, requiring exactly n numbers.
+std::vector<double> parseNumberList(const std::string& option, const std::string& text, std::size_t n);
 
 }  // namespace ndtslam::app
