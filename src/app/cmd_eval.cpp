@@ -93,22 +93,9 @@ ReliabilityInput readReliability(const std::string& path) {
     ReliabilityInput in;
     std::string line;
     int col_t = 0, col_rel = 1, col_95 = -1;
-    std::vector<double> v;
     for (int no = 1; std::getline(f, line); ++no) {
         if (line.empty() || line[0] == '#') continue;
-        if (!io::parseNumberLine(line, v) || v.empty()) {
-            if (no != 1) throw Error(path + ":" + std::to_string(no), "expected numbers");
-            // Header: look the columns up by name.
-            std::stringstream ss(line);
-            std::string name;
-            for (int c = 0; std::getline(ss, name, ','); ++c) {
-                if (name == "t") col_t = c;
-                if (name == "reliability_m") col_rel = c;
-                if (name == "radius95_m") col_95 = c;
-            }
-            continue;
-        }
-        // Empty fields (a radius not computed) read as missing: parse field by field.
+        // Fields split once; empty ones (a radius not computed) read as missing.
         std::vector<std::string> fields;
         std::stringstream ss(line);
         std::string cell;
@@ -119,6 +106,15 @@ ReliabilityInput readReliability(const std::string& path) {
             out = std::strtod(fields[std::size_t(c)].c_str(), &end);
             return end != fields[std::size_t(c)].c_str() && std::isfinite(out);
         };
+        double first = 0.0;
+        if (no == 1 && !num(0, first)) {  // header: look the columns up by name
+            for (int c = 0; c < int(fields.size()); ++c) {
+                if (fields[std::size_t(c)] == "t") col_t = c;
+                if (fields[std::size_t(c)] == "reliability_m") col_rel = c;
+                if (fields[std::size_t(c)] == "radius95_m") col_95 = c;
+            }
+            continue;
+        }
         double tv = 0, rv = 0, r95 = 0;
         if (!num(col_t, tv) || !num(col_rel, rv))
             throw Error(path + ":" + std::to_string(no), "expected 't,radius_m'");
