@@ -39,24 +39,6 @@ struct RunOptions {
     bool traffic = false;
 };
 
-std::string tumLine(double t, const Eigen::Isometry3d& T) {
-    std::ostringstream ss;
-    ss << std::fixed << std::setprecision(9);
-    const Eigen::Quaterniond q(T.linear());
-    const Eigen::Vector3d p = T.translation();
-    ss << t << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' '
-       << q.z() << ' ' << q.w() << '\n';
-    return ss.str();
-}
-
-std::string kittiLine(const Eigen::Isometry3d& T) {
-    std::ostringstream ss;
-    ss << std::setprecision(9);
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 4; ++c) ss << T.matrix()(r, c) << (r == 2 && c == 3 ? '\n' : ' ');
-    return ss.str();
-}
-
 int runRun(const RunOptions& o) {
     const auto t_start = std::chrono::steady_clock::now();
     // Defaults of the mode, then the YAML file, then the flags given on the command line.
@@ -127,7 +109,7 @@ int runRun(const RunOptions& o) {
         reg_ms += s.register_ms;
         map_ms += s.map_ms;
         keyframes += s.keyframe ? 1 : 0;
-        odo_tum << tumLine(s.t, s.T_world_sensor);
+        odo_tum << io::tumLine(s.t, s.T_world_sensor);
         if (o.traffic) {
             std::vector<urban::Vehicle> v = urban::detectVehicles(scan, tcfg);
             if (i > first) urban::markMoving(v, prev_vehicles, s.T_prev_curr, s.t - prev_t, tcfg);
@@ -150,8 +132,8 @@ int runRun(const RunOptions& o) {
     rel << std::setprecision(9);
     for (std::size_t k = 0; k < steps.size(); ++k) {
         const odometry::OdometryStep& s = steps[k];
-        tum << tumLine(s.t, slam.optimized()[k]);
-        kitti << kittiLine(slam.optimized()[k]);
+        tum << io::tumLine(s.t, slam.optimized()[k]);
+        kitti << io::kittiLine(slam.optimized()[k]);
         const auto& u = s.uncertainty;
         rel << s.t << ',' << u.U_delta << ',' << u.U_t << ',' << u.U_N << ',' << u.U << ','
             << u.reliability_m << ',' << slam.radius95()[k] << ',' << s.registration.iterations << ','

@@ -85,18 +85,30 @@ Trajectory readTum(const std::string& path) {
     return out;
 }
 
+std::string tumLine(double t, const Eigen::Isometry3d& T) {
+    std::ostringstream ss;
+    ss << std::fixed << std::setprecision(9);
+    const Eigen::Quaterniond q(T.linear());
+    const Eigen::Vector3d p = T.translation();
+    ss << t << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' '
+       << q.z() << ' ' << q.w() << '\n';
+    return ss.str();
+}
+
+std::string kittiLine(const Eigen::Isometry3d& T) {
+    std::ostringstream ss;
+    ss << std::setprecision(9);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) ss << T.matrix()(r, c) << (r == 2 && c == 3 ? '\n' : ' ');
+    return ss.str();
+}
+
 void writeTum(const std::string& path, const Trajectory& trajectory) {
     const std::string tmp = path + ".tmp";
     {
         std::ofstream f(tmp);
         if (!f) throw Error(path, "cannot write (folder missing or not writable)");
-        f << std::setprecision(9) << std::fixed;
-        for (const StampedPose& p : trajectory) {
-            const Eigen::Quaterniond q(p.T.linear());
-            const Eigen::Vector3d t = p.T.translation();
-            f << p.t << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' '
-              << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
-        }
+        for (const StampedPose& p : trajectory) f << tumLine(p.t, p.T);
         if (!f) {
             std::filesystem::remove(tmp);
             throw Error(path, "write failed");

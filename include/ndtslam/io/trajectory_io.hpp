@@ -13,6 +13,10 @@ using Trajectory = std::vector<StampedPose>;
 
 // TUM: "t x y z qx qy qz qw" per line, '#' comments. Times must increase strictly.
 Trajectory readTum(const std::string& path);
+// One TUM line ("t x y z qx qy qz qw\n", 9 decimals) and one KITTI line (3x4 row-major).
+std::string tumLine(double t, const Eigen::Isometry3d& T);
+std::string kittiLine(const Eigen::Isometry3d& T);
+
 // Writes TUM through a temporary file renamed into place.
 void writeTum(const std::string& path, const Trajectory& trajectory);
 
