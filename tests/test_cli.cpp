@@ -166,10 +166,7 @@ TEST(Cli, EvalAgainstGnssLogInEnu) {
     std::getline(csv, line);
     std::string est;
     while (std::getline(csv, line)) {
-        std::vector<std::string> c;
-        std::stringstream ss(line);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) c.push_back(cell);
+        const std::vector<std::string> c = splitCsv(line);
         est += c[0] + " " + c[10] + " " + c[11] + " " + std::to_string(std::stod(c[12]) + 1.0) + " 0 0 0 1\n";
     }
     writeFile(tmp.file("est.tum"), est);
@@ -307,10 +304,7 @@ TEST(Cli, RunEdgeModelsGiveDifferentRadii) {
         std::ifstream f(tmp.file(m + "/reliability.csv"));
         std::string line, prev;
         while (std::getline(f, line)) prev = line;
-        std::vector<std::string> c;
-        std::stringstream ss(prev);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) c.push_back(cell);
+        const std::vector<std::string> c = splitCsv(prev);
         last[m] = std::stod(c[6]);
         EXPECT_GT(last[m], 0.0) << m;
     }

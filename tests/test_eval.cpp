@@ -132,10 +132,7 @@ TEST(Eval, PaperConventionsReproduceThePublishedTables) {
     std::getline(f, line);
     int rows = 0;
     while (std::getline(f, line)) {
-        std::vector<std::string> c;
-        std::stringstream ss(line);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) c.push_back(cell);
+        const std::vector<std::string> c = splitCsv(line);
         if (c.size() < 14 || c[5] != "mean") continue;
         const double dur = std::stod(c[3]), lat = std::stod(c[6]), lon = std::stod(c[7]),
                      alt = std::stod(c[8]), p2 = std::stod(c[10]), g2 = std::stod(c[11]),

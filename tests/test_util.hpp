@@ -47,6 +47,7 @@ struct CommandResult {
 CommandResult runCommand(const std::string& args);  // args appended to the ndtslam binary
 
 std::vector<std::string> listFiles(const std::string& dir);
+std::vector<std::string> splitCsv(const std::string& line);  // fields between commas
 void writeFile(const std::string& path, const std::string& bytes);
 
 }  // namespace ndtslam::test
