@@ -27,6 +27,7 @@ find_package(GeographicLib REQUIRED)
 find_package(Ceres 2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(GDAL CONFIG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)  # ray casting in the simulator
 # PCL is used only behind the io boundary (PCD/PLY) and as the reference NDT in tests/bench.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io registration)
 

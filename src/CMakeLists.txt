@@ -38,11 +38,18 @@ target_link_libraries(ndtslam_urban PUBLIC ndtslam_io ndtslam_core PRIVATE GDAL:
 target_include_directories(ndtslam_urban SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 ndtslam_target_options(ndtslam_urban)
 
+# The simulator: Embree stays private to the ray caster.
+add_library(ndtslam_sim STATIC sim/city.cpp sim/scenario.cpp sim/lidar.cpp sim/simulate.cpp)
+target_link_libraries(ndtslam_sim PUBLIC ndtslam_urban ndtslam_io ndtslam_core
+                      PRIVATE embree TBB::tbb nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+target_include_directories(ndtslam_sim SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
+ndtslam_target_options(ndtslam_sim)
+
 add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
                app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp
-               app/cmd_info.cpp)
+               app/cmd_info.cpp app/cmd_simulate.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban yaml-cpp CLI11::CLI11
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban ndtslam_sim yaml-cpp CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_cli)

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "ndtslam/sim/simulate.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/sequence.hpp"
@@ -25,7 +26,7 @@ int runInfo(const std::string& input, bool all_points) {
                   << (c.hasIntensity() ? ", with intensity" : "") << "\n";
         return 0;
     }
-    auto seq = io::openSequence(input);
+    auto seq = (sim::isReplayFolder(input) ? sim::openReplay(input) : io::openSequence(input));
     for (const auto& w : seq->warnings) std::cerr << "ndtslam: warning: " << w << "\n";
     const std::size_t n = seq->size();
     std::cout << input << ": " << n << " scans, t " << std::fixed << std::setprecision(3) << seq->time(0)

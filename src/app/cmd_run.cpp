@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "ndtslam/sim/simulate.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/sequence.hpp"
@@ -75,7 +76,7 @@ int runRun(const RunOptions& o) {
     if (o.out.empty()) throw Error("--out", "is required");
     if (o.start < 0) throw Error("--start", "must be >= 0");
     if (!(o.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
-    auto seq = io::openSequence(o.input);
+    auto seq = (sim::isReplayFolder(o.input) ? sim::openReplay(o.input) : io::openSequence(o.input));
     for (const auto& w : seq->warnings)
         if (!o.quiet) std::cerr << "ndtslam: warning: " << w << "\n";
     const std::size_t first = std::size_t(o.start);

@@ -12,6 +12,7 @@ Action addEvalCommand(CLI::App& app);
 Action addRunCommand(CLI::App& app);
 Action addSkyplotCommand(CLI::App& app);
 Action addInfoCommand(CLI::App& app);
+Action addSimulateCommand(CLI::App& app);
 
 // Parses "a,b,c" into numbers; throws ndtslam::Error naming `option` on a bad value.
 std::vector<double> parseNumberList(const std::string& option, const std::string& text);

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     ndtslam::app::Action run = ndtslam::app::addRunCommand(app);
     ndtslam::app::Action sky = ndtslam::app::addSkyplotCommand(app);
     ndtslam::app::Action info = ndtslam::app::addInfoCommand(app);
+    ndtslam::app::Action simulate = ndtslam::app::addSimulateCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("run")) return run();
         if (app.got_subcommand("skyplot")) return sky();
         if (app.got_subcommand("info")) return info();
+        if (app.got_subcommand("simulate")) return simulate();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;

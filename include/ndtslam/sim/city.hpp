@@ -1,0 +1,95 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ndtslam/urban/skyplot.hpp"
+
+namespace ndtslam::sim {
+
+// Deterministic random numbers: std::mt19937_64 is specified bit for bit by the standard, but
+// the std distributions are not, so the few we need are written here (same seed -> same city
+// on every platform).
+class Rng {
+public:
+    explicit Rng(std::uint64_t seed);
+    double uniform(double a = 0.0, double b = 1.0);
+    double normal(double mean = 0.0, double sd = 1.0);
+    int integer(int lo, int hi);  // inclusive
+    bool chance(double p) { return uniform() < p; }
+
+private:
+    std::uint64_t state_[4];
+    std::uint64_t next();
+};
+
+// Counter-based hash (splitmix64 finaliser) for per-ray noise: independent of thread order.
+std::uint64_t hash64(std::uint64_t a, std::uint64_t b = 0, std::uint64_t c = 0);
+double hashUniform(std::uint64_t h);  // [0, 1)
+
+enum class Urbanization { Sparse, Suburban, Dense };
+Urbanization urbanizationFromString(const std::string& s);
+std::string toString(Urbanization u);
+
+// The city's shape for one urbanization level. Defaults are filled by cityPreset(); every field
+// is a plain number so scenario.json can record it.
+struct CityConfig {
+    Urbanization level = Urbanization::Suburban;
+    double block = 70.0;            // m, building block edge (square blocks on a street grid)
+    double carriageway = 14.0;      // m, 2 lanes each way of 3.5 m
+    double sidewalk = 4.0;          // m each side, kerb at the carriageway edge
+    double lot_min = 15.0, lot_max = 30.0;    // m, frontage of one building lot
+    double depth_min = 15.0, depth_max = 30.0;
+    double height_min = 12.0, height_max = 40.0;  // m above ground
+    double setback_min = 2.0, setback_max = 6.0;  // m from the block edge
+    double empty_lot = 0.2;         // share of lots without a building
+    double tree_spacing = 20.0;     // m along sidewalks (0: none)
+    double open_land_trees = 0.0;   // trees per 1000 m^2 of empty lot
+    double light_spacing = 30.0;    // m, street lights along every block edge
+    double hill_amplitude = 3.0;    // m, ground height variation (slopes of a few percent)
+    double hill_wavelength = 500.0; // m
+    int grid_radius = 4;            // blocks in each direction from the start
+};
+CityConfig cityPreset(Urbanization level);
+
+// A solid as a triangle mesh (vertices in the world frame), with a surface reflectivity.
+struct Mesh {
+    std::vector<Eigen::Vector3f> vertices;
+    std::vector<Eigen::Vector3i> triangles;
+    float reflectivity = 0.2f;
+    void addBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw = 0.0);
+    void addPrism(const std::vector<Eigen::Vector2d>& ring, double z0, double z1);
+    void addOctahedron(const Eigen::Vector3d& centre, double radius, double half_height);
+    void append(const Mesh& other);
+};
+
+// The drive: a smooth path on the street centre lines, sampled every `step` metres.
+struct Path {
+    double step = 0.5;
+    std::vector<Eigen::Vector2d> xy;  // centre line
+    std::vector<double> heading;      // rad, counter-clockwise from east
+    std::vector<double> curvature;    // 1/m, positive = left turn
+    double length() const { return step * double(xy.size() > 1 ? xy.size() - 1 : 0); }
+    // Point at arc length s, `lateral` metres to the left of the centre line, and its heading.
+    Eigen::Vector2d at(double s, double lateral, double* heading = nullptr) const;
+    double curvatureAt(double s) const;
+};
+
+struct City {
+    CityConfig config;
+    std::vector<urban::Building> buildings;  // footprints + absolute roof heights (ENU z)
+    Mesh ground, structures, props;          // ray-casting geometry
+    Path route;
+    std::vector<double> stop_s;              // arc lengths of traffic-light stops on the route
+    double groundHeight(double x, double y) const;
+    Eigen::Vector3d groundNormal(double x, double y) const;
+    Eigen::AlignedBox2d bounds;
+    Eigen::Vector4d hill_phase = Eigen::Vector4d::Zero();
+};
+
+// A city and a route of at least `route_length` metres (random turns at intersections, no
+// U-turns, kept within the grid), deterministic in `seed`.
+City generateCity(const CityConfig& config, std::uint64_t seed, double route_length);
+
+}  // namespace ndtslam::sim

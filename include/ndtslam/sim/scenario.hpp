@@ -1,0 +1,90 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ndtslam/sim/city.hpp"
+
+namespace ndtslam::sim {
+
+// Velodyne HDL-32E as the paper's Figure 5 mounts it: on the roof, x pointing backwards.
+struct LidarConfig {
+    int lasers = 32;
+    double elevation_min_deg = -30.67, elevation_max_deg = 10.67;
+    int firings = 2250;          // per revolution: 0.16 deg azimuth step at 10 Hz
+    double rate_hz = 10.0;
+    double min_range = 1.0, max_range = 100.0;
+    double range_noise = 0.02;   // m, 1 sigma
+    double dropout = 0.01;       // share of returns lost at random
+    double mount_height = 1.9;   // m above the ground contact point of the vehicle
+    double mount_yaw_deg = 180.0;  // x pointing backwards
+    bool distortion = true;      // false: every firing at the scan's mid time (no motion blur)
+};
+
+// One other road user. Platoon vehicles drive with the ego (gap along the route that varies
+// with the distance driven, so they stop when the ego stops); oncoming vehicles drive the route
+// backwards at their own speed; parked vehicles stand beside the kerb.
+struct Actor {
+    enum class Kind { Platoon, Oncoming, Parked } kind = Kind::Platoon;
+    int type = 0;                 // index into vehicleTypes()
+    double gap = 0, amplitude = 0, wavelength = 100, phase = 0;  // platoon
+    double lateral = 0, lateral_to = 0, t_change = 1e18;         // lane change over 4 s
+    double s0 = 0, t0 = 0, speed = 0, t_end = 1e18;              // oncoming / parked
+};
+
+struct VehicleType {
+    const char* name;
+    double length, width, height;
+};
+// car, van, truck, double-decker bus (4.5 m, as the paper's reference [20] measured).
+const std::vector<VehicleType>& vehicleTypes();
+
+struct ScenarioConfig {
+    std::string name;
+    Urbanization urbanization = Urbanization::Suburban;
+    bool dense_traffic = false;
+    double duration = 64.0;          // s
+    std::uint64_t seed = 1;
+    double speed_max = 50.0 / 3.6;   // m/s
+    double count_radius = 25.0;      // m: "vehicles surrounding the ego" (paper section 4)
+    int vehicles_min = 2, vehicles_max = 5;  // normal 2-5, dense 8-12 (paper section 4)
+    double bus_share = 0.08;         // share of double-decker buses among the other vehicles
+    // Origin of the local ENU frame (Tsim Sha Tsui, Hong Kong) and 1 Hz RTK/INS noise (m).
+    double origin_lat = 22.2988, origin_lon = 114.1722, origin_h = 10.0;
+    double gnss_sd_horizontal = 0.02, gnss_sd_vertical = 0.03;
+    LidarConfig lidar;
+};
+
+std::vector<std::string> presetNames();
+// exp1-sparse-normal ... exp6-suburban-dense with the paper's durations (395, 400, 124, 124,
+// 64, 64 s). Throws Error listing the names for an unknown one.
+ScenarioConfig scenarioPreset(const std::string& name);
+
+struct Scenario {
+    ScenarioConfig config;
+    City city;
+    std::vector<double> knot_t, knot_s;  // ego arc length over time (piecewise linear)
+    std::vector<Actor> actors;
+    Eigen::Isometry3d T_vehicle_lidar = Eigen::Isometry3d::Identity();
+
+    double egoS(double t) const;
+    double egoSpeed(double t) const;
+    // Pose of a vehicle frame (x forward, z up, origin on the ground) at arc length s and
+    // lateral offset (left of the route), following the ground's slope.
+    Eigen::Isometry3d poseOnRoute(double s, double lateral, bool reversed) const;
+    Eigen::Isometry3d egoPose(double t) const;
+    Eigen::Isometry3d lidarPose(double t) const { return egoPose(t) * T_vehicle_lidar; }
+    Eigen::Isometry3d actorPose(std::size_t k, double t) const;
+    bool actorExists(std::size_t k, double t) const;
+    bool actorMoving(std::size_t k, double t) const;
+    int scans() const { return int(std::floor(config.duration * config.lidar.rate_hz)); }
+    double scanTime(int k) const { return 0.5 / config.lidar.rate_hz + double(k) / config.lidar.rate_hz; }
+    // Vehicles whose centre is within count_radius (horizontal) of the LiDAR at time t.
+    int vehiclesAround(double t, int* moving = nullptr) const;
+};
+
+// Builds the city, the ego's drive and the traffic; deterministic in config.seed.
+Scenario makeScenario(const ScenarioConfig& config);
+
+}  // namespace ndtslam::sim

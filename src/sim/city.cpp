@@ -1,0 +1,407 @@
+#include "ndtslam/sim/city.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
+
+namespace ndtslam::sim {
+
+// ---------------------------------------------------------------- random numbers
+std::uint64_t hash64(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+    std::uint64_t z = a * 0x9E3779B97F4A7C15ull ^ (b + 0x632BE59BD9B4E019ull) * 0xBF58476D1CE4E5B9ull ^
+                      (c + 0x85EBCA77C2B2AE63ull) * 0x94D049BB133111EBull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+double hashUniform(std::uint64_t h) { return double(h >> 11) * 0x1.0p-53; }
+
+Rng::Rng(std::uint64_t seed) {
+    for (int i = 0; i < 4; ++i) state_[i] = hash64(seed, std::uint64_t(i) + 1);
+}
+
+// xoshiro256** (Blackman and Vigna): small, fast, and fully specified here.
+std::uint64_t Rng::next() {
+    auto rotl = [](std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); };
+    const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
+    const std::uint64_t t = state_[1] << 17;
+    state_[2] ^= state_[0];
+    state_[3] ^= state_[1];
+    state_[1] ^= state_[2];
+    state_[0] ^= state_[3];
+    state_[2] ^= t;
+    state_[3] = rotl(state_[3], 45);
+    return result;
+}
+
+double Rng::uniform(double a, double b) { return a + (b - a) * hashUniform(next()); }
+
+double Rng::normal(double mean, double sd) {
+    // Box-Muller; 1 - u keeps the logarithm finite.
+    const double u = 1.0 - uniform(), v = uniform();
+    return mean + sd * std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * kPi * v);
+}
+
+int Rng::integer(int lo, int hi) {
+    return std::min(hi, lo + int(std::floor(uniform() * double(hi - lo + 1))));
+}
+
+// ---------------------------------------------------------------- presets
+Urbanization urbanizationFromString(const std::string& s) {
+    if (s == "sparse") return Urbanization::Sparse;
+    if (s == "suburban" || s == "sub-urban") return Urbanization::Suburban;
+    if (s == "dense") return Urbanization::Dense;
+    throw Error("urbanization", "expected sparse, suburban or dense, got '" + s + "'");
+}
+
+std::string toString(Urbanization u) {
+    switch (u) {
+        case Urbanization::Sparse: return "sparse";
+        case Urbanization::Suburban: return "suburban";
+        default: return "dense";
+    }
+}
+
+// The three street types of the paper's Figure 4, from what such streets are like, not from
+// the errors they produce: open roads with low-rise houses and trees (sparse), mid-rise blocks
+// (sub-urban), and 60-200 m towers along narrow streets as in Tsim Sha Tsui (dense).
+CityConfig cityPreset(Urbanization level) {
+    CityConfig c;
+    c.level = level;
+    switch (level) {
+        case Urbanization::Sparse:
+            c.block = 110, c.carriageway = 14, c.sidewalk = 6;
+            c.lot_min = 20, c.lot_max = 40, c.depth_min = 10, c.depth_max = 18;
+            c.height_min = 4, c.height_max = 12, c.setback_min = 8, c.setback_max = 25;
+            c.empty_lot = 0.55, c.tree_spacing = 12, c.open_land_trees = 0.6;
+            c.light_spacing = 40, c.hill_amplitude = 4, c.hill_wavelength = 600;
+            break;
+        case Urbanization::Suburban:
+            c.block = 70, c.carriageway = 14, c.sidewalk = 4;
+            c.lot_min = 15, c.lot_max = 30, c.depth_min = 12, c.depth_max = 25;
+            c.height_min = 12, c.height_max = 40, c.setback_min = 2, c.setback_max = 6;
+            c.empty_lot = 0.2, c.tree_spacing = 20, c.open_land_trees = 0.2;
+            c.light_spacing = 30, c.hill_amplitude = 3, c.hill_wavelength = 500;
+            break;
+        case Urbanization::Dense:
+            c.block = 50, c.carriageway = 14, c.sidewalk = 3;
+            c.lot_min = 15, c.lot_max = 25, c.depth_min = 15, c.depth_max = 22;
+            c.height_min = 60, c.height_max = 200, c.setback_min = 0, c.setback_max = 1;
+            c.empty_lot = 0.05, c.tree_spacing = 0, c.open_land_trees = 0;
+            c.light_spacing = 25, c.hill_amplitude = 2, c.hill_wavelength = 400;
+            break;
+    }
+    return c;
+}
+
+// ---------------------------------------------------------------- meshes
+void Mesh::addBox(const Eigen::Vector3d& c, const Eigen::Vector3d& size, double yaw) {
+    const Eigen::Matrix2d R = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+    const Eigen::Vector3d h = 0.5 * size;
+    std::vector<Eigen::Vector2d> ring;
+    for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
+        ring.push_back(c.head<2>() + R * Eigen::Vector2d(sx * h.x(), sy * h.y()));
+    addPrism(ring, c.z() - h.z(), c.z() + h.z());
+}
+
+void Mesh::addPrism(const std::vector<Eigen::Vector2d>& ring, double z0, double z1) {
+    const int base = int(vertices.size()), n = int(ring.size());
+    for (const auto& p : ring) vertices.emplace_back(float(p.x()), float(p.y()), float(z0));
+    for (const auto& p : ring) vertices.emplace_back(float(p.x()), float(p.y()), float(z1));
+    for (int i = 0; i < n; ++i) {
+        const int j = (i + 1) % n;
+        triangles.emplace_back(base + i, base + j, base + n + j);
+        triangles.emplace_back(base + i, base + n + j, base + n + i);
+    }
+    for (int i = 1; i + 1 < n; ++i) {  // caps as fans: footprints here are convex
+        triangles.emplace_back(base, base + i + 1, base + i);
+        triangles.emplace_back(base + n, base + n + i, base + n + i + 1);
+    }
+}
+
+void Mesh::addOctahedron(const Eigen::Vector3d& c, double r, double hh) {
+    const int b = int(vertices.size());
+    const Eigen::Vector3d v[6] = {c + Eigen::Vector3d(r, 0, 0),  c + Eigen::Vector3d(0, r, 0),
+                                  c + Eigen::Vector3d(-r, 0, 0), c + Eigen::Vector3d(0, -r, 0),
+                                  c + Eigen::Vector3d(0, 0, hh), c + Eigen::Vector3d(0, 0, -hh)};
+    for (const auto& p : v) vertices.push_back(p.cast<float>());
+    for (int i = 0; i < 4; ++i) {
+        const int j = (i + 1) % 4;
+        triangles.emplace_back(b + i, b + j, b + 4);
+        triangles.emplace_back(b + j, b + i, b + 5);
+    }
+}
+
+void Mesh::append(const Mesh& o) {
+    const int base = int(vertices.size());
+    vertices.insert(vertices.end(), o.vertices.begin(), o.vertices.end());
+    for (const auto& t : o.triangles) triangles.push_back(t + Eigen::Vector3i::Constant(base));
+}
+
+// ---------------------------------------------------------------- path
+Eigen::Vector2d Path::at(double s, double lateral, double* h) const {
+    if (xy.size() < 2) throw Error("sim path", "has fewer than two samples");
+    const double u = std::clamp(s / step, 0.0, double(xy.size() - 1));
+    const std::size_t i = std::min(std::size_t(u), xy.size() - 2), j = i + 1;
+    const double f = u - double(i);
+    double dh = heading[j] - heading[i];
+    dh = std::atan2(std::sin(dh), std::cos(dh));
+    const double hd = heading[i] + f * dh;
+    if (h) *h = hd;
+    const Eigen::Vector2d p = (1.0 - f) * xy[i] + f * xy[j];
+    return p + lateral * Eigen::Vector2d(-std::sin(hd), std::cos(hd));
+}
+
+double Path::curvatureAt(double s) const {
+    const double u = std::clamp(s / step, 0.0, double(curvature.size() - 1));
+    return curvature[std::size_t(std::lround(u))];
+}
+
+double City::groundHeight(double x, double y) const {
+    const double k = 2.0 * kPi / config.hill_wavelength, A = config.hill_amplitude;
+    return A * (0.6 * std::sin(k * x + hill_phase[0]) * std::sin(0.77 * k * y + hill_phase[1]) +
+                0.4 * std::sin(0.53 * k * (x + y) + hill_phase[2]));
+}
+
+Eigen::Vector3d City::groundNormal(double x, double y) const {
+    const double k = 2.0 * kPi / config.hill_wavelength, A = config.hill_amplitude;
+    const double dx = A * (0.6 * k * std::cos(k * x + hill_phase[0]) * std::sin(0.77 * k * y + hill_phase[1]) +
+                           0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2]));
+    const double dy = A * (0.6 * 0.77 * k * std::sin(k * x + hill_phase[0]) * std::cos(0.77 * k * y + hill_phase[1]) +
+                           0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2]));
+    return Eigen::Vector3d(-dx, -dy, 1.0).normalized();
+}
+
+namespace {
+
+// Dense polyline of the grid route with 90-degree corners rounded by arcs of radius r.
+Path buildPath(const std::vector<Eigen::Vector2d>& nodes, double r, double step) {
+    std::vector<Eigen::Vector2d> fine;
+    const double ds = 0.05;
+    auto line = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+        const double len = (b - a).norm();
+        const int n = std::max(1, int(std::ceil(len / ds)));
+        for (int k = fine.empty() ? 0 : 1; k <= n; ++k) fine.push_back(a + (b - a) * (double(k) / n));
+    };
+    Eigen::Vector2d cur = nodes.front();
+    for (std::size_t i = 1; i + 1 < nodes.size(); ++i) {
+        const Eigen::Vector2d din = (nodes[i] - nodes[i - 1]).normalized();
+        const Eigen::Vector2d dout = (nodes[i + 1] - nodes[i]).normalized();
+        const double cross = din.x() * dout.y() - din.y() * dout.x();
+        if (std::abs(cross) < 1e-9) continue;  // straight through
+        const Eigen::Vector2d a = nodes[i] - r * din, b = nodes[i] + r * dout;
+        line(cur, a);
+        // Arc from a to b: centre at a + r * left-normal (left turn) or right-normal.
+        const Eigen::Vector2d nrm = cross > 0 ? Eigen::Vector2d(-din.y(), din.x()) : Eigen::Vector2d(din.y(), -din.x());
+        const Eigen::Vector2d c = a + r * nrm;
+        const double a0 = std::atan2(a.y() - c.y(), a.x() - c.x());
+        const double sweep = (cross > 0 ? 1.0 : -1.0) * kPi / 2.0;
+        const int n = int(std::ceil(r * kPi / 2.0 / ds));
+        for (int k = 1; k <= n; ++k) {
+            const double ang = a0 + sweep * double(k) / n;
+            fine.push_back(c + r * Eigen::Vector2d(std::cos(ang), std::sin(ang)));
+        }
+        cur = b;
+    }
+    line(cur, nodes.back());
+    // Resample at `step` by arc length.
+    Path p;
+    p.step = step;
+    std::vector<double> cum(fine.size(), 0.0);
+    for (std::size_t i = 1; i < fine.size(); ++i) cum[i] = cum[i - 1] + (fine[i] - fine[i - 1]).norm();
+    std::size_t j = 0;
+    for (double s = 0.0; s <= cum.back(); s += step) {
+        while (j + 2 < fine.size() && cum[j + 1] < s) ++j;
+        const double f = (s - cum[j]) / std::max(1e-12, cum[j + 1] - cum[j]);
+        p.xy.push_back(fine[j] + std::clamp(f, 0.0, 1.0) * (fine[j + 1] - fine[j]));
+    }
+    const std::size_t n = p.xy.size();
+    p.heading.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector2d d = p.xy[std::min(i + 1, n - 1)] - p.xy[i > 0 ? i - 1 : 0];
+        p.heading[i] = std::atan2(d.y(), d.x());
+    }
+    p.curvature.assign(n, 0.0);
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+        double dh = p.heading[i + 1] - p.heading[i - 1];
+        dh = std::atan2(std::sin(dh), std::cos(dh));
+        p.curvature[i] = dh / (2.0 * step);
+    }
+    return p;
+}
+
+}  // namespace
+
+City generateCity(const CityConfig& cfg, std::uint64_t seed, double route_length) {
+    if (!(cfg.block > 10.0) || !(cfg.carriageway > 0.0) || cfg.grid_radius < 2)
+        throw Error("sim city", "block must exceed 10 m, carriageway be positive, grid_radius >= 2");
+    City city;
+    city.config = cfg;
+    Rng rng(seed);
+    for (int i = 0; i < 4; ++i) city.hill_phase[i] = rng.uniform(0.0, 2.0 * kPi);
+    const double hw = cfg.carriageway / 2.0 + cfg.sidewalk;  // street centre line to block edge
+    const double P = cfg.block + 2.0 * hw;                  // grid pitch
+    const int R = cfg.grid_radius;
+
+    // Route: random turns at intersections, no U-turns, staying one block inside the grid.
+    std::vector<Eigen::Vector2d> nodes{Eigen::Vector2d(0, 0)};
+    int ix = 0, iy = 0, dir = 0;  // 0 east, 1 north, 2 west, 3 south
+    const int DX[4] = {1, 0, -1, 0}, DY[4] = {0, 1, 0, -1};
+    double length = 0.0;
+    int straight_run = 0;
+    while (length < route_length + 2.0 * P) {
+        std::vector<std::pair<int, double>> options;  // direction, weight
+        for (const auto& [d, w] : {std::pair{dir, 0.5}, {(dir + 1) % 4, 0.25}, {(dir + 3) % 4, 0.25}}) {
+            const int nx = ix + DX[d], ny = iy + DY[d];
+            if (std::abs(nx) <= R - 1 && std::abs(ny) <= R - 1) options.push_back({d, d == dir && straight_run >= 3 ? 0.1 : w});
+        }
+        if (options.empty()) options.push_back({(dir + 1) % 4, 1.0});  // cannot happen inside the grid
+        double total = 0.0;
+        for (const auto& o : options) total += o.second;
+        double u = rng.uniform(0.0, total);
+        int next = options.back().first;
+        for (const auto& o : options) {
+            if (u < o.second) {
+                next = o.first;
+                break;
+            }
+            u -= o.second;
+        }
+        straight_run = next == dir ? straight_run + 1 : 0;
+        dir = next, ix += DX[dir], iy += DY[dir];
+        nodes.emplace_back(ix * P, iy * P);
+        length += P;
+    }
+    city.route = buildPath(nodes, std::min(9.0, hw), 0.5);
+    // Traffic-light stops before some intersections (the stop line is at the block edge).
+    std::size_t last = 0;
+    for (std::size_t i = 1; i + 1 < nodes.size(); ++i) {
+        // The path passes each intersection once in order: nearest sample after the last one.
+        const std::size_t stop = std::min(city.route.xy.size(), last + std::size_t(2.0 * P / city.route.step));
+        std::size_t best = last;
+        for (std::size_t m = last; m < stop; ++m)
+            if ((city.route.xy[m] - nodes[i]).squaredNorm() < (city.route.xy[best] - nodes[i]).squaredNorm()) best = m;
+        last = best;
+        const double s_line = double(best) * city.route.step - hw - 2.0;
+        if (rng.chance(0.25) && s_line > 90.0) city.stop_s.push_back(s_line);
+    }
+
+    // Blocks and buildings.
+    const double cap = std::min(cfg.depth_max, cfg.block * 0.45);
+    auto placeLots = [&](const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                         const Eigen::Vector2d& inward, double from, double to) {
+        double s = from;
+        while (s < to - cfg.lot_min * 0.5) {
+            const double frontage = std::min(rng.uniform(cfg.lot_min, cfg.lot_max), to - s);
+            const bool empty = rng.chance(cfg.empty_lot);
+            const double setback = rng.uniform(cfg.setback_min, cfg.setback_max);
+            const double depth = std::min(rng.uniform(cfg.depth_min, cfg.depth_max), cap);
+            const double gap = rng.uniform(0.0, cfg.level == Urbanization::Dense ? 0.5 : 3.0);
+            const double u = rng.uniform();
+            const double height = cfg.height_min * std::pow(cfg.height_max / cfg.height_min, u);
+            if (!empty && frontage - gap > 4.0) {
+                const Eigen::Vector2d a = origin + along * (s + gap / 2) + inward * setback;
+                const Eigen::Vector2d b = origin + along * (s + frontage - gap / 2) + inward * setback;
+                urban::Building bd;
+                std::vector<Eigen::Vector2d> ring = {a, b, b + inward * depth, a + inward * depth};
+                // Counter-clockwise for outward-facing walls.
+                const Eigen::Vector2d e1 = ring[1] - ring[0], e2 = ring[2] - ring[1];
+                if (e1.x() * e2.y() - e1.y() * e2.x() < 0) std::reverse(ring.begin(), ring.end());
+                Eigen::Vector2d c = Eigen::Vector2d::Zero();
+                double zmin = 1e9;
+                for (const auto& p : ring) c += p / 4.0, zmin = std::min(zmin, city.groundHeight(p.x(), p.y()));
+                bd.top = city.groundHeight(c.x(), c.y()) + height;
+                bd.id = "b" + std::to_string(city.buildings.size());
+                bd.rings.push_back(ring);
+                city.structures.addPrism(ring, zmin - 1.0, bd.top);
+                city.buildings.push_back(std::move(bd));
+            } else if (empty && cfg.open_land_trees > 0.0) {
+                const int trees = int(std::round(cfg.open_land_trees * frontage * cap / 1000.0));
+                for (int k = 0; k < trees; ++k) {
+                    const Eigen::Vector2d p = origin + along * rng.uniform(s + 2, s + frontage - 2) +
+                                              inward * rng.uniform(4.0, cap + 4.0);
+                    const double z = city.groundHeight(p.x(), p.y());
+                    const double hgt = rng.uniform(3.0, 6.0), cr = rng.uniform(1.5, 3.0);
+                    city.props.addBox(Eigen::Vector3d(p.x(), p.y(), z + hgt / 2 - 0.5), {0.35, 0.35, hgt + 1.0});
+                    city.props.addOctahedron(Eigen::Vector3d(p.x(), p.y(), z + hgt + cr * 0.6), cr, cr * 0.9);
+                }
+            }
+            s += frontage;
+        }
+    };
+    auto kerbAndProps = [&](const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                            const Eigen::Vector2d& inward, double len) {
+        // Kerb: 0.15 m above the road, in 5 m pieces that follow the ground.
+        const Eigen::Vector2d kerb_line = origin - inward * (cfg.sidewalk - 0.15);
+        const double yaw = std::atan2(along.y(), along.x());
+        for (double s = -cfg.sidewalk; s < len + cfg.sidewalk - 1e-6; s += 5.0) {
+            const double l = std::min(5.0, len + cfg.sidewalk - s);
+            const Eigen::Vector2d p = kerb_line + along * (s + l / 2);
+            const double z = city.groundHeight(p.x(), p.y());
+            city.props.addBox(Eigen::Vector3d(p.x(), p.y(), z - 0.075), {l, 0.3, 0.45}, yaw);
+        }
+        // Street lights near the kerb, signs now and then, trees along the sidewalk.
+        const Eigen::Vector2d pole_line = origin - inward * (cfg.sidewalk - 0.6);
+        for (double s = rng.uniform(2.0, cfg.light_spacing); s < len - 2.0; s += cfg.light_spacing) {
+            const Eigen::Vector2d p = pole_line + along * s;
+            const double z = city.groundHeight(p.x(), p.y());
+            city.props.addBox(Eigen::Vector3d(p.x(), p.y(), z + 3.75), {0.22, 0.22, 8.5});
+            const Eigen::Vector2d arm = p - inward * 0.9;
+            city.props.addBox(Eigen::Vector3d(arm.x(), arm.y(), z + 7.8), {0.25, 0.25, 0.25}, yaw);
+            if (rng.chance(0.35)) {
+                const Eigen::Vector2d q = pole_line + along * (s + cfg.light_spacing / 2);
+                const double zq = city.groundHeight(q.x(), q.y());
+                city.props.addBox(Eigen::Vector3d(q.x(), q.y(), zq + 1.1), {0.08, 0.08, 2.6});
+                city.props.addBox(Eigen::Vector3d(q.x(), q.y(), zq + 2.5), {0.7, 0.05, 0.6}, yaw);
+            }
+        }
+        if (cfg.tree_spacing > 0.0) {
+            const Eigen::Vector2d tree_line = origin - inward * 1.2;
+            for (double s = rng.uniform(3.0, cfg.tree_spacing); s < len - 3.0; s += cfg.tree_spacing * rng.uniform(0.8, 1.2)) {
+                const Eigen::Vector2d p = tree_line + along * s;
+                const double z = city.groundHeight(p.x(), p.y());
+                const double hgt = rng.uniform(2.5, 4.5), cr = rng.uniform(1.2, 2.5);
+                city.props.addBox(Eigen::Vector3d(p.x(), p.y(), z + hgt / 2 - 0.5), {0.3, 0.3, hgt + 1.0});
+                city.props.addOctahedron(Eigen::Vector3d(p.x(), p.y(), z + hgt + cr * 0.6), cr, cr * 0.9);
+            }
+        }
+    };
+    for (int bx = -R; bx < R; ++bx)
+        for (int by = -R; by < R; ++by) {
+            const double x0 = bx * P + hw, y0 = by * P + hw, x1 = x0 + cfg.block, y1 = y0 + cfg.block;
+            const double side0 = cap + cfg.setback_max, B = cfg.block;
+            placeLots({x0, y0}, {1, 0}, {0, 1}, 0.0, B);                  // south edge
+            placeLots({x1, y1}, {-1, 0}, {0, -1}, 0.0, B);                // north edge
+            placeLots({x1, y0}, {0, 1}, {-1, 0}, side0, B - side0);       // east edge
+            placeLots({x0, y1}, {0, -1}, {1, 0}, side0, B - side0);       // west edge
+            kerbAndProps({x0, y0}, {1, 0}, {0, 1}, B);
+            kerbAndProps({x1, y1}, {-1, 0}, {0, -1}, B);
+            kerbAndProps({x1, y0}, {0, 1}, {-1, 0}, B);
+            kerbAndProps({x0, y1}, {0, -1}, {1, 0}, B);
+        }
+
+    // Ground: a 4 m triangle grid following the hills (chord error below 2 mm).
+    const double ext = R * P + 20.0, cell = 4.0;
+    const int n = int(std::ceil(2.0 * ext / cell));
+    city.bounds = Eigen::AlignedBox2d(Eigen::Vector2d(-ext, -ext), Eigen::Vector2d(ext, ext));
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            const double x = -ext + i * cell, y = -ext + j * cell;
+            city.ground.vertices.emplace_back(float(x), float(y), float(city.groundHeight(x, y)));
+        }
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            city.ground.triangles.emplace_back(a, b, d);
+            city.ground.triangles.emplace_back(a, d, c);
+        }
+    city.ground.reflectivity = 0.12f;
+    city.structures.reflectivity = 0.35f;
+    city.props.reflectivity = 0.5f;
+    return city;
+}
+
+}  // namespace ndtslam::sim

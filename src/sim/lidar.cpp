@@ -1,0 +1,227 @@
+#include "ndtslam/sim/lidar.hpp"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <string>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
+
+namespace ndtslam::sim {
+
+namespace {
+
+// A vehicle of one type in its own frame (x forward, z up, origin on the ground): boxes for
+// body and cabin are enough for a LiDAR at 10-100 m.
+Mesh vehicleMesh(const VehicleType& t, int index) {
+    Mesh m;
+    const double L = t.length, W = t.width, H = t.height;
+    switch (index) {
+        case 0:  // car: body and a narrower cabin set back
+            m.addBox({0, 0, 0.6}, {L, W, 0.7});
+            m.addBox({-0.1 * L, 0, 0.95 + (H - 0.95) / 2}, {0.55 * L, W - 0.15, H - 0.95});
+            break;
+        case 2:  // truck: cab and cargo box
+            m.addBox({L / 2 - 1.1, 0, 0.4 + 1.3}, {2.2, W, 2.6});
+            m.addBox({-1.2, 0, 0.9 + (H - 0.9) / 2}, {L - 2.4, W, H - 0.9});
+            break;
+        default:  // van, double-decker bus
+            m.addBox({0, 0, 0.3 + (H - 0.3) / 2}, {L, W, H - 0.3});
+    }
+    m.reflectivity = 0.6f;
+    return m;
+}
+
+void checkDevice(RTCDevice dev, const char* what) {
+    const RTCError e = rtcGetDeviceError(dev);
+    if (e != RTC_ERROR_NONE) throw Error("embree", std::string(what) + " failed (error " + std::to_string(int(e)) + ")");
+}
+
+unsigned attachMesh(RTCDevice dev, RTCScene scene, const Mesh& mesh) {
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), mesh.vertices.size()));
+    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                               3 * sizeof(unsigned), mesh.triangles.size()));
+    checkDevice(dev, "geometry buffer");
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+        for (int c = 0; c < 3; ++c) v[3 * i + std::size_t(c)] = mesh.vertices[i][c];
+    for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+        for (int c = 0; c < 3; ++c) idx[3 * i + std::size_t(c)] = unsigned(mesh.triangles[i][c]);
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+    return id;
+}
+
+void setTransform(RTCGeometry inst, unsigned step, const Eigen::Isometry3d& T) {
+    Eigen::Matrix4f m = T.matrix().cast<float>();
+    rtcSetGeometryTransform(inst, step, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, m.data());
+}
+
+}  // namespace
+
+struct LidarSimulator::Impl {
+    const Scenario& sc;
+    RTCDevice device = nullptr;
+    RTCScene city = nullptr;
+    std::vector<RTCScene> prototypes;
+    float reflectivity[3] = {0, 0, 0};  // ground, structures, props
+    std::vector<double> sin_e, cos_e;
+
+    explicit Impl(const Scenario& s) : sc(s) {
+        device = rtcNewDevice(nullptr);
+        if (!device) throw Error("embree", "cannot create a device");
+        city = rtcNewScene(device);
+        rtcSetSceneBuildQuality(city, RTC_BUILD_QUALITY_HIGH);
+        const Mesh* meshes[3] = {&sc.city.ground, &sc.city.structures, &sc.city.props};
+        for (int i = 0; i < 3; ++i) {
+            reflectivity[i] = meshes[i]->reflectivity;
+            if (meshes[i]->triangles.empty()) {  // keep geometry ids 0, 1, 2 in order
+                Mesh dummy;
+                dummy.addBox({0, 0, -1000}, {0.01, 0.01, 0.01});
+                attachMesh(device, city, dummy);
+            } else {
+                attachMesh(device, city, *meshes[i]);
+            }
+        }
+        rtcCommitScene(city);
+        checkDevice(device, "city scene");
+        const auto& types = vehicleTypes();
+        for (std::size_t i = 0; i < types.size(); ++i) {
+            RTCScene p = rtcNewScene(device);
+            attachMesh(device, p, vehicleMesh(types[i], int(i)));
+            rtcCommitScene(p);
+            prototypes.push_back(p);
+        }
+        checkDevice(device, "vehicle scenes");
+        const LidarConfig& L = sc.config.lidar;
+        for (int i = 0; i < L.lasers; ++i) {
+            const double e = deg2rad(L.elevation_min_deg + (L.elevation_max_deg - L.elevation_min_deg) *
+                                                               (L.lasers > 1 ? double(i) / (L.lasers - 1) : 0.0));
+            sin_e.push_back(std::sin(e));
+            cos_e.push_back(std::cos(e));
+        }
+    }
+    ~Impl() {
+        for (RTCScene p : prototypes) rtcReleaseScene(p);
+        if (city) rtcReleaseScene(city);
+        if (device) rtcReleaseDevice(device);
+    }
+};
+
+LidarSimulator::LidarSimulator(const Scenario& scenario) : impl_(std::make_unique<Impl>(scenario)) {}
+LidarSimulator::~LidarSimulator() = default;
+
+double LidarSimulator::castStatic(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+    const Eigen::Vector3d dir = d.normalized();
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh{};
+    rh.ray.org_x = float(o.x()), rh.ray.org_y = float(o.y()), rh.ray.org_z = float(o.z());
+    rh.ray.dir_x = float(dir.x()), rh.ray.dir_y = float(dir.y()), rh.ray.dir_z = float(dir.z());
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = float(impl_->sc.config.lidar.max_range);
+    rh.ray.mask = ~0u;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->city, &ctx, &rh);
+    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1.0 : double(rh.ray.tfar);
+}
+
+PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
+    const Scenario& sc = impl_->sc;
+    const LidarConfig& L = sc.config.lidar;
+    const double period = 1.0 / L.rate_hz, t_mid = sc.scanTime(k);
+    RTCDevice dev = impl_->device;
+
+    // This sweep's scene: the city, plus every vehicle near the ego at its poses at the start
+    // and the end of the sweep.
+    RTCScene top = rtcNewScene(dev);
+    rtcSetSceneBuildQuality(top, RTC_BUILD_QUALITY_LOW);
+    {
+        RTCGeometry inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(inst, impl_->city);
+        setTransform(inst, 0, Eigen::Isometry3d::Identity());
+        rtcCommitGeometry(inst);
+        rtcAttachGeometry(top, inst);  // instance id 0
+        rtcReleaseGeometry(inst);
+    }
+    const Eigen::Vector3d ego = sc.lidarPose(t_mid).translation();
+    for (std::size_t a = 0; a < sc.actors.size(); ++a) {
+        if (!sc.actorExists(a, t_mid)) continue;
+        const Eigen::Isometry3d T0 = sc.actorPose(a, t_mid - period / 2), T1 = sc.actorPose(a, t_mid + period / 2);
+        if ((T0.translation() - ego).norm() > L.max_range + 15.0) continue;
+        RTCGeometry inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(inst, impl_->prototypes[std::size_t(sc.actors[a].type)]);
+        rtcSetGeometryTimeStepCount(inst, 2);
+        setTransform(inst, 0, T0);
+        setTransform(inst, 1, T1);
+        rtcCommitGeometry(inst);
+        rtcAttachGeometry(top, inst);
+        rtcReleaseGeometry(inst);
+    }
+    rtcCommitScene(top);
+    checkDevice(dev, "scan scene");
+
+    const int F = L.firings, NL = L.lasers;
+    std::vector<Eigen::Vector3f> pts(std::size_t(F) * std::size_t(NL));
+    std::vector<float> inten(pts.size(), -1.0f);  // < 0: no return
+    const std::uint64_t seed = sc.config.seed;
+    tbb::parallel_for(tbb::blocked_range<int>(0, F, 32), [&](const tbb::blocked_range<int>& r) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        for (int j = r.begin(); j != r.end(); ++j) {
+            const double tau = (j + 0.5) / F;  // sweep fraction of this firing
+            const double t = L.distortion ? t_mid + (tau - 0.5) * period : t_mid;
+            const Eigen::Isometry3d T = sc.lidarPose(t);
+            const double phi = kPi - 2.0 * kPi * tau;  // clockwise from -x through +x
+            const double cp = std::cos(phi), sp = std::sin(phi);
+            const Eigen::Vector3d o = T.translation();
+            for (int i = 0; i < NL; ++i) {
+                const Eigen::Vector3d ds(impl_->cos_e[std::size_t(i)] * cp, impl_->cos_e[std::size_t(i)] * sp,
+                                         impl_->sin_e[std::size_t(i)]);
+                const Eigen::Vector3d dw = T.linear() * ds;
+                RTCRayHit rh{};
+                rh.ray.org_x = float(o.x()), rh.ray.org_y = float(o.y()), rh.ray.org_z = float(o.z());
+                rh.ray.dir_x = float(dw.x()), rh.ray.dir_y = float(dw.y()), rh.ray.dir_z = float(dw.z());
+                rh.ray.tnear = float(L.min_range);
+                rh.ray.tfar = float(L.max_range);
+                rh.ray.time = float(L.distortion ? tau : 0.5);
+                rh.ray.mask = ~0u;
+                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(top, &ctx, &rh);
+                if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+                const std::size_t idx = std::size_t(j) * std::size_t(NL) + std::size_t(i);
+                const std::uint64_t h = hash64(seed, std::uint64_t(k), idx);
+                if (hashUniform(h) < L.dropout) continue;
+                // Gaussian range noise from two more hashes (Box-Muller).
+                const double u1 = 1.0 - hashUniform(hash64(h, 1)), u2 = hashUniform(hash64(h, 2));
+                const double range = double(rh.ray.tfar) + L.range_noise * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+                if (range < L.min_range || range > L.max_range) continue;
+                const float refl = rh.hit.instID[0] == 0 ? impl_->reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
+                Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+                const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
+                pts[idx] = (range * ds).cast<float>();
+                inten[idx] = float(refl * (0.4 + 0.6 * cosi));
+            }
+        }
+    });
+    rtcReleaseScene(top);
+
+    PointCloud cloud;
+    cloud.reserve(pts.size(), true);
+    if (times) times->clear();
+    for (std::size_t idx = 0; idx < pts.size(); ++idx) {
+        if (inten[idx] < 0.0f) continue;
+        cloud.points.push_back(pts[idx]);
+        cloud.intensity.push_back(inten[idx]);
+        if (times) times->push_back(float((double(idx / std::size_t(NL)) + 0.5) / F));
+    }
+    return cloud;
+}
+
+}  // namespace ndtslam::sim
