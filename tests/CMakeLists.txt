@@ -28,6 +28,7 @@ ndtslam_test(test_odometry ndtslam_odometry ndtslam_eval)
 ndtslam_test(test_graph ndtslam_graph ndtslam_io)
 ndtslam_test(test_urban ndtslam_urban GDAL::GDAL ${GeographicLib_LIBRARIES})
 add_dependencies(test_urban ndtslam_cli)
+ndtslam_test(test_sim ndtslam_sim ndtslam_urban)
 ndtslam_test(test_cli ndtslam_io)
 add_dependencies(test_cli ndtslam_cli)
 

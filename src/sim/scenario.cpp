@@ -207,33 +207,36 @@ Scenario makeScenario(const ScenarioConfig& cfg) {
     const auto& types = vehicleTypes();
     const double lanes[2] = {kEgoLateral, kEgoLateral + 3.5};
 
-    // Platoon: vehicles_min vehicles within +-16 m of the ego along the route (inside the
-    // count radius even in curves), in both lanes, bumper gaps >= 1.5 m at the closest.
+    // Platoon: vehicles_min vehicles within +-16 m (jam: +-19 m) of the ego along the route
+    // (inside the count radius in curves too), in both lanes, bumper gaps >= 1.5 m (jam: 1 m).
     {
-        const double amp = cfg.dense_traffic ? 0.4 : 2.0;
-        const double span = 16.0;
+        const double amp = cfg.dense_traffic ? 0.2 : 2.0;
+        const double span = cfg.dense_traffic ? 19.0 : 16.0;
         for (int attempt = 0; attempt < 200; ++attempt) {
             std::vector<Actor> placed;
             std::vector<std::pair<double, double>> occupied[2];  // [from, to] per lane
             occupied[0].push_back({-2.5, 2.5});                   // the ego (a car)
             bool ok = true;
+            // Packed front to back in alternating lanes, with random slack (little in a jam).
+            const double clearance = (cfg.dense_traffic ? 1.0 : 1.5) + 2.0 * amp, slack = cfg.dense_traffic ? 1.5 : 14.0;
+            double cursor[2] = {-span - clearance, -span - clearance};
+            int lane = rng.integer(0, 1);
             for (int v = 0; v < cfg.vehicles_min && ok; ++v) {
                 ok = false;
-                for (int tries = 0; tries < 60 && !ok; ++tries) {
+                for (int tries = 0; tries < 4 && !ok; ++tries, lane = 1 - lane) {
                     Actor a;
-                    a.type = tries < 30 ? pickType(rng, cfg.bus_share) : 0;
-                    const int lane = rng.integer(0, 1);
+                    a.type = tries < 2 ? pickType(rng, cfg.bus_share) : 0;
                     const double half = types[std::size_t(a.type)].length / 2.0;
-                    const double g = rng.uniform(-span + half, span - half);
-                    bool free = true;
-                    for (const auto& [lo, hi] : occupied[lane])
-                        free = free && (g + half + 2.0 * amp + 1.5 < lo || g - half - 2.0 * amp - 1.5 > hi);
-                    if (!free) continue;
+                    double g = cursor[lane] + clearance + rng.uniform(0.0, slack) + half;
+                    if (lane == 0 && g - half - clearance < 2.5 && g + half + clearance > -2.5)
+                        g = 2.5 + clearance + half + rng.uniform(0.0, slack / 2);  // past the ego
+                    if (g + half > span) continue;
                     a.kind = Actor::Kind::Platoon;
                     a.gap = g, a.amplitude = amp, a.wavelength = rng.uniform(60.0, 200.0);
                     a.phase = rng.uniform(0.0, 2.0 * kPi);
                     a.lateral = a.lateral_to = lanes[lane];
                     occupied[lane].push_back({g - half, g + half});
+                    cursor[lane] = g + half;
                     placed.push_back(a);
                     ok = true;
                 }

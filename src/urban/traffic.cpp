@@ -93,6 +93,16 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
             z1 = std::max(z1, p.z());
         }
         gz = ground(Eigen::Vector3d(mean.x(), mean.y(), 0.0));
+        // 5. A vehicle's body reaches down along its length; tree crowns and lamp posts stand
+        // on a thin trunk: the points below 1.3 m must span half the length at least. (This
+        // also drops vehicles seen only above another one: dense traffic is under-counted.)
+        double l0 = 1e300, l1 = -1e300;
+        for (const auto& p : pts)
+            if (p.z() - gz < 1.3) {
+                const double a = (p.head<2>() - mean).dot(axis);
+                l0 = std::min(l0, a), l1 = std::max(l1, a);
+            }
+        if (!(l1 - l0 >= 0.5 * (a1 - a0))) continue;
         Vehicle v;
         v.length = a1 - a0;
         v.width = b1 - b0;

@@ -1,0 +1,220 @@
+// The simulator against geometry derived by hand, the urban module's skyplot, the paper's
+// traffic definition, and its own files read back through io.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/io/gnss_io.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/sim/lidar.hpp"
+#include "ndtslam/sim/simulate.hpp"
+#include "ndtslam/urban/buildings_io.hpp"
+#include "ndtslam/urban/skyplot.hpp"
+#include "ndtslam/urban/traffic.hpp"
+#include "test_util.hpp"
+
+using namespace ndtslam;
+using namespace ndtslam::test;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+sim::ScenarioConfig shortPreset(const std::string& name, double duration) {
+    sim::ScenarioConfig c = sim::scenarioPreset(name);
+    c.duration = duration;
+    return c;
+}
+
+}  // namespace
+
+TEST(Sim, SameSeedSameFilesOtherSeedOtherCity) {
+    TempDir d;
+    const sim::ScenarioConfig c = shortPreset("exp6-suburban-dense", 0.5);
+    sim::writeSimulation(sim::makeScenario(c), d.file("a"));
+    sim::writeSimulation(sim::makeScenario(c), d.file("b"));
+    const auto files = listFiles(d.file("a/velodyne"));
+    ASSERT_EQ(files.size(), 5u);
+    for (const std::string f : {"gt.tum", "gt_llh.csv", "buildings.geojson", "scenario.json", "times.txt"})
+        EXPECT_EQ(slurp(d.file("a/") + f), slurp(d.file("b/") + f)) << f;
+    for (const auto& f : files) EXPECT_EQ(slurp(d.file("a/velodyne/") + f), slurp(d.file("b/velodyne/") + f)) << f;
+    sim::ScenarioConfig other = c;
+    other.seed = 2;
+    EXPECT_NE(slurp(d.file("a/buildings.geojson")).size(), 0u);
+    sim::writeSimulation(sim::makeScenario(other), d.file("c"), false);
+    EXPECT_NE(slurp(d.file("a/buildings.geojson")), slurp(d.file("c/buildings.geojson")));
+}
+
+// Eq 13-14 by the urban module along each preset's whole route: the class the preset names.
+TEST(Sim, EveryPresetRouteIsInItsUrbanizationClass) {
+    const urban::SkyplotConfig cfg;
+    for (const std::string& name : sim::presetNames()) {
+        const sim::Scenario sc = sim::makeScenario(sim::scenarioPreset(name));
+        const urban::BuildingIndex index(sc.city.buildings);
+        double sum = 0.0;
+        int n = 0;
+        for (int k = 0; k < sc.scans(); k += 20, ++n)
+            sum += urban::urbanization(urban::skyplot(index, sc.lidarPose(sc.scanTime(k)).translation(), cfg));
+        const double mean = sum / n;
+        const std::string expected = name.find("sparse") != std::string::npos ? "sparse"
+                                     : name.find("suburban") != std::string::npos ? "sub-urban" : "dense-urban";
+        EXPECT_EQ(urban::urbanClass(mean, cfg), expected) << name << ": " << mean << " deg";
+    }
+}
+
+// The paper's definition: normal 2-5 vehicles around the ego, dense 8-12, at every scan.
+TEST(Sim, VehicleCountsPerScanInThePaperRange) {
+    for (const std::string& name : sim::presetNames()) {
+        const sim::Scenario sc = sim::makeScenario(sim::scenarioPreset(name));
+        const bool dense = name.find("-dense") != std::string::npos && name.rfind("-dense") + 6 == name.size();
+        const int lo = dense ? 8 : 2, hi = dense ? 12 : 5;
+        int buses = 0;
+        for (const auto& a : sc.actors) buses += a.type == 3 ? 1 : 0;
+        EXPECT_GT(buses, 0) << name << ": no double-decker bus";
+        for (int k = 0; k < sc.scans(); ++k) {
+            const int n = sc.vehiclesAround(sc.scanTime(k));
+            ASSERT_GE(n, lo) << name << " scan " << k;
+            ASSERT_LE(n, hi) << name << " scan " << k;
+        }
+    }
+}
+
+// A ray straight at a building wall from 10 m returns 10 m (float precision).
+TEST(Sim, RayToAKnownWallReturnsItsExactRange) {
+    const sim::Scenario sc = sim::makeScenario(shortPreset("exp3-dense-normal", 1.0));
+    const sim::LidarSimulator lidar(sc);
+    int checked = 0;
+    for (const urban::Building& b : sc.city.buildings) {
+        const auto& r = b.rings[0];
+        const Eigen::Vector2d a = r[0], c = r[1], mid = 0.5 * (a + c);
+        const Eigen::Vector2d edge = (c - a).normalized(), outward(edge.y(), -edge.x());  // ring is CCW
+        const Eigen::Vector2d o = mid + 10.0 * outward;
+        const double z = sc.city.groundHeight(mid.x(), mid.y()) + 2.0;
+        const double range = lidar.castStatic({o.x(), o.y(), z}, {-outward.x(), -outward.y(), 0.0});
+        // Another building or a tree may stand in between; those rays are not counted.
+        if (range > 0 && range < 9.0) continue;
+        EXPECT_NEAR(range, 10.0, 2e-3) << b.id;
+        if (++checked == 20) break;
+    }
+    EXPECT_EQ(checked, 20);
+    // Straight up from a street: open sky, nothing hit.
+    EXPECT_LT(lidar.castStatic(sc.lidarPose(0.05).translation(), {0, 0, 1}), 0.0);
+}
+
+// Points of a written scan, moved into the world by the written GT pose, lie on the ground
+// (analytic height) or on a building's walls and roof; a pose 0.3 m off does not fit.
+TEST(Sim, ScanTransformedByGroundTruthLandsOnTheCityModel) {
+    TempDir d;
+    sim::ScenarioConfig c = shortPreset("exp5-suburban-normal", 3.0);
+    c.vehicles_min = 0, c.vehicles_max = 0;  // no traffic: every point is on the city model
+    c.lidar.distortion = false;
+    const sim::Scenario sc = sim::makeScenario(c);
+    sim::writeSimulation(sc, d.file("s"));
+    const io::Trajectory gt = io::readTum(d.file("s/gt.tum"));
+    ASSERT_EQ(gt.size(), 30u);
+    const PointCloud scan = io::readPointCloud(d.file("s/velodyne/000025.bin"));
+    ASSERT_GT(scan.size(), 30000u);
+    auto onModel = [&](const Eigen::Isometry3d& T) {
+        std::size_t on = 0;
+        for (const auto& p : scan.points) {
+            const Eigen::Vector3d w = T * p.cast<double>();
+            bool ok = std::abs(w.z() - sc.city.groundHeight(w.x(), w.y())) < 0.08;
+            for (const urban::Building& b : sc.city.buildings) {
+                if (ok) break;
+                const auto& r = b.rings[0];
+                for (std::size_t i = 0; i < r.size() && !ok; ++i) {
+                    const Eigen::Vector2d a = r[i], e = r[(i + 1) % r.size()] - a;
+                    const double u = std::clamp((w.head<2>() - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+                    ok = (w.head<2>() - (a + u * e)).norm() < 0.08 && w.z() < b.top + 0.08;
+                }
+                // Roof: inside the (rectangular) footprint at roof height.
+                if (!ok && std::abs(w.z() - b.top) < 0.08) {
+                    bool inside = true;
+                    for (std::size_t i = 0; i < r.size(); ++i) {
+                        const Eigen::Vector2d e = r[(i + 1) % r.size()] - r[i], q = w.head<2>() - r[i];
+                        inside = inside && e.x() * q.y() - e.y() * q.x() >= 0;
+                    }
+                    ok = inside;
+                }
+            }
+            on += ok ? 1 : 0;
+        }
+        return double(on) / double(scan.size());
+    };
+    const double good = onModel(gt[25].T);
+    EXPECT_GT(good, 0.85);  // the rest: kerbs, poles, signs, trees
+    const double shifted = onModel(gt[25].T * poseFromXYZRPY(0.3, 0.0, 0.3, 0, 0, 0));
+    EXPECT_LT(shifted, good - 0.3);
+    // 1 Hz RTK/INS log: the same positions within its noise (5 sigma).
+    const auto fixes = io::readGnssLog(d.file("s/gt_llh.csv"), io::parseGnssColumns("time=0,lat=1,lon=2,h=3"));
+    ASSERT_EQ(fixes.size(), 3u);
+    const io::Trajectory enu = io::gnssToEnu(fixes, io::Geodetic{c.origin_lat, c.origin_lon, c.origin_h});
+    for (std::size_t i = 0; i < enu.size(); ++i) {
+        const Eigen::Vector3d truth = sc.lidarPose(enu[i].t).translation();
+        EXPECT_LT((enu[i].T.translation() - truth).head<2>().norm(), 5 * c.gnss_sd_horizontal * std::sqrt(2.0));
+        EXPECT_LT(std::abs(enu[i].T.translation().z() - truth.z()), 5 * c.gnss_sd_vertical);
+    }
+    // Buildings read back through GDAL: same footprints, roofs within a centimetre.
+    urban::BuildingReadOptions bo;
+    bo.ground_field = "ground";
+    const auto back = urban::readBuildings(d.file("s/buildings.geojson"), bo, io::Geodetic{c.origin_lat, c.origin_lon, c.origin_h});
+    ASSERT_EQ(back.size(), sc.city.buildings.size());
+    for (std::size_t i = 0; i < back.size(); i += 25) {
+        EXPECT_NEAR(back[i].top - c.origin_h, sc.city.buildings[i].top, 0.01);
+        EXPECT_LT((back[i].rings[0][0] - sc.city.buildings[i].rings[0][0]).norm(), 0.01);
+    }
+}
+
+// A folder without scans replays them by ray casting, bit for bit the files' content.
+TEST(Sim, ReplayedScansEqualTheWrittenOnes) {
+    TempDir d;
+    const sim::Scenario sc = sim::makeScenario(shortPreset("exp4-dense-dense", 0.3));
+    sim::writeSimulation(sc, d.file("files"));
+    sim::writeSimulation(sc, d.file("replay"), false);
+    ASSERT_TRUE(sim::isReplayFolder(d.file("replay")));
+    ASSERT_FALSE(sim::isReplayFolder(d.file("files")));
+    const auto seq = sim::openReplay(d.file("replay"));
+    ASSERT_EQ(seq->size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+        char name[32];
+        std::snprintf(name, sizeof(name), "/velodyne/%06zu.bin", k);
+        const PointCloud file = io::readPointCloud(d.file("files") + name);
+        const PointCloud live = seq->load(k);
+        ASSERT_EQ(file.size(), live.size());
+        for (std::size_t i = 0; i < file.size(); i += 97) EXPECT_EQ(file.points[i], live.points[i]);
+    }
+}
+
+// The traffic detector of the urban module against the simulator's true counts. Occluded
+// vehicles (behind a bus, in a jam) are missed, so it under-counts dense traffic; the measured
+// share is bounded here and reported in the README.
+TEST(Sim, TrafficDetectorAgainstTrueCounts) {
+    double share[2] = {0, 0}, detected_mean[2] = {0, 0};
+    int i = 0;
+    for (const std::string name : {"exp5-suburban-normal", "exp6-suburban-dense"}) {
+        const sim::Scenario sc = sim::makeScenario(shortPreset(name, 3.0));
+        const sim::LidarSimulator lidar(sc);
+        double truth = 0, detected = 0, n = 0;
+        for (int k = 0; k < sc.scans(); k += 3, ++n) {
+            truth += sc.vehiclesAround(sc.scanTime(k));
+            detected += double(urban::detectVehicles(lidar.scan(k), urban::TrafficConfig{}).size());
+        }
+        share[i] = detected / truth;
+        detected_mean[i++] = detected / n;
+        std::printf("%s: true %.2f, detected %.2f vehicles per scan\n", name.c_str(), truth / n, detected / n);
+    }
+    EXPECT_GT(share[0], 0.8);   // measured 1.00
+    EXPECT_LT(share[0], 1.25);
+    EXPECT_GT(share[1], 0.35);  // measured 0.44: a jam hides most vehicles behind others
+    EXPECT_LT(share[1], 1.1);
+    EXPECT_GT(detected_mean[1], detected_mean[0]);
+}
