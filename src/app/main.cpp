@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     ndtslam::app::Action sky = ndtslam::app::addSkyplotCommand(app);
     ndtslam::app::Action info = ndtslam::app::addInfoCommand(app);
     ndtslam::app::Action simulate = ndtslam::app::addSimulateCommand(app);
+    ndtslam::app::Action demo = ndtslam::app::addDemoCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("skyplot")) return sky();
         if (app.got_subcommand("info")) return info();
         if (app.got_subcommand("simulate")) return simulate();
+        if (app.got_subcommand("demo")) return demo();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;

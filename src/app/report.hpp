@@ -1,0 +1,22 @@
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace ndtslam::app {
+
+// One scenario's finished outputs, as `ndtslam demo` lays them out under its folder.
+struct ReportScenario {
+    std::string name;            // preset name, or "kitti00" for the shipped real sequence
+    std::string dir;             // holds sim/, run-paper/, run-default/, eval-*/, skyplot/
+    bool simulated = true;
+};
+
+// Writes DIR/report.html (self-contained, plots as inline SVG from gnuplot, or tables only
+// with a warning when gnuplot is missing) and DIR/summary.json; returns the summary.
+// `published` is the paper's Tables 2-7 (tests/data/paper/published_tables.csv).
+nlohmann::ordered_json writeReport(const std::string& dir, const std::vector<ReportScenario>& scenarios,
+                                   const std::string& published, bool quick,
+                                   std::vector<std::string>* warnings);
+
+}  // namespace ndtslam::app
