@@ -31,6 +31,9 @@ add_dependencies(test_urban ndtslam_cli)
 ndtslam_test(test_sim ndtslam_sim ndtslam_urban)
 ndtslam_test(test_cli ndtslam_io)
 add_dependencies(test_cli ndtslam_cli)
+ndtslam_test(test_demo)
+target_link_libraries(test_demo PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_demo ndtslam_cli)
 
 # The reference: PCL's own NDT on the same input. Only this test includes PCL headers.
 ndtslam_test(test_ndt_vs_pcl NO_NATIVE ndtslam_ndt ${PCL_LIBRARIES})

@@ -342,7 +342,7 @@ TEST(Cli, RunClosesTheLoopOfAnOutAndBackDrive) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::ifstream f(tmp.file("out/run.json"));
     const nlohmann::json j = nlohmann::json::parse(f);
-    EXPECT_GE(j["loops_accepted"].get<int>(), 3);
+    EXPECT_GE(j["loops_accepted"].get<int>(), 2);  // attempts are 5 m of travel apart
     const io::Trajectory odo = io::readTum(tmp.file("out/odometry.tum"));
     const io::Trajectory opt = io::readTum(tmp.file("out/trajectory.tum"));
     // The last scan is the first scan: its true pose is the identity.

@@ -101,6 +101,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"loop_max_distance", scalar(c.loop.max_distance)});
     f.push_back({"loop_max_residual", scalar(c.loop.max_residual)});
     f.push_back({"loop_min_matched", scalar(c.loop.min_matched)});
+    f.push_back({"loop_attempt_spacing", scalar(c.loop.attempt_spacing)});
     f.push_back({"loop_resolutions", doubles(c.loop.resolutions)});
     return f;
 }

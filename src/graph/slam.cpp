@@ -134,7 +134,8 @@ void Slam::tryLoop(int k) {
         const double d = (graph_.pose(j).translation() - Tk.translation()).norm();
         if (d <= best_d) best_d = d, best = j;
     }
-    if (best < 0) return;
+    if (best < 0 || kf_travel_[std::size_t(k)] - last_loop_attempt_ < config_.loop.attempt_spacing) return;
+    last_loop_attempt_ = kf_travel_[std::size_t(k)];
     // Target: the candidate keyframe and its neighbours, in the candidate's frame.
     const auto& kfs = odo_.keyframes();
     PointCloud target;
@@ -145,8 +146,9 @@ void Slam::tryLoop(int k) {
         target.points.insert(target.points.end(), w.points.begin(), w.points.end());
     }
     target = voxelDownsample(target, config_.odometry.map_voxel);
-    const LoopCheck c = verifyLoop(*kfs[std::size_t(k)].second, target, Tj_inv * Tk, config_.loop,
-                                   config_.odometry.ndt);
+    LoopConfig lc = config_.loop;
+    if (odo_.matchedAverage() > 0.0) lc.min_matched *= odo_.matchedAverage();
+    const LoopCheck c = verifyLoop(*kfs[std::size_t(k)].second, target, Tj_inv * Tk, lc, config_.odometry.ndt);
     LoopRecord rec;
     rec.from = k;
     rec.to = best;

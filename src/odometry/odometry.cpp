@@ -164,7 +164,8 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
             // A poor match (few points in cells, or no convergence) means the prediction was
             // off (a turn at keyframe rate, a stop): retry with the wide schedule from the
             // prediction and from no motion, keep the most likely (NVTL at the finest level).
-            if (s.registration.matched_fraction < config_.reinit_min_matched || !s.registration.converged) {
+            if (s.registration.matched_fraction < config_.reinit_min_matched * matched_average_ ||
+                !s.registration.converged) {
                 for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
                     const ndt::RegistrationResult r = alignShared(wide(), *cloud, g);
                     if (r.nvtl > s.registration.nvtl) s.registration = r;
@@ -175,6 +176,8 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         s.T_world_sensor = s.registration.T_target_source;
         s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
     }
+    const double m = s.registration.matched_fraction;
+    matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
     s.register_ms = msSince(t0);
     s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
     velocity_ = s.T_prev_curr;

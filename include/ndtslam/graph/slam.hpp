@@ -21,7 +21,12 @@ struct LoopConfig {
     double max_distance = 15.0;   // m between the keyframes' positions
     int target_neighbors = 2;     // candidate keyframe +- this many build the target
     double max_residual = 0.25;   // m: mean nearest-neighbour residual after NDT
-    double min_matched = 0.7;     // share of source points in cells
+    // Share of source points in cells, as a fraction of the odometry's recent typical share
+    // (that share depends on the sensor and the scene: ~0.85 on KITTI, ~0.5 simulated HDL-32E).
+    double min_matched = 0.8;
+    // m of travel between two attempts: along a revisited street every keyframe is a
+    // candidate, and one verified loop per few metres is all the graph needs.
+    double attempt_spacing = 5.0;
     std::vector<double> resolutions = {4.0, 2.0, 1.0};
     std::vector<double> yaw_guesses_deg = {0.0, 15.0, -15.0};
 };
@@ -81,6 +86,7 @@ private:
     std::vector<int> scan_kf_;              // per scan: its keyframe (node)
     std::vector<std::size_t> kf_scan_;      // per keyframe: scan index
     std::vector<double> kf_travel_;         // per keyframe: path length
+    double last_loop_attempt_ = -1e300;     // travel at the last loop attempt
     std::vector<Eigen::Isometry3d> optimized_;
     std::vector<double> radius95_;
     std::vector<LoopRecord> loops_;

@@ -37,8 +37,11 @@ struct OdometryConfig {
     ndt::NdtConfig ndt;
     std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
     std::vector<double> first_resolutions = {8.0, 4.0, 2.0, 1.0};  // first step: no motion estimate
-    // Below this share of source points in cells a step is re-tried with first_resolutions.
-    double reinit_min_matched = 0.6;
+    // A step whose share of source points in cells falls below this fraction of the recent
+    // typical share (moving average) is re-tried with first_resolutions. Relative, because the
+    // typical share depends on the sensor and the scene (KITTI HDL-64: ~0.85, HDL-32E in a
+    // simulated street: ~0.5).
+    double reinit_min_matched = 0.75;
     // Keyframes and local map (default mode).
     // Chosen on KITTI 00 frames 0-100 (see README): against 1 m / 20 keyframes / 0.2 m voxels
     // these give the same ATE (1.52 vs 1.55 m) at a third of the time (17.7 vs 50.6 ms/scan).
@@ -84,6 +87,9 @@ public:
         return keyframes_;
     }
 
+    // Moving average of the matches' share of source points in cells (< 0 before the first).
+    double matchedAverage() const { return matched_average_; }
+
 private:
     void rebuildLocalMap();
     OdometryConfig config_;
@@ -94,6 +100,7 @@ private:
     ndt::Levels first_levels_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // last T_prev_curr
+    double matched_average_ = -1.0;  // moving average of matched_fraction (< 0: none yet)
     Eigen::Isometry3d last_keyframe_pose_ = Eigen::Isometry3d::Identity();
     PointCloud local_map_;
     std::size_t steps_ = 0;

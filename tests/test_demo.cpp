@@ -1,0 +1,132 @@
+// `ndtslam simulate`, `run` on a simulation and `ndtslam demo --quick` end to end, as a user runs them.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_util.hpp"
+
+using namespace ndtslam::test;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+std::size_t count(const std::string& s, const std::string& needle) {
+    std::size_t n = 0;
+    for (std::size_t at = s.find(needle); at != std::string::npos; at = s.find(needle, at + 1)) ++n;
+    return n;
+}
+
+}  // namespace
+
+TEST(Simulate, BadOptionsExitTwoWithOneLineAndLeaveNoOutput) {
+    TempDir d;
+    std::filesystem::create_directories(d.file("mine"));
+    writeFile(d.file("mine/notes.txt"), "precious");
+    struct Case {
+        std::string args, needle;
+    };
+    const std::vector<Case> cases = {
+        {"simulate --scenario exp9-nowhere --out " + d.file("a"), "unknown scenario 'exp9-nowhere'"},
+        {"simulate --scenario exp5-suburban-normal --duration -3 --out " + d.file("a"), "--duration"},
+        {"simulate --out " + d.file("a"), "--scenario"},
+        {"simulate --scenario exp5-suburban-normal --duration 0.2 --out " + d.file("mine"), "not a simulation folder"},
+        {"simulate --scenario exp5-suburban-normal --bogus", "bogus"},
+    };
+    for (const Case& c : cases) {
+        const CommandResult r = runCommand(c.args);
+        EXPECT_EQ(r.exit_code, 2) << c.args;
+        EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << " -> " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+    EXPECT_FALSE(std::filesystem::exists(d.file("a")));
+    EXPECT_EQ(listFiles(d.file("mine")).size(), 1u);
+    EXPECT_EQ(slurp(d.file("mine/notes.txt")), "precious");
+}
+
+// A replayed simulation through `run` and `eval`: the user's path from simulate to errors.
+TEST(Simulate, RunOnAReplayedSimulationTracksTheGroundTruth) {
+    TempDir d;
+    ASSERT_EQ(runCommand("simulate --scenario exp5-suburban-normal --duration 6 --no-scans --quiet --out " + d.file("sim")).exit_code, 0);
+    const CommandResult info = runCommand("info " + d.file("sim"));
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    EXPECT_NE(info.out.find("60"), std::string::npos) << info.out;  // 60 scans
+    const CommandResult run = runCommand("run " + d.file("sim") + " --deskew cw --quiet --out " + d.file("run"));
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const CommandResult ev = runCommand("eval --estimate " + d.file("run/trajectory.tum") + " --gt " + d.file("sim/gt.tum") +
+                                        " --out " + d.file("eval"));
+    ASSERT_EQ(ev.exit_code, 0) << ev.err;
+    const nlohmann::json j = nlohmann::json::parse(slurp(d.file("eval/summary.json")));
+    EXPECT_EQ(j["epochs"].get<int>(), 60);
+    EXPECT_LT(j["error_3d"]["max"].get<double>(), 0.5);  // 6 s of default-mode odometry
+}
+
+TEST(Demo, QuickRunWritesTheReportAndSummary) {
+    TempDir d;
+    const CommandResult r = runCommand("demo --quick --quiet --out " + d.file("demo"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json s = nlohmann::json::parse(slurp(d.file("demo/summary.json")));
+    ASSERT_EQ(s["scenarios"].size(), 6u);
+    for (const auto& e : s["scenarios"]) {
+        const std::string name = e["name"].get<std::string>();
+        for (const char* key : {"urbanization_deg", "class", "traffic_class", "mean_vehicles", "duration_s",
+                                "paper_mode", "default_mode"})
+            EXPECT_TRUE(e.contains(key)) << name << " " << key;
+        const std::string cls = name.find("sparse") != std::string::npos ? "sparse"
+                                : name.find("suburban") != std::string::npos ? "sub-urban" : "dense-urban";
+        EXPECT_EQ(e["class"], cls) << name;
+        const bool dense = name.size() > 6 && name.compare(name.size() - 6, 6, "-dense") == 0;
+        EXPECT_EQ(e["traffic_class"], dense ? "dense" : "normal") << name;
+        EXPECT_NEAR(e["duration_s"].get<double>(), 20.0, 1e-9);
+        for (const char* mode : {"paper_mode", "default_mode"}) {
+            for (const char* key : {"lateral", "longitudinal", "altitude", "paper_2d", "paper_3d", "error_3d",
+                                    "paper_gradient_3d", "coverage", "ate_rmse_m"}) {
+                EXPECT_TRUE(e[mode].contains(key)) << name << " " << mode << " " << key;
+            }
+        }
+        // Errors against exact ground truth: our default mode stays within a few metres in 20 s.
+        EXPECT_LT(e["default_mode"]["error_3d"]["mean"].get<double>(), 3.0) << name;
+    }
+    EXPECT_EQ(s["findings"].size(), 4u);
+    EXPECT_TRUE(s["real_sequence"].is_object());
+    const std::string html = slurp(d.file("demo/report.html"));
+    EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+    for (const char* name : {"exp1-sparse-normal", "exp4-dense-dense", "exp6-suburban-dense", "kitti00"})
+        EXPECT_NE(html.find(std::string("<h2 id='") + name + "'>"), std::string::npos) << name;
+    if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
+        EXPECT_GE(count(html, "<svg"), 6u * 6u + 5u + 2u);  // per scenario 6 plots, KITTI 5, Figures 14-15
+    }
+    EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // self-contained
+
+    // A second run reuses every step (cached by command line) and gives the same summary.
+    const CommandResult again = runCommand("demo --quick --out " + d.file("demo"));
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_EQ(count(again.err, "(cached)"), 40u) << again.err;
+    EXPECT_EQ(nlohmann::json::parse(slurp(d.file("demo/summary.json"))), s);
+
+    // In headless Chromium, when it is installed: the page renders to a non-blank image.
+    if (std::system("command -v chromium > /dev/null 2>&1") != 0) GTEST_SKIP() << "chromium not installed";
+    const std::string png = d.file("shot.png");
+    const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --window-size=1200,2400 --screenshot=" + png +
+                            " file://" + d.file("demo/report.html") + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    // A blank 1200x2400 page compresses to a few kB; tables and plots do not.
+    EXPECT_GT(std::filesystem::file_size(png), 60000u);
+}
+
+TEST(Demo, MissingDataFolderExitsTwo) {
+    TempDir d;
+    const CommandResult r = runCommand("demo --quick --data " + d.file("nothing") + " --out " + d.file("demo"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("data folder"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("demo/report.html")));
+}
