@@ -206,7 +206,9 @@ TEST(Sim, TrafficDetectorAgainstTrueCounts) {
         double truth = 0, detected = 0, n = 0;
         for (int k = 0; k < sc.scans(); k += 3, ++n) {
             truth += sc.vehiclesAround(sc.scanTime(k));
-            detected += double(urban::detectVehicles(lidar.scan(k), urban::TrafficConfig{}).size());
+            urban::TrafficConfig tc;
+            tc.radius = sc.config.count_radius;
+            detected += double(urban::detectVehicles(lidar.scan(k), tc).size());
         }
         share[i] = detected / truth;
         detected_mean[i++] = detected / n;

@@ -152,7 +152,10 @@ int runDemo(const DemoOptions& o) {
         const std::string sky_args = "skyplot --buildings " + quote(dir + "/sim/buildings.geojson") +
                                      " --ground-field ground --origin " + origin + " --trajectory " +
                                      quote(dir + "/sim/gt.tum") + " --out " + quote(dir + "/skyplot") + " > /dev/null";
-        work.push_back(sequenceSteps(name, dir, dir + "/sim", " --gt " + quote(dir + "/sim/gt.tum"), "", &sim_args, &sky_args));
+        std::ostringstream radius;
+        radius << " --traffic-radius " << c.count_radius;  // count where the simulator counts
+        work.push_back(sequenceSteps(name, dir, dir + "/sim", " --gt " + quote(dir + "/sim/gt.tum"), radius.str(),
+                                     &sim_args, &sky_args));
         report.push_back({name, dir, true});
     }
     {

@@ -38,6 +38,7 @@ struct RunOptions {
     std::string edge_model = "paper";
     bool no_loops = false;
     bool traffic = false;
+    double traffic_radius = urban::TrafficConfig{}.radius;
 };
 
 int runRun(const RunOptions& o) {
@@ -89,7 +90,9 @@ int runRun(const RunOptions& o) {
     graph::Slam slam(scfg);
     std::ostringstream odo_tum, traffic_csv;
     std::vector<odometry::OdometryStep> steps;
-    const urban::TrafficConfig tcfg;
+    if (!(o.traffic_radius > 0.0)) throw Error("--traffic-radius", "must be positive metres");
+    urban::TrafficConfig tcfg;
+    tcfg.radius = o.traffic_radius;
     std::vector<urban::Vehicle> prev_vehicles;
     double prev_t = 0.0, vehicle_sum = 0.0;
     traffic_csv << "t,vehicles,moving,parked,class\n" << std::setprecision(9);
@@ -168,6 +171,7 @@ int runRun(const RunOptions& o) {
     if (o.traffic) {
         j["traffic_mean_vehicles"] = vehicle_sum / double(scans);
         j["traffic_class"] = urban::trafficClass(vehicle_sum / double(scans), tcfg);
+        j["traffic_radius_m"] = tcfg.radius;
     }
     j["loop_candidates"] = slam.loops().size();
     j["map_points"] = map.size();
@@ -229,7 +233,8 @@ Action addRunCommand(CLI::App& app) {
                     "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed");
     sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
     sub->add_flag("--traffic", o->traffic,
-                  "count vehicles within 20 m per scan (moving / parked) into traffic.csv");
+                  "count vehicles around the ego per scan (moving / parked) into traffic.csv");
+    sub->add_option("--traffic-radius", o->traffic_radius, "m around the ego for --traffic (default 20)");
     sub->add_flag("--quiet", o->quiet, "no progress or summary on stderr");
     return [o] { return runRun(*o); };
 }

@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "ndtslam/sim/city.hpp"
-#include "ndtslam/urban/traffic.hpp"
 
 namespace ndtslam::sim {
 
@@ -48,8 +47,9 @@ struct ScenarioConfig {
     double duration = 64.0;          // s
     std::uint64_t seed = 1;
     double speed_max = 50.0 / 3.6;   // m/s
-    // m: "vehicles surrounding the ego" (paper section 4), the radius the detector counts in.
-    double count_radius = urban::TrafficConfig{}.radius;
+    // m: "vehicles surrounding the ego" (paper section 4); `run --traffic-radius 25` counts
+    // in the same circle (the detector's default is 20 m).
+    double count_radius = 25.0;
     int vehicles_min = 2, vehicles_max = 5;  // normal 2-5, dense 8-12 (paper section 4)
     double bus_share = 0.08;         // share of double-decker buses among the other vehicles
     // Origin of the local ENU frame (Tsim Sha Tsui, Hong Kong) and 1 Hz RTK/INS noise (m).

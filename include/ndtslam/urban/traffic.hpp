@@ -10,7 +10,7 @@ namespace ndtslam::urban {
 // Vehicle detection for the paper's traffic density (normal: 2-5 vehicles around the ego,
 // dense: 8-12): ground removal, clustering of above-ground points, box bounds.
 struct TrafficConfig {
-    double radius = 25.0;            // m around the ego (horizontal); the simulator counts the same
+    double radius = 20.0;            // m around the ego (horizontal)
     double ground_cell = 2.0;        // m: ground height = lowest point of the cell
     double min_height_above_ground = 0.3, max_height_above_ground = 5.0;
     double cluster_voxel = 0.3;      // m: occupied voxels touching (26-neighbourhood) join
