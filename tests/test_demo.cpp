@@ -13,13 +13,6 @@ using namespace ndtslam::test;
 
 namespace {
 
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
 std::size_t count(const std::string& s, const std::string& needle) {
     std::size_t n = 0;
     for (std::size_t at = s.find(needle); at != std::string::npos; at = s.find(needle, at + 1)) ++n;
@@ -50,7 +43,7 @@ TEST(Simulate, BadOptionsExitTwoWithOneLineAndLeaveNoOutput) {
     }
     EXPECT_FALSE(std::filesystem::exists(d.file("a")));
     EXPECT_EQ(listFiles(d.file("mine")).size(), 1u);
-    EXPECT_EQ(slurp(d.file("mine/notes.txt")), "precious");
+    EXPECT_EQ(readFile(d.file("mine/notes.txt")), "precious");
 }
 
 // A replayed simulation through `run` and `eval`: the user's path from simulate to errors.
@@ -65,7 +58,7 @@ TEST(Simulate, RunOnAReplayedSimulationTracksTheGroundTruth) {
     const CommandResult ev = runCommand("eval --estimate " + d.file("run/trajectory.tum") + " --gt " + d.file("sim/gt.tum") +
                                         " --out " + d.file("eval"));
     ASSERT_EQ(ev.exit_code, 0) << ev.err;
-    const nlohmann::json j = nlohmann::json::parse(slurp(d.file("eval/summary.json")));
+    const nlohmann::json j = nlohmann::json::parse(readFile(d.file("eval/summary.json")));
     EXPECT_EQ(j["epochs"].get<int>(), 60);
     EXPECT_LT(j["error_3d"]["max"].get<double>(), 0.5);  // 6 s of default-mode odometry
 }
@@ -74,7 +67,7 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     TempDir d;
     const CommandResult r = runCommand("demo --quick --quiet --out " + d.file("demo"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const nlohmann::json s = nlohmann::json::parse(slurp(d.file("demo/summary.json")));
+    const nlohmann::json s = nlohmann::json::parse(readFile(d.file("demo/summary.json")));
     ASSERT_EQ(s["scenarios"].size(), 6u);
     for (const auto& e : s["scenarios"]) {
         const std::string name = e["name"].get<std::string>();
@@ -98,7 +91,7 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     }
     EXPECT_EQ(s["findings"].size(), 4u);
     EXPECT_TRUE(s["real_sequence"].is_object());
-    const std::string html = slurp(d.file("demo/report.html"));
+    const std::string html = readFile(d.file("demo/report.html"));
     EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
     for (const char* name : {"exp1-sparse-normal", "exp4-dense-dense", "exp6-suburban-dense", "kitti00"})
         EXPECT_NE(html.find(std::string("<h2 id='") + name + "'>"), std::string::npos) << name;
@@ -111,7 +104,7 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     const CommandResult again = runCommand("demo --quick --out " + d.file("demo"));
     ASSERT_EQ(again.exit_code, 0) << again.err;
     EXPECT_EQ(count(again.err, "(cached)"), 40u) << again.err;
-    EXPECT_EQ(nlohmann::json::parse(slurp(d.file("demo/summary.json"))), s);
+    EXPECT_EQ(nlohmann::json::parse(readFile(d.file("demo/summary.json"))), s);
 
     // In headless Chromium, when it is installed: the page renders to a non-blank image.
     if (std::system("command -v chromium > /dev/null 2>&1") != 0) {

@@ -22,13 +22,6 @@ using namespace ndtslam::test;
 
 namespace {
 
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
 sim::ScenarioConfig shortPreset(const std::string& name, double duration) {
     sim::ScenarioConfig c = sim::scenarioPreset(name);
     c.duration = duration;
@@ -45,13 +38,13 @@ TEST(Sim, SameSeedSameFilesOtherSeedOtherCity) {
     const auto files = listFiles(d.file("a/velodyne"));
     ASSERT_EQ(files.size(), 5u);
     for (const std::string f : {"gt.tum", "gt_llh.csv", "buildings.geojson", "scenario.json", "times.txt"})
-        EXPECT_EQ(slurp(d.file("a/") + f), slurp(d.file("b/") + f)) << f;
-    for (const auto& f : files) EXPECT_EQ(slurp(d.file("a/velodyne/") + f), slurp(d.file("b/velodyne/") + f)) << f;
+        EXPECT_EQ(readFile(d.file("a/") + f), readFile(d.file("b/") + f)) << f;
+    for (const auto& f : files) EXPECT_EQ(readFile(d.file("a/velodyne/") + f), readFile(d.file("b/velodyne/") + f)) << f;
     sim::ScenarioConfig other = c;
     other.seed = 2;
-    EXPECT_NE(slurp(d.file("a/buildings.geojson")).size(), 0u);
+    EXPECT_NE(readFile(d.file("a/buildings.geojson")).size(), 0u);
     sim::writeSimulation(sim::makeScenario(other), d.file("c"), false);
-    EXPECT_NE(slurp(d.file("a/buildings.geojson")), slurp(d.file("c/buildings.geojson")));
+    EXPECT_NE(readFile(d.file("a/buildings.geojson")), readFile(d.file("c/buildings.geojson")));
 }
 
 // Eq 13-14 by the urban module along each preset's whole route: the class the preset names.

@@ -49,5 +49,6 @@ CommandResult runCommand(const std::string& args);  // args appended to the ndts
 std::vector<std::string> listFiles(const std::string& dir);
 std::vector<std::string> splitCsv(const std::string& line);  // fields between commas
 void writeFile(const std::string& path, const std::string& bytes);
+std::string readFile(const std::string& path);  // whole file, "" when missing
 
 }  // namespace ndtslam::test
