@@ -400,3 +400,21 @@ TEST(Skyplot, OverlappingFootprintsAreSeparateBuildings) {
     // Towards the podium's corner beyond the tower's extent the podium alone shows.
     EXPECT_NEAR(m[90 + 60], rad2deg(std::atan2(10.0, 10.0 / std::cos(deg2rad(60.0)))), 0.5);
 }
+
+TEST(Traffic, MovingObjectFilterDropsOnlyTheMovingCar) {
+    urban::MovingObjectFilter filter;
+    std::size_t removed = 0;
+    const PointCloud a = street(6.0), b = street(7.0);
+    const PointCloud fa = filter(a, Eigen::Isometry3d::Identity(), 0.1, removed);
+    EXPECT_EQ(removed, 0u);  // nothing to compare with yet
+    EXPECT_EQ(fa.size(), a.size());
+    const PointCloud fb = filter(b, Eigen::Isometry3d::Identity(), 0.1, removed);
+    // The car's box (4.5 x 1.8 x 1.5 m, walls every 0.1 m) is gone; bus, wall, pole and road stay.
+    std::size_t car = 0;
+    for (const auto& p : b.points)
+        car += p.x() >= 7.0 - 1e-3 && p.x() <= 11.5 + 1e-3 && p.y() >= 2.0 - 1e-3 && p.y() <= 3.8 + 1e-3 && p.z() > -1.7 + 0.05;
+    EXPECT_GE(removed, car);
+    EXPECT_LT(removed, car + 400);  // plus the road under the box and its 0.3 m margin
+    EXPECT_EQ(fb.size(), b.size() - removed);
+    for (const auto& p : fb.points) EXPECT_FALSE(p.x() > 7.2 && p.x() < 11.3 && p.y() > 2.2 && p.y() < 3.6 && p.z() > -1.0);
+}

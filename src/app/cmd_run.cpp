@@ -36,7 +36,7 @@ struct RunOptions {
     double vertical_correction = 0.0;
     std::string deskew = "off";
     std::string edge_model = "paper";
-    bool no_loops = false;
+    bool no_loops = false, remove_moving = false;
     bool traffic = false;
     double traffic_radius = urban::TrafficConfig{}.radius;
 };
@@ -69,6 +69,7 @@ int runRun(const RunOptions& o) {
     }
     if (given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
     if (o.no_loops) scfg.loop.enabled = false;
+    if (o.remove_moving) scfg.odometry.remove_moving = true;
     if (o.print_config) {
         std::cout << configToYaml(scfg);
         return 0;
@@ -88,6 +89,16 @@ int runRun(const RunOptions& o) {
     if (last <= first) throw Error("--count", "selects no scans");
 
     graph::Slam slam(scfg);
+    if (cfg.remove_moving) {
+        // Vehicles within 40 m: farther ones hold few points.
+        urban::TrafficConfig fc;
+        fc.radius = 40.0;
+        auto filter = std::make_shared<urban::MovingObjectFilter>(fc);
+        slam.setPointFilter([filter](const PointCloud& scan, const Eigen::Isometry3d& T, double dt, std::size_t& removed) {
+            return (*filter)(scan, T, dt, removed);
+        });
+    }
+    double moving_removed = 0.0;
     std::ostringstream odo_tum, traffic_csv;
     std::vector<odometry::OdometryStep> steps;
     if (!(o.traffic_radius > 0.0)) throw Error("--traffic-radius", "must be positive metres");
@@ -110,6 +121,7 @@ int runRun(const RunOptions& o) {
             throw Error(seq->name(i), e.problem());
         }
         pre_ms += s.preprocess_ms;
+        moving_removed += double(s.moving_removed);
         reg_ms += s.register_ms;
         map_ms += s.map_ms;
         keyframes += s.keyframe ? 1 : 0;
@@ -174,6 +186,7 @@ int runRun(const RunOptions& o) {
         j["traffic_radius_m"] = tcfg.radius;
     }
     j["loop_candidates"] = slam.loops().size();
+    if (cfg.remove_moving) j["moving_points_removed_per_scan"] = moving_removed / double(scans);
     j["map_points"] = map.size();
     j["time_s"] = time_s;
     j["scans_per_s"] = double(scans) / time_s;
@@ -232,6 +245,8 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--edge-model", o->edge_model,
                     "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed");
     sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
+    sub->add_flag("--remove-moving", o->remove_moving,
+                  "drop points of vehicles that moved since the previous scan (within 40 m)");
     sub->add_flag("--traffic", o->traffic,
                   "count vehicles around the ego per scan (moving / parked) into traffic.csv");
     sub->add_option("--traffic-radius", o->traffic_radius, "m around the ego for --traffic (default 20)");

@@ -71,6 +71,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"resolutions", doubles(o.resolutions)});
     f.push_back({"first_resolutions", doubles(o.first_resolutions)});
     f.push_back({"reinit_min_matched", scalar(o.reinit_min_matched)});
+    f.push_back({"remove_moving", scalar(o.remove_moving)});
     f.push_back({"neighbors", {[&o](const YAML::Node& n) { o.ndt.neighbors = ndt::neighborSearchFromString(n.as<std::string>()); },
                                [&o](YAML::Emitter& e) { e << ndt::toString(o.ndt.neighbors); }}});
     f.push_back({"transformation_epsilon", scalar(o.ndt.transformation_epsilon)});

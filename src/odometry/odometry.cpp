@@ -124,7 +124,13 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     OdometryStep s;
     s.t = t;
     auto t0 = Clock::now();
-    PointCloud pre = preprocess(scan, config_);
+    PointCloud pre;
+    if (config_.remove_moving && filter_) {
+        pre = preprocess(filter_(scan, velocity_, steps_ > 0 ? t - last_t_ : 0.0, s.moving_removed), config_);
+    } else {
+        pre = preprocess(scan, config_);
+    }
+    last_t_ = t;
     // Constant-velocity deskew once a velocity exists (after the second scan).
     if (config_.deskew_azimuth != 0 && steps_ >= 2) pre = deskew(pre, velocity_, config_.deskew_azimuth);
     auto cloud = std::make_shared<const PointCloud>(std::move(pre));

@@ -110,6 +110,7 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
         v.points = pts.size();
         const Eigen::Vector2d ctr = mean + axis * 0.5 * (a0 + a1) + side * 0.5 * (b0 + b1);
         v.centre = Eigen::Vector3d(ctr.x(), ctr.y(), gz + 0.5 * v.height);
+        v.yaw = std::atan2(axis.y(), axis.x());
         if (v.length < c.min_length || v.length > c.max_length || v.width < c.min_width ||
             v.width > c.max_width || v.height < c.min_height || v.height > c.max_height)
             continue;
@@ -127,6 +128,42 @@ void markMoving(std::vector<Vehicle>& cur, const std::vector<Vehicle>& prev,
         for (const Vehicle& q : prev) best = std::min(best, (q.centre - p).head<2>().norm());
         v.moving = best < 3.0 && best / dt > c.moving_speed;
     }
+}
+
+PointCloud MovingObjectFilter::operator()(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr,
+                                          double dt, std::size_t& removed) {
+    std::vector<Vehicle> v = detectVehicles(scan, config_);
+    if (has_previous_) markMoving(v, previous_, T_prev_curr, dt, config_);
+    previous_ = v;
+    has_previous_ = true;
+    removed = 0;
+    std::vector<const Vehicle*> moving;
+    for (const Vehicle& x : v)
+        if (x.moving) moving.push_back(&x);
+    if (moving.empty()) return scan;
+    PointCloud out;
+    out.reserve(scan.size(), scan.hasIntensity());
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+        const Eigen::Vector3d p = scan.points[i].cast<double>();
+        bool inside = false;
+        for (const Vehicle* m : moving) {
+            const Eigen::Vector3d d = p - m->centre;
+            const double a = std::cos(m->yaw) * d.x() + std::sin(m->yaw) * d.y();
+            const double b = -std::sin(m->yaw) * d.x() + std::cos(m->yaw) * d.y();
+            if (std::abs(a) <= m->length / 2 + margin_ && std::abs(b) <= m->width / 2 + margin_ &&
+                std::abs(d.z()) <= m->height / 2 + margin_) {
+                inside = true;
+                break;
+            }
+        }
+        if (inside) {
+            ++removed;
+            continue;
+        }
+        out.points.push_back(scan.points[i]);
+        if (scan.hasIntensity()) out.intensity.push_back(scan.intensity[i]);
+    }
+    return out;
 }
 
 std::string trafficClass(double n, const TrafficConfig& c) {

@@ -74,6 +74,7 @@ public:
     const std::vector<LoopRecord>& loops() const { return loops_; }
     const PoseGraph& graph() const { return graph_; }
     const odometry::Odometry& odometry() const { return odo_; }
+    void setPointFilter(odometry::Odometry::PointFilter f) { odo_.setPointFilter(std::move(f)); }
     std::size_t numKeyframes() const { return kf_scan_.size(); }
     double graph_ms = 0.0, loop_ms = 0.0;
 

@@ -1,6 +1,7 @@
 #pragma once
 #include <Eigen/Geometry>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +34,11 @@ struct OdometryConfig {
     // per-point times: each point's time within the sweep from its azimuth (a spinning sensor,
     // one revolution a scan). +1 / -1: time grows with / against the azimuth; 0 = off.
     int deskew_azimuth = 0;
+    // Moving-object removal (the paper's future work) before preprocessing: runs the filter
+    // installed with Odometry::setPointFilter (`ndtslam run` installs module urban's vehicle
+    // detector: points of vehicles that moved since the previous scan are dropped). Nothing
+    // happens without a filter.
+    bool remove_moving = false;
     // Registration.
     ndt::NdtConfig ndt;
     std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
@@ -64,6 +70,7 @@ struct OdometryStep {
     bool keyframe = false;
     bool reinitialized = false;  // the wide schedule was tried (poor first match)
     std::size_t points = 0;  // after preprocessing
+    std::size_t moving_removed = 0;  // points dropped by the moving-object filter
     double preprocess_ms = 0.0, register_ms = 0.0, map_ms = 0.0;
 };
 
@@ -87,6 +94,13 @@ public:
         return keyframes_;
     }
 
+    // The moving-object filter: gets the raw scan, the predicted motion since the previous
+    // scan and the time since it; returns the scan without moving objects, and how many
+    // points it dropped.
+    using PointFilter = std::function<PointCloud(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr,
+                                                 double dt, std::size_t& removed)>;
+    void setPointFilter(PointFilter filter) { filter_ = std::move(filter); }
+
     // Moving average of the matches' share of source points in cells (< 0 before the first).
     double matchedAverage() const { return matched_average_; }
 
@@ -100,6 +114,8 @@ private:
     ndt::Levels first_levels_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // last T_prev_curr
+    PointFilter filter_;
+    double last_t_ = 0.0;
     double matched_average_ = -1.0;  // moving average of matched_fraction (< 0: none yet)
     Eigen::Isometry3d last_keyframe_pose_ = Eigen::Isometry3d::Identity();
     PointCloud local_map_;

@@ -25,6 +25,7 @@ struct TrafficConfig {
 struct Vehicle {
     Eigen::Vector3d centre;  // sensor frame
     double length = 0, width = 0, height = 0;
+    double yaw = 0;          // direction of the length axis (rad, sensor frame)
     std::size_t points = 0;
     bool moving = false;
 };
@@ -36,6 +37,23 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
 // between the scans. A vehicle without a match within 3 m is left as not moving.
 void markMoving(std::vector<Vehicle>& current, const std::vector<Vehicle>& previous,
                 const Eigen::Isometry3d& T_prev_curr, double dt, const TrafficConfig& config);
+
+// Moving-object removal for odometry: per scan, detects vehicles, marks those that moved since
+// the previous scan (after the given ego motion) and drops the points inside their boxes
+// (grown by `margin`). Keeps the previous scan's vehicles between calls.
+class MovingObjectFilter {
+public:
+    explicit MovingObjectFilter(const TrafficConfig& config = {}, double margin = 0.3)
+        : config_(config), margin_(margin) {}
+    PointCloud operator()(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr, double dt,
+                          std::size_t& removed);
+
+private:
+    TrafficConfig config_;
+    double margin_;
+    std::vector<Vehicle> previous_;
+    bool has_previous_ = false;
+};
 
 // "light" (0-1), "normal" (2..normal_max), "intermediate" (between), "dense" (>= dense_min).
 std::string trafficClass(double vehicles, const TrafficConfig& config);
