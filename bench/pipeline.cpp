@@ -1,13 +1,17 @@
 // bench/pipeline SEQUENCE [GT_POSES CALIB]: the whole `ndtslam run` pipeline in both modes on one
-// sequence (KITTI layout), timed by stage, with drift against KITTI ground truth when given.
+// sequence (KITTI layout, or a simulation folder from `ndtslam simulate`, whose gt.tum is used
+// and whose scans are deskewed as `run --deskew cw` does), timed by stage, with drift against
+// the ground truth when there is one.
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <string>
 
 #include "ndtslam/eval/metrics.hpp"
 #include "ndtslam/graph/slam.hpp"
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/sim/simulate.hpp"
 
 using namespace ndtslam;
 
@@ -28,7 +32,8 @@ int main(int argc, char** argv) {
         else calib = s;
     }
     try {
-        auto seq = io::openSequence(dir);
+        const bool simulated = sim::isReplayFolder(dir) || std::ifstream(dir + "/scenario.json").good();
+        auto seq = sim::isReplayFolder(dir) ? sim::openReplay(dir) : io::openSequence(dir);
         std::vector<PointCloud> scans;  // loaded up front: I/O is not what is measured
         for (std::size_t i = 0; i < seq->size(); ++i) scans.push_back(seq->load(i));
         std::printf("%zu scans from %s%s, %d thread(s)\n", scans.size(), dir.c_str(),
@@ -43,6 +48,7 @@ int main(int argc, char** argv) {
                 cfg.odometry.vertical_correction_deg = 0.22;
                 cfg.odometry.deskew_azimuth = -1;
             }
+            if (simulated && mode == odometry::Mode::Default) cfg.odometry.deskew_azimuth = -1;
             graph::Slam slam(cfg);
             double pre = 0, reg = 0, map = 0;
             const auto t0 = std::chrono::steady_clock::now();
@@ -54,12 +60,13 @@ int main(int argc, char** argv) {
             const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
                               double(scans.size());
             double ate = -1, final_pct = -1;
-            if (!gt_path.empty()) {
-                const io::Trajectory gt = io::readKittiPoses(gt_path, calib, dir + "/times.txt");
+            if (!gt_path.empty() || simulated) {
+                const io::Trajectory gt = simulated ? io::readTum(dir + "/gt.tum")
+                                                    : io::readKittiPoses(gt_path, calib, dir + "/times.txt");
                 io::Trajectory est;
                 for (std::size_t i = 0; i < scans.size(); ++i) est.push_back({seq->time(i), slam.optimized()[i]});
                 eval::EvalConfig ec;
-                ec.alignment = eval::Alignment::None;
+                ec.alignment = simulated ? eval::Alignment::Initial : eval::Alignment::None;
                 const auto r = eval::evaluate(est, gt, ec);
                 double len = 0;
                 for (std::size_t i = 1; i < r.epochs.size(); ++i) len += (r.epochs[i].p_gt - r.epochs[i - 1].p_gt).norm();
