@@ -126,3 +126,38 @@ TEST(Demo, MissingDataFolderExitsTwo) {
     EXPECT_NE(r.err.find("data folder"), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(d.file("demo/report.html")));
 }
+
+// The fit against hand-made files: 100 epochs with U = 1, radius 2 m and errors 0.00 .. 0.99 m:
+// the 95 % quantile of error / sqrt(U) is 0.9405 (linear interpolation), of error / radius 0.47025.
+TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
+    TempDir d;
+    std::filesystem::create_directories(d.file("run"));
+    std::filesystem::create_directories(d.file("eval"));
+    std::ostringstream rel, err;
+    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction\n";
+    err << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m\n";
+    for (int i = 0; i < 100; ++i) {
+        rel << 0.1 * i << ",0,0,0,1,1,2,1,1,0,1\n";
+        err << 0.1 * i << ",0,0,0,0," << 0.01 * ((i * 37) % 100) << "\n";  // shuffled order
+    }
+    writeFile(d.file("run/reliability.csv"), rel.str());
+    writeFile(d.file("eval/errors.csv"), err.str());
+    const std::string pair = d.file("run") + "," + d.file("eval");
+    const CommandResult r = runCommand("calibrate --pair " + pair + " --holdout " + pair + " --out " + d.file("m.yaml"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string yaml = readFile(d.file("m.yaml"));
+    EXPECT_NE(yaml.find("C_p: 0.9405\n"), std::string::npos) << yaml;
+    EXPECT_NE(yaml.find("radius95_scale: 0.47025\n"), std::string::npos) << yaml;
+    // Covered after the fit: errors <= 0.9405, i.e. 95 of 100 epochs, for both (held out = same).
+    EXPECT_EQ(count(r.out, "0.950 | 1.000 -> 0.950"), 2u) << r.out;
+    // The fitted model is a config `run` accepts.
+    const CommandResult cfg = runCommand("run x --config " + d.file("m.yaml") + " --print-config");
+    ASSERT_EQ(cfg.exit_code, 0) << cfg.err;
+    EXPECT_NE(cfg.out.find("radius95_scale: 0.47025"), std::string::npos) << cfg.out;
+    // A file without the needed column: exit 2 naming it.
+    writeFile(d.file("eval/errors.csv"), "t,lateral_m\n0,1\n");
+    const CommandResult bad = runCommand("calibrate --pair " + pair + " --out " + d.file("m2.yaml"));
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.err.find("has no column 'error_3d_m'"), std::string::npos) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("m2.yaml")));
+}

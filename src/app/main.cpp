@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     ndtslam::app::Action info = ndtslam::app::addInfoCommand(app);
     ndtslam::app::Action simulate = ndtslam::app::addSimulateCommand(app);
     ndtslam::app::Action demo = ndtslam::app::addDemoCommand(app);
+    ndtslam::app::Action calibrate = ndtslam::app::addCalibrateCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("info")) return info();
         if (app.got_subcommand("simulate")) return simulate();
         if (app.got_subcommand("demo")) return demo();
+        if (app.got_subcommand("calibrate")) return calibrate();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;

@@ -97,6 +97,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"fixed_sigma_t", scalar(c.fixed_sigma_t)});
     f.push_back({"fixed_sigma_r_deg", scalar(c.fixed_sigma_r_deg)});
     f.push_back({"optimize_every", scalar(c.optimize_every)});
+    f.push_back({"radius95_scale", scalar(c.radius95_scale)});
     f.push_back({"loops", scalar(c.loop.enabled)});
     f.push_back({"loop_min_travel", scalar(c.loop.min_travel)});
     f.push_back({"loop_max_distance", scalar(c.loop.max_distance)});

@@ -187,7 +187,7 @@ void Slam::finish() {
         const std::size_t ks = kf_scan_[std::size_t(k)];
         // Non-keyframes ride on their keyframe: same odometry offset, optimised keyframe pose.
         optimized_[i] = graph_.pose(k) * odom_[ks].inverse() * odom_[i];
-        if (!cov.empty()) radius95_[i] = graph::radius95(cov[std::size_t(k)].topLeftCorner<3, 3>());
+        if (!cov.empty()) radius95_[i] = config_.radius95_scale * graph::radius95(cov[std::size_t(k)].topLeftCorner<3, 3>());
     }
     graph_ms += msSince(t0);
 }

@@ -41,6 +41,9 @@ struct SlamConfig {
     LoopConfig loop;
     // Incremental optimisation every this many keyframes (0 = only at loops and the end).
     int optimize_every = 10;
+    // Scale of the 95 % radius from the marginal covariance (1 = as the graph says; fitted
+    // against ground truth by `ndtslam calibrate`).
+    double radius95_scale = 1.0;
 };
 
 struct LoopRecord {

@@ -1,0 +1,154 @@
+// `ndtslam calibrate`: fits the reliability coefficients against ground truth (the paper's C_p,
+// and a scale of the graph's 95 % radius) on some runs, and checks them on held-out runs.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "ndtslam/core/error.hpp"
+#include "output.hpp"
+
+namespace ndtslam::app {
+
+namespace {
+
+// Named columns of a CSV with a header line.
+std::map<std::string, std::vector<double>> readColumns(const std::string& path, const std::vector<std::string>& names) {
+    std::ifstream f(path);
+    if (!f) throw Error(path, "cannot open");
+    std::string line;
+    if (!std::getline(f, line)) throw Error(path, "is empty");
+    std::vector<std::string> header;
+    {
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, ',')) header.push_back(c);
+    }
+    std::vector<int> idx;
+    for (const auto& n : names) {
+        const auto it = std::find(header.begin(), header.end(), n);
+        if (it == header.end()) throw Error(path, "has no column '" + n + "'");
+        idx.push_back(int(it - header.begin()));
+    }
+    std::map<std::string, std::vector<double>> out;
+    std::size_t row = 1;
+    while (std::getline(f, line)) {
+        ++row;
+        if (line.empty()) continue;
+        std::vector<std::string> v;
+        std::stringstream ss(line);
+        std::string c;
+        while (std::getline(ss, c, ',')) v.push_back(c);
+        for (std::size_t k = 0; k < names.size(); ++k) {
+            if (std::size_t(idx[k]) >= v.size()) throw Error(path, "line " + std::to_string(row) + " is short");
+            char* end = nullptr;
+            const double x = std::strtod(v[std::size_t(idx[k])].c_str(), &end);
+            if (end == v[std::size_t(idx[k])].c_str()) throw Error(path, "line " + std::to_string(row) + ": not a number");
+            out[names[k]].push_back(x);
+        }
+    }
+    return out;
+}
+
+// One run joined with its evaluation at common epochs: error, sqrt(U), radius95.
+struct Joined {
+    std::string name;
+    std::vector<double> err, sqrt_u, r95;
+};
+
+Joined join(const std::string& pair) {
+    const std::size_t comma = pair.find(',');
+    if (comma == std::string::npos) throw Error("--pair", "expected RUN_DIR,EVAL_DIR, got '" + pair + "'");
+    const std::string run = pair.substr(0, comma), ev = pair.substr(comma + 1);
+    auto rel = readColumns(run + "/reliability.csv", {"t", "U", "radius95_m"});
+    auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"});
+    Joined j;
+    j.name = run;
+    std::size_t k = 0;
+    const auto& tr = rel["t"];
+    for (std::size_t i = 0; i < err["t"].size(); ++i) {
+        const double t = err["t"][i];
+        while (k + 1 < tr.size() && tr[k] < t - 1e-6) ++k;
+        if (std::abs(tr[k] - t) > 1e-6 || !(rel["U"][k] > 0.0) || !(rel["radius95_m"][k] > 0.0)) continue;
+        j.err.push_back(err["error_3d_m"][i]);
+        j.sqrt_u.push_back(std::sqrt(rel["U"][k]));
+        j.r95.push_back(rel["radius95_m"][k]);
+    }
+    if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 and a radius (run and eval of the same drive?)");
+    return j;
+}
+
+double quantile(std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    const double pos = q * double(v.size() - 1);
+    const std::size_t i = std::size_t(pos);
+    const double f = pos - double(i);
+    return i + 1 < v.size() ? (1 - f) * v[i] + f * v[i + 1] : v[i];
+}
+
+struct CalibrateOptions {
+    std::vector<std::string> pairs, holdout;
+    double target = 0.95;
+    std::string out;
+};
+
+int runCalibrate(const CalibrateOptions& o) {
+    if (o.pairs.empty()) throw Error("--pair", "at least one RUN_DIR,EVAL_DIR is required");
+    if (o.out.empty()) throw Error("--out", "is required");
+    if (!(o.target > 0.0 && o.target < 1.0)) throw Error("--target", "must be a share in (0, 1)");
+    std::vector<Joined> train, test;
+    for (const auto& p : o.pairs) train.push_back(join(p));
+    for (const auto& p : o.holdout) test.push_back(join(p));
+    // The coefficient each epoch would need for its radius to just cover its error; the
+    // target quantile of those over all training epochs is the fit.
+    std::vector<double> need_cp, need_scale;
+    for (const Joined& j : train)
+        for (std::size_t i = 0; i < j.err.size(); ++i) {
+            need_cp.push_back(j.err[i] / j.sqrt_u[i]);
+            need_scale.push_back(j.err[i] / j.r95[i]);
+        }
+    const double cp = quantile(need_cp, o.target), scale = quantile(need_scale, o.target);
+    std::ostringstream yaml, table;
+    table << std::fixed << std::setprecision(3);
+    table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | radius95 coverage: as is -> scaled |\n|---|---|---:|---:|---:|\n";
+    auto row = [&](const Joined& j, const char* set) {
+        std::size_t c1 = 0, c2 = 0, r1 = 0, r2 = 0;
+        for (std::size_t i = 0; i < j.err.size(); ++i) {
+            c1 += j.sqrt_u[i] >= j.err[i], c2 += cp * j.sqrt_u[i] >= j.err[i];
+            r1 += j.r95[i] >= j.err[i], r2 += scale * j.r95[i] >= j.err[i];
+        }
+        const double n = double(j.err.size());
+        table << "| " << j.name << " | " << set << " | " << j.err.size() << " | " << c1 / n << " -> " << c2 / n
+              << " | " << r1 / n << " -> " << r2 / n << " |\n";
+    };
+    for (const auto& j : train) row(j, "fit");
+    for (const auto& j : test) row(j, "held out");
+    yaml << "# ndtslam calibrate: fitted so that the radius covers the 3D error in " << o.target * 100
+         << " % of the training epochs\n# (" << need_cp.size() << " epochs from " << train.size()
+         << " runs). Use with `ndtslam run --config`.\n"
+         << std::setprecision(6) << "C_p: " << cp << "\nradius95_scale: " << scale << "\n";
+    const std::filesystem::path out(o.out);
+    writeAll(out.has_parent_path() ? out.parent_path().string() : ".", {{out.filename().string(), yaml.str()}});
+    std::cout << yaml.str() << "\n" << table.str();
+    return 0;
+}
+
+}  // namespace
+
+Action addCalibrateCommand(CLI::App& app) {
+    auto o = std::make_shared<CalibrateOptions>();
+    CLI::App* sub = app.add_subcommand("calibrate", "Fit C_p and the 95 % radius scale against ground truth");
+    sub->add_option("--pair", o->pairs, "RUN_DIR,EVAL_DIR of a run and its `eval` (repeatable): fitted on");
+    sub->add_option("--holdout", o->holdout, "RUN_DIR,EVAL_DIR (repeatable): only checked");
+    sub->add_option("--target", o->target, "coverage to fit (default 0.95)");
+    sub->add_option("--out", o->out, "model.yaml (C_p, radius95_scale)");
+    return [o] { return runCalibrate(*o); };
+}
+
+}  // namespace ndtslam::app
