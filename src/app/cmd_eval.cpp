@@ -165,6 +165,10 @@ int runEval(const EvalOptions& o) {
     else if (o.at == "estimate") cfg.at = eval::AssociateAt::Estimate;
     else throw Error("--at", "expected gt or estimate, got '" + o.at + "'");
     if (!(o.max_dt > 0.0)) throw Error("--max-dt", "must be positive seconds");
+    if (!o.origin.empty()) {
+        if (o.gt_format != "gnss-csv") throw Error("--origin", "applies to --gt-format gnss-csv only");
+        parseNumberList("--origin", o.origin, 3);  // fail before reading anything
+    }
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     if (!o.extrinsic.empty()) {
         const std::vector<double> e = parseNumberList("--extrinsic", o.extrinsic, 6);

@@ -1,5 +1,6 @@
 // `ndtslam register SOURCE TARGET`: one NDT match, the result as one JSON object on stdout.
 #include <fstream>
+#include <cmath>
 #include <iostream>
 #include <optional>
 #include <memory>
@@ -50,7 +51,7 @@ struct RegisterOptions {
     std::string neighbors;
     int threads = 1;
     double voxel = 0.2;
-    double epsilon = -1.0;
+    double epsilon = NAN;
     double step = -1.0;
     int max_iterations = -1;
     int min_points = -1;
@@ -86,7 +87,10 @@ int runRegister(const RegisterOptions& o) {
     if (!o.neighbors.empty()) cfg.neighbors = ndt::neighborSearchFromString(o.neighbors);
     if (o.threads < 1) throw Error("--threads", "must be at least 1");
     cfg.num_threads = o.threads;
-    if (o.epsilon >= 0.0) cfg.transformation_epsilon = o.epsilon;
+    if (!std::isnan(o.epsilon)) {
+        if (!(o.epsilon > 0.0)) throw Error("--epsilon", "must be positive metres");
+        cfg.transformation_epsilon = o.epsilon;
+    }
     if (o.step >= 0.0) cfg.step_size = o.step;
     if (o.max_iterations >= 0) cfg.max_iterations = o.max_iterations;
     if (o.min_points >= 0) cfg.min_points_per_cell = o.min_points;
@@ -110,8 +114,15 @@ int runRegister(const RegisterOptions& o) {
     source = voxelDownsample(source, o.voxel);
     target = voxelDownsample(target, o.voxel);
     cfg.resolution = res.back();
-    const ndt::RegistrationResult r =
-        ndt::alignMultiResolution(source, target, guess, cfg, res);
+    ndt::RegistrationResult r;
+    try {
+        r = ndt::alignMultiResolution(source, target, guess, cfg, res);
+    } catch (const Error& e) {
+        // The matcher names the role ("target", "source"); the user wants the file.
+        if (e.where() == "target") throw Error(o.target, e.problem());
+        if (e.where() == "source") throw Error(o.source, e.problem());
+        throw;
+    }
 
     nlohmann::ordered_json j;
     j["transform"] = toJson(r.T_target_source.matrix());

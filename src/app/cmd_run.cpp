@@ -70,6 +70,7 @@ int runRun(const RunOptions& o) {
     if (given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
     if (o.no_loops) scfg.loop.enabled = false;
     if (o.remove_moving) scfg.odometry.remove_moving = true;
+    validateConfig(scfg, o.config);
     if (o.print_config) {
         std::cout << configToYaml(scfg);
         return 0;

@@ -1,4 +1,5 @@
 // `ndtslam simulate`: one of the paper's six scenarios as a sequence folder with ground truth.
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -14,7 +15,7 @@ namespace {
 struct SimulateOptions {
     std::string scenario, out;
     std::uint64_t seed = 1;
-    double duration = 0.0;
+    double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
 };
 
@@ -30,7 +31,7 @@ int runSimulate(const SimulateOptions& o) {
     if (o.out.empty()) throw Error("--out", "is required");
     sim::ScenarioConfig c = sim::scenarioPreset(o.scenario);
     c.seed = o.seed;
-    if (o.duration != 0.0) {
+    if (!std::isnan(o.duration)) {
         if (!(o.duration > 0.0) || o.duration > 4000.0) throw Error("--duration", "must be in (0, 4000] seconds");
         c.duration = o.duration;
     }

@@ -1,5 +1,6 @@
 // The `ndtslam` command line. Every failure is one line on stderr and exit code 2.
 #include <iostream>
+#include <new>
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
@@ -39,6 +40,9 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("calibrate")) return calibrate();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
+        return 2;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "ndtslam: out of memory (an input declares more data than fits?)\n";
         return 2;
     } catch (const std::exception& e) {
         std::cerr << "ndtslam: internal error: " << e.what() << "\n";

@@ -187,4 +187,28 @@ std::string configToJson(const graph::SlamConfig& config) {
     return toJson(YAML::Load(configToYaml(config))).dump();
 }
 
+void validateConfig(const graph::SlamConfig& c, const std::string& source) {
+    const odometry::OdometryConfig& o = c.odometry;
+    auto need = [&](bool ok, const char* field, const char* rule) {
+        if (!ok) throw Error(source.empty() ? std::string(field) : source + ": " + field, rule);
+    };
+    need(o.min_range >= 0.0 && o.max_range > o.min_range, "min_range/max_range", "need 0 <= min_range < max_range");
+    need(o.voxel >= 0.0, "voxel", "must be >= 0 (0 = off)");
+    need(o.map_voxel > 0.0, "map_voxel", "must be positive metres");
+    need(o.keyframe_distance >= 0.0 && o.keyframe_angle_deg >= 0.0, "keyframe_distance/keyframe_angle_deg", "must be >= 0");
+    need(o.local_map_keyframes >= 1, "local_map_keyframes", "must be at least 1");
+    need(o.reinit_min_matched >= 0.0 && o.reinit_min_matched <= 1.0, "reinit_min_matched", "must be in [0, 1]");
+    need(!o.resolutions.empty() && !o.first_resolutions.empty(), "resolutions", "must not be empty");
+    for (double r : o.resolutions) need(r > 0.0, "resolutions", "values must be positive metres");
+    for (double r : o.first_resolutions) need(r > 0.0, "first_resolutions", "values must be positive metres");
+    need(o.ndt.transformation_epsilon > 0.0, "transformation_epsilon", "must be positive");
+    need(o.ndt.step_size > 0.0, "step_size", "must be positive");
+    need(o.ndt.max_iterations >= 1, "max_iterations", "must be at least 1");
+    need(o.paper.C_p > 0.0 && o.paper.C_r > 0.0 && o.paper.C_t >= 0.0 && o.paper.C_N >= 0.0, "C_p/C_r/C_t/C_N",
+         "C_p and C_r must be positive, C_t and C_N >= 0");
+    need(c.radius95_scale > 0.0, "radius95_scale", "must be positive");
+    need(c.optimize_every >= 0, "optimize_every", "must be >= 0");
+    need(c.loop.min_travel >= 0.0 && c.loop.max_distance > 0.0, "loop_min_travel/loop_max_distance", "must be >= 0 / positive");
+}
+
 }  // namespace ndtslam::app

@@ -16,4 +16,8 @@ void applyYamlConfig(const std::string& path, graph::SlamConfig& config);
 // The same configuration as a JSON object text (for run.json).
 std::string configToJson(const graph::SlamConfig& config);
 
+// Throws Error naming the field (as in the YAML) for a value out of its range; `source` is the
+// config file or "" when the values came from flags only.
+void validateConfig(const graph::SlamConfig& config, const std::string& source);
+
 }  // namespace ndtslam::app

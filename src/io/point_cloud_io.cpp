@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "ndtslam/core/error.hpp"
 
@@ -100,7 +101,72 @@ PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob, Re
     return cloud;
 }
 
+// Our own pass over the PCD header and, for ascii data, the data lines, before PCL sees the
+// file: PCL's readHeader allocates WIDTH x HEIGHT x point size bytes whatever the file holds (a
+// 200-byte file declaring 4e9 points ends in std::bad_alloc), and its ascii reader turns
+// unparsable numbers into values silently.
+void checkPcd(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::string line, data;
+    std::uintmax_t width = 0, height = 1, points = 0, point_bytes = 0, values = 0;
+    std::vector<std::uintmax_t> sizes, counts;
+    while (data.empty() && std::getline(f, line)) {
+        std::istringstream ss(line);
+        std::string key;
+        ss >> key;
+        auto numbers = [&](std::vector<std::uintmax_t>& out) {
+            long double x = 0;
+            while (ss >> x) {
+                if (!(x >= 0) || x > 1e15L) throw Error(path, "invalid header line '" + line + "'");
+                out.push_back(std::uintmax_t(x));
+            }
+        };
+        std::vector<std::uintmax_t> v;
+        if (key == "WIDTH") numbers(v), width = v.empty() ? 0 : v[0];
+        else if (key == "HEIGHT") numbers(v), height = v.empty() ? 0 : v[0];
+        else if (key == "POINTS") numbers(v), points = v.empty() ? 0 : v[0];
+        else if (key == "SIZE") numbers(sizes);
+        else if (key == "COUNT") numbers(counts);
+        else if (key == "DATA") ss >> data;
+    }
+    if (data.empty()) return;  // PCL's header parser names what is missing
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+        const std::uintmax_t c = i < counts.size() ? counts[i] : 1;
+        point_bytes += sizes[i] * c;
+        values += c;
+    }
+    const std::uintmax_t n = std::max(points, width * height);
+    const std::uintmax_t file_size = fs::file_size(path);
+    // Every point takes at least point_bytes (binary) or two characters a value (ascii).
+    const std::uintmax_t min_bytes = data == "ascii" ? 2 * std::max<std::uintmax_t>(values, 1) : point_bytes;
+    if (data != "binary_compressed" && min_bytes > 0 && n > file_size / min_bytes)
+        throw Error(path, "header declares " + std::to_string(n) + " points, more than the " +
+                              std::to_string(file_size) + "-byte file can hold");
+    if (data == "binary_compressed" && n * point_bytes > 100 * file_size + (1u << 20))
+        throw Error(path, "header declares " + std::to_string(n) + " points, more than the compressed " +
+                              std::to_string(file_size) + "-byte file can expand to");
+    if (data != "ascii") return;
+    std::size_t row = 0;
+    while (std::getline(f, line)) {
+        ++row;
+        std::istringstream ss(line);
+        std::string tok;
+        std::uintmax_t k = 0;
+        while (ss >> tok) {
+            char* end = nullptr;
+            std::strtod(tok.c_str(), &end);
+            if (end == tok.c_str() || *end != '\0')
+                throw Error(path, "data line " + std::to_string(row) + ": '" + tok + "' is not a number");
+            ++k;
+        }
+        if (k != 0 && k != values)
+            throw Error(path, "data line " + std::to_string(row) + " has " + std::to_string(k) + " values, the header says " +
+                                  std::to_string(values));
+    }
+}
+
 PointCloud readPcd(const std::string& path, ReadInfo& info) {
+    checkPcd(path);
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
     Eigen::Vector4f origin;
