@@ -53,10 +53,15 @@ TEST(Sim, EveryPresetRouteIsInItsUrbanizationClass) {
     for (const std::string& name : sim::presetNames()) {
         const sim::Scenario sc = sim::makeScenario(sim::scenarioPreset(name));
         const urban::BuildingIndex index(sc.city.buildings);
-        double sum = 0.0;
+        double sum = 0.0, zmin = 1e9, zmax = -1e9;
         int n = 0;
-        for (int k = 0; k < sc.scans(); k += 20, ++n)
-            sum += urban::urbanization(urban::skyplot(index, sc.lidarPose(sc.scanTime(k)).translation(), cfg));
+        for (int k = 0; k < sc.scans(); k += 20, ++n) {
+            const Eigen::Vector3d p = sc.lidarPose(sc.scanTime(k)).translation();
+            sum += urban::urbanization(urban::skyplot(index, p, cfg));
+            zmin = std::min(zmin, p.z()), zmax = std::max(zmax, p.z());
+        }
+        // Slopes and the ramp exercise altitude on every route.
+        EXPECT_GT(zmax - zmin, 1.5) << name;
         const double mean = sum / n;
         const std::string expected = name.find("sparse") != std::string::npos ? "sparse"
                                      : name.find("suburban") != std::string::npos ? "sub-urban" : "dense-urban";

@@ -160,16 +160,22 @@ double Path::curvatureAt(double s) const {
     return curvature[std::size_t(std::lround(u))];
 }
 
+// The ramp: H/2 (1 + tanh((x - x0) / w)), whose 10-90 % rise spans 2 atanh(0.8) w = 2.197 w.
+static double rampWidth(const CityConfig& c) { return std::max(1.0, c.ramp_length / 2.197); }
+
 double City::groundHeight(double x, double y) const {
     const double k = 2.0 * kPi / config.hill_wavelength, A = config.hill_amplitude;
     return A * (0.6 * std::sin(k * x + hill_phase[0]) * std::sin(0.77 * k * y + hill_phase[1]) +
-                0.4 * std::sin(0.53 * k * (x + y) + hill_phase[2]));
+                0.4 * std::sin(0.53 * k * (x + y) + hill_phase[2])) +
+           0.5 * config.ramp_height * (1.0 + std::tanh((x - ramp_x) / rampWidth(config)));
 }
 
 Eigen::Vector3d City::groundNormal(double x, double y) const {
     const double k = 2.0 * kPi / config.hill_wavelength, A = config.hill_amplitude;
+    const double th = std::tanh((x - ramp_x) / rampWidth(config));
     const double dx = A * (0.6 * k * std::cos(k * x + hill_phase[0]) * std::sin(0.77 * k * y + hill_phase[1]) +
-                           0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2]));
+                           0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2])) +
+                      0.5 * config.ramp_height * (1.0 - th * th) / rampWidth(config);
     const double dy = A * (0.6 * 0.77 * k * std::sin(k * x + hill_phase[0]) * std::cos(0.77 * k * y + hill_phase[1]) +
                            0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2]));
     return Eigen::Vector3d(-dx, -dy, 1.0).normalized();
@@ -276,6 +282,15 @@ City generateCity(const CityConfig& cfg, std::uint64_t seed, double route_length
         length += P;
     }
     city.route = buildPath(nodes, std::min(9.0, hw), 0.5);
+    // The ramp (north-south) where the route first runs east or west 100 m after its start, so
+    // that even the shortest drive climbs it.
+    for (std::size_t i = std::size_t(100.0 / city.route.step); i < city.route.xy.size(); ++i) {
+        const double c = std::cos(city.route.heading[i]);
+        if (std::abs(c) > 0.999) {
+            city.ramp_x = city.route.xy[i].x() + (c > 0 ? 1.0 : -1.0) * 0.6 * cfg.ramp_length;
+            break;
+        }
+    }
     // Traffic-light stops before some intersections (the stop line is at the block edge).
     std::size_t last = 0;
     for (std::size_t i = 1; i + 1 < nodes.size(); ++i) {

@@ -60,7 +60,8 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
     j["city"] = {{"block_m", cc.block}, {"carriageway_m", cc.carriageway}, {"sidewalk_m", cc.sidewalk},
                  {"height_m", {cc.height_min, cc.height_max}}, {"setback_m", {cc.setback_min, cc.setback_max}},
                  {"empty_lot", cc.empty_lot}, {"tree_spacing_m", cc.tree_spacing},
-                 {"hill_amplitude_m", cc.hill_amplitude}, {"hill_wavelength_m", cc.hill_wavelength}};
+                 {"hill_amplitude_m", cc.hill_amplitude}, {"hill_wavelength_m", cc.hill_wavelength},
+                 {"ramp_height_m", cc.ramp_height}, {"ramp_length_m", cc.ramp_length}, {"ramp_east_m", sc.city.ramp_x}};
     j["lidar"] = {{"model", "HDL-32E"}, {"lasers", l.lasers}, {"elevation_deg", {l.elevation_min_deg, l.elevation_max_deg}},
                   {"firings", l.firings}, {"rate_hz", l.rate_hz}, {"range_m", {l.min_range, l.max_range}},
                   {"range_noise_m", l.range_noise}, {"dropout", l.dropout}, {"mount_height_m", l.mount_height},

@@ -49,6 +49,8 @@ struct CityConfig {
     double light_spacing = 30.0;    // m, street lights along every block edge
     double hill_amplitude = 3.0;    // m, ground height variation (slopes of a few percent)
     double hill_wavelength = 500.0; // m
+    double ramp_height = 4.0;       // m: one ramp across the city (a smooth step in the ground)
+    double ramp_length = 120.0;     // m for 10-90 % of its rise (slope up to ~6 % at 4 m)
     int grid_radius = 4;            // blocks in each direction from the start
 };
 CityConfig cityPreset(Urbanization level);
@@ -86,6 +88,7 @@ struct City {
     Eigen::Vector3d groundNormal(double x, double y) const;
     Eigen::AlignedBox2d bounds;
     Eigen::Vector4d hill_phase = Eigen::Vector4d::Zero();
+    double ramp_x = 0.0;  // east coordinate of the ramp's middle (it runs north-south)
 };
 
 // A city and a route of at least `route_length` metres (random turns at intersections, no
