@@ -62,14 +62,20 @@ struct Step {
 
 class Runner {
 public:
-    Runner(std::string exe, bool quiet, std::size_t total) : exe_(std::move(exe)), quiet_(quiet), total_(total) {}
+    Runner(std::string exe, bool quiet, std::size_t total) : exe_(std::move(exe)), quiet_(quiet), total_(total) {
+        // A rebuilt executable must not reuse results of the old one: the stamp holds its
+        // modification time and size beside the command line.
+        std::error_code ec;
+        const auto t = fs::last_write_time(exe_, ec).time_since_epoch().count();
+        build_ = std::to_string(t) + " " + std::to_string(fs::file_size(exe_, ec));
+    }
 
     // Runs one step unless its output exists from the same command line; throws on failure.
     void run(const Step& s) {
         const std::string cmd = quote(exe_) + " " + s.args;
-        const std::string stamp = s.out + ".cmd";
+        const std::string stamp = s.out + ".cmd", stamp_text = cmd + "\n# executable " + build_ + "\n";
         const auto t0 = std::chrono::steady_clock::now();
-        bool cached = fs::exists(s.out + "/" + s.done_file) && readText(stamp) == cmd;
+        bool cached = fs::exists(s.out + "/" + s.done_file) && readText(stamp) == stamp_text;
         if (!cached) {
             const std::string log = s.out + ".log";
             const int rc = std::system((cmd + " > " + quote(log) + " 2>&1").c_str());
@@ -80,7 +86,7 @@ public:
                     if (!line.empty()) last = line;
                 throw Error(s.label, "failed: " + last + " (log: " + log + ")");
             }
-            std::ofstream(stamp) << cmd;
+            std::ofstream(stamp) << stamp_text;
         }
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::size_t k = ++done_;
@@ -92,7 +98,7 @@ public:
     }
 
 private:
-    std::string exe_;
+    std::string exe_, build_;
     bool quiet_;
     std::size_t total_;
     std::atomic<std::size_t> done_{0};
