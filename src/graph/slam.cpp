@@ -126,6 +126,8 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
 }
 
 void Slam::tryLoop(int k) {
+    // Spacing first: it is cheaper than the candidate search below and rules out most keyframes.
+    if (kf_travel_[std::size_t(k)] - last_loop_attempt_ < config_.loop.attempt_spacing) return;
     const Eigen::Isometry3d& Tk = graph_.pose(k);
     int best = -1;
     double best_d = config_.loop.max_distance;
@@ -134,7 +136,7 @@ void Slam::tryLoop(int k) {
         const double d = (graph_.pose(j).translation() - Tk.translation()).norm();
         if (d <= best_d) best_d = d, best = j;
     }
-    if (best < 0 || kf_travel_[std::size_t(k)] - last_loop_attempt_ < config_.loop.attempt_spacing) return;
+    if (best < 0) return;
     last_loop_attempt_ = kf_travel_[std::size_t(k)];
     // Target: the candidate keyframe and its neighbours, in the candidate's frame.
     const auto& kfs = odo_.keyframes();
