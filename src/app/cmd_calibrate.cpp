@@ -24,12 +24,7 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
     if (!f) throw Error(path, "cannot open");
     std::string line;
     if (!std::getline(f, line)) throw Error(path, "is empty");
-    std::vector<std::string> header;
-    {
-        std::stringstream ss(line);
-        std::string c;
-        while (std::getline(ss, c, ',')) header.push_back(c);
-    }
+    const std::vector<std::string> header = splitFields(line);
     std::vector<int> idx;
     for (const auto& n : names) {
         const auto it = std::find(header.begin(), header.end(), n);
@@ -41,10 +36,7 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
     while (std::getline(f, line)) {
         ++row;
         if (line.empty()) continue;
-        std::vector<std::string> v;
-        std::stringstream ss(line);
-        std::string c;
-        while (std::getline(ss, c, ',')) v.push_back(c);
+        const std::vector<std::string> v = splitFields(line);
         for (std::size_t k = 0; k < names.size(); ++k) {
             if (std::size_t(idx[k]) >= v.size()) throw Error(path, "line " + std::to_string(row) + " is short");
             char* end = nullptr;

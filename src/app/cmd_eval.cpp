@@ -96,10 +96,7 @@ ReliabilityInput readReliability(const std::string& path) {
     for (int no = 1; std::getline(f, line); ++no) {
         if (line.empty() || line[0] == '#') continue;
         // Fields split once; empty ones (a radius not computed) read as missing.
-        std::vector<std::string> fields;
-        std::stringstream ss(line);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) fields.push_back(cell);
+        const std::vector<std::string> fields = splitFields(line);
         auto num = [&](int c, double& out) {
             if (c < 0 || c >= int(fields.size())) return false;
             char* end = nullptr;

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "ndtslam/core/error.hpp"
 
@@ -39,6 +40,14 @@ void writeAll(const std::string& dir, const std::vector<std::pair<std::string, s
             throw Error(dir + "/" + files[i].first, "cannot move into place: " + ec.message());
         }
     }
+}
+
+std::vector<std::string> splitFields(const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) out.push_back(field);
+    return out;
 }
 
 }  // namespace ndtslam::app

@@ -9,4 +9,7 @@ namespace ndtslam::app {
 // Creates `dir` if needed. Throws Error naming the path on failure.
 void writeAll(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files);
 
+// The comma-separated fields of one CSV line (no quoting; empty fields kept, a trailing one not).
+std::vector<std::string> splitFields(const std::string& line);
+
 }  // namespace ndtslam::app

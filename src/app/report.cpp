@@ -67,10 +67,7 @@ std::map<std::string, std::map<std::string, double>> readPublished(const std::st
     std::string line;
     std::vector<std::string> header;
     while (std::getline(f, line)) {
-        std::vector<std::string> c;
-        std::stringstream ss(line);
-        std::string x;
-        while (std::getline(ss, x, ',')) c.push_back(x);
+        const std::vector<std::string> c = splitFields(line);
         if (header.empty()) {
             header = c;
             continue;
@@ -79,6 +76,12 @@ std::map<std::string, std::map<std::string, double>> readPublished(const std::st
         for (std::size_t i = 6; i < c.size(); ++i) out[c[0]][header[i]] = std::atof(c[i].c_str());
     }
     return out;
+}
+
+// The <svg> element of an SVG file, for inlining ("" when there is none).
+std::string stripSvgHeader(const std::string& s) {
+    const std::size_t at = s.find("<svg");
+    return at == std::string::npos ? "" : s.substr(at);
 }
 
 bool haveGnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
@@ -98,14 +101,7 @@ std::string gnuplot(const std::string& tmpdir, const std::string& name, const st
         if (warnings) warnings->push_back("gnuplot failed on plot " + name + " (see " + tmpdir + ")");
         return "";
     }
-    std::string s = slurp(svg);
-    const std::size_t at = s.find("<svg");
-    return at == std::string::npos ? "" : s.substr(at);
-}
-
-std::string stripSvgHeader(const std::string& s) {
-    const std::size_t at = s.find("<svg");
-    return at == std::string::npos ? "" : s.substr(at);
+    return stripSvgHeader(slurp(svg));
 }
 
 struct Row {
