@@ -3,6 +3,7 @@ project(ndtslam VERSION 0.1.0 LANGUAGES C CXX)  # C: VTK (pulled in by PCL io) l
 
 option(NDTSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NDTSLAM_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(NDTSLAM_WITH_ROSBAG "Read and write ROS1 bags (librosbag-storage-dev)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -30,6 +31,12 @@ find_package(GDAL CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)  # ray casting in the simulator
 # PCL is used only behind the io boundary (PCD/PLY) and as the reference NDT in tests/bench.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io registration)
+if(NDTSLAM_WITH_ROSBAG)
+  find_package(RosbagStorage)
+  if(NOT RosbagStorage_FOUND)
+    message(WARNING "ROS bag libraries not found (scripts/setup installs them): building without ROS bag support")
+  endif()
+endif()
 
 add_subdirectory(src)
 

@@ -6,8 +6,16 @@ target_link_libraries(ndtslam_core PUBLIC Eigen3::Eigen)
 ndtslam_target_options(ndtslam_core)
 
 # PCL stays private to io: nothing that links ndtslam_io sees PCL headers.
-add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp io/sequence.cpp)
+add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp io/sequence.cpp
+            io/pointcloud2.cpp)
 target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES} ${GeographicLib_LIBRARIES})
+# ROS headers stay in the one file that reads bags.
+if(RosbagStorage_FOUND)
+  target_sources(ndtslam_io PRIVATE io/rosbag_io.cpp)
+  target_link_libraries(ndtslam_io PRIVATE RosbagStorage::RosbagStorage)
+else()
+  target_sources(ndtslam_io PRIVATE io/rosbag_none.cpp)
+endif()
 target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 target_compile_definitions(ndtslam_io PRIVATE ${PCL_DEFINITIONS})
 ndtslam_target_options(ndtslam_io NO_NATIVE)

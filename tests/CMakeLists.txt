@@ -42,3 +42,26 @@ ndtslam_test(test_ndt_vs_pcl NO_NATIVE ndtslam_ndt ${PCL_LIBRARIES})
 target_compile_options(test_ndt_vs_pcl PRIVATE -Wno-maybe-uninitialized)  # in PCL's templates
 target_include_directories(test_ndt_vs_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_ndt_vs_pcl PRIVATE ${PCL_DEFINITIONS})
+
+# ROS bags: the suite writes its bags with Debian's python3-rosbag (tests/data/bags/make_bags.py)
+# in a fixture; without it the bag-file tests skip and say why.
+find_program(NDTSLAM_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(_bags_dir "")
+if(NDTSLAM_SYSTEM_PYTHON AND RosbagStorage_FOUND)
+  execute_process(COMMAND ${NDTSLAM_SYSTEM_PYTHON} -c "import rosbag, sensor_msgs.msg, nav_msgs.msg, std_msgs.msg"
+                  RESULT_VARIABLE _rosbag_py OUTPUT_QUIET ERROR_QUIET)
+  if(_rosbag_py EQUAL 0)
+    set(_bags_dir ${CMAKE_CURRENT_BINARY_DIR}/bags)
+    add_test(NAME make_test_bags
+             COMMAND ${NDTSLAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/data/bags/make_bags.py ${_bags_dir})
+    set_tests_properties(make_test_bags PROPERTIES FIXTURES_SETUP test_bags)
+  else()
+    message(STATUS "python3-rosbag not found: the ROS bag file tests will skip")
+  endif()
+endif()
+add_executable(test_rosbag test_rosbag.cpp)
+target_link_libraries(test_rosbag PRIVATE ndtslam_testutil ndtslam_io GTest::gtest_main)
+target_compile_definitions(test_rosbag PRIVATE NDTSLAM_TEST_BAGS="${_bags_dir}")
+ndtslam_target_options(test_rosbag)
+add_dependencies(test_rosbag ndtslam_cli)
+gtest_discover_tests(test_rosbag DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED test_bags)

@@ -108,6 +108,52 @@ TEST(PoseGraph, CovarianceGrowsAlongAnOpenChain) {
     EXPECT_NEAR(radius95(cov[1].topLeftCorner<3, 3>()), std::sqrt(7.814727903) * 0.02, 1e-4);
 }
 
+// GNSS: the drifting square without a loop, in a world rotated by 30 deg and shifted from the
+// odometry frame, with a 0.3 m fix every 5th node and one 40 m multipath outlier.
+TEST(PoseGraph, PositionPriorsAnchorTheDriftAndResistAnOutlier) {
+    Built b;
+    build(b, false, false);
+    const Eigen::Isometry3d T_enu = poseFromXYZRPY(100, -50, 3, 0, 0, deg2rad(30));
+    std::vector<Eigen::Isometry3d> truth_enu;
+    for (const auto& t : b.truth) truth_enu.push_back(T_enu * t);
+    b.graph.transformAll(T_enu);  // the 4-DoF alignment Slam computes: here given
+    std::mt19937 rng(5);
+    std::normal_distribution<double> n(0.0, 0.3);
+    for (int i = 0; i < int(b.truth.size()); i += 5) {
+        PositionPrior p;
+        p.node = i;
+        p.position = truth_enu[std::size_t(i)].translation() + Eigen::Vector3d(n(rng), n(rng), n(rng));
+        if (i == 40) p.position += Eigen::Vector3d(40, 0, 0);
+        p.information = Eigen::Matrix3d::Identity() / (0.3 * 0.3);
+        b.graph.addPositionPrior(p);
+    }
+    b.graph.addUpPrior({0, Eigen::Vector3d::UnitZ(), deg2rad(5)});
+    const double before = meanError(posesOf(b.graph), truth_enu);
+    b.graph.optimize(100);
+    const double after = meanError(posesOf(b.graph), truth_enu);
+    EXPECT_GT(before, 1.0);
+    EXPECT_LT(after, 0.3);  // at the fixes' own noise level, the outlier bounded by Huber
+    EXPECT_LT((b.graph.pose(40).translation() - truth_enu[40].translation()).norm(), 1.0);
+    // No pose is held: every node has a covariance; at a fix node it is below the fix's own
+    // (sqrt(7.815) x 0.3 m: the odometry adds information), and the end of the chain is far
+    // better known than the end of the same chain without priors.
+    const auto cov = b.graph.marginalCovariances();
+    ASSERT_EQ(cov.size(), b.graph.numNodes());
+    EXPECT_LT(radius95(cov[75].topLeftCorner<3, 3>()), std::sqrt(7.814727903) * 0.3);
+    EXPECT_GT(radius95(cov[0].topLeftCorner<3, 3>()), 0.0);
+    Built open;
+    build(open, false, false);
+    open.graph.optimize();
+    EXPECT_LT(radius95(cov.back().topLeftCorner<3, 3>()),
+              0.5 * radius95(open.graph.marginalCovariances().back().topLeftCorner<3, 3>()));
+    PositionPrior bad;
+    bad.node = 999;
+    EXPECT_THROW(b.graph.addPositionPrior(bad), Error);
+    bad.node = 0;
+    bad.information = -Eigen::Matrix3d::Identity();
+    EXPECT_THROW(b.graph.addPositionPrior(bad), Error);
+}
+
 TEST(PoseGraph, BadEdgesAreErrors) {
     PoseGraph g;
     g.addNode(0, Eigen::Isometry3d::Identity());

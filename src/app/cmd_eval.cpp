@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/rosbag_io.hpp"
 #include "ndtslam/eval/metrics.hpp"
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/gnss_io.hpp"
@@ -28,7 +29,7 @@ struct EvalOptions {
     std::string at = "gt";
     double max_dt = 0.5;
     std::string gt_columns = "time=0,lat=1,lon=2,h=3";
-    std::string origin, extrinsic, reliability;
+    std::string origin, extrinsic, reliability, gt_topic;
     std::vector<std::string> compare;
 };
 
@@ -128,19 +129,43 @@ ReliabilityInput readReliability(const std::string& path) {
 io::Trajectory load(const std::string& path, const std::string& format, const std::string& calib,
                     const std::string& times, const std::string& option,
                     const EvalOptions* gnss = nullptr) {
-    if (format == "tum") return io::readTum(path);
-    if (format == "kitti") return io::readKittiPoses(path, calib, times);
-    if (format == "gnss-csv" && gnss) {
-        const io::GnssColumns cols = io::parseGnssColumns(gnss->gt_columns);
+    auto gnssOrigin = [&]() {
         std::optional<io::Geodetic> origin;
         if (!gnss->origin.empty()) {
             const std::vector<double> o = parseNumberList("--origin", gnss->origin, 3);
             if (std::abs(o[0]) > 90.0) throw Error("--origin", "latitude out of range");
             origin = io::Geodetic{o[0], o[1], o[2]};
         }
+        return origin;
+    };
+    if (gnss && io::looksLikeBag(path)) {
+        // A bag: NavSatFix fixes (to ENU like a GNSS log) or nav_msgs/Odometry poses as given.
+        std::string topic = gnss->gt_topic;
+        if (topic.empty()) {
+            std::vector<std::string> found;
+            for (const auto& t : io::bagTopics(path))
+                if (t.type == "sensor_msgs/NavSatFix" || t.type == "nav_msgs/Odometry") found.push_back(t.name);
+            if (found.size() != 1) {
+                std::string list;
+                for (const auto& f : found) list += (list.empty() ? "" : ", ") + f;
+                throw Error(path, found.empty() ? "has no NavSatFix or Odometry topic for ground truth"
+                                                : "has several ground-truth topics, choose one with --gt-topic: " + list);
+            }
+            topic = found.front();
+        }
+        const std::string type = io::bagTopicType(path, topic);
+        if (type == "sensor_msgs/NavSatFix") return io::gnssToEnu(io::readBagNavSatFix(path, topic), gnssOrigin());
+        if (type == "nav_msgs/Odometry") return io::readBagOdometry(path, topic);
+        throw Error(path, "topic '" + topic + "' has type " + type + ", expected sensor_msgs/NavSatFix or nav_msgs/Odometry");
+    }
+    if (gnss && !gnss->gt_topic.empty()) throw Error("--gt-topic", "applies to ROS bags only; " + path + " is not one");
+    if (format == "tum") return io::readTum(path);
+    if (format == "kitti") return io::readKittiPoses(path, calib, times);
+    if (format == "gnss-csv" && gnss) {
+        const io::GnssColumns cols = io::parseGnssColumns(gnss->gt_columns);
         std::error_code ec;
         if (!std::filesystem::exists(path, ec)) throw Error(path, "no such file");
-        return io::gnssToEnu(io::readGnssLog(path, cols), origin);
+        return io::gnssToEnu(io::readGnssLog(path, cols), gnssOrigin());
     }
     throw Error(option, "unknown format '" + format + "' (expected tum, kitti" +
                             std::string(gnss ? ", gnss-csv)" : ")"));
@@ -283,7 +308,9 @@ Action addEvalCommand(CLI::App& app) {
     auto o = std::make_shared<EvalOptions>();
     CLI::App* sub = app.add_subcommand("eval", "Errors of a trajectory against ground truth (ENU)");
     sub->add_option("--estimate", o->estimate, "estimated trajectory");
-    sub->add_option("--gt", o->gt, "ground-truth trajectory");
+    sub->add_option("--gt", o->gt, "ground-truth trajectory, GNSS log or ROS1 bag");
+    sub->add_option("--gt-topic", o->gt_topic,
+                    "bag: NavSatFix or nav_msgs/Odometry topic (default: the only such topic)");
     sub->add_option("--out", o->out, "output folder (errors.csv, table.md/csv, summary.json)");
     sub->add_option("--compare", o->compare, "print one table across eval output folders");
     sub->add_option("--est-format", o->est_format, "tum|kitti (default tum)");

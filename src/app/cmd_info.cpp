@@ -6,7 +6,8 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "ndtslam/sim/simulate.hpp"
+#include "ndtslam/io/rosbag_io.hpp"
+#include "output.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/sequence.hpp"
@@ -15,9 +16,26 @@ namespace ndtslam::app {
 
 namespace {
 
-int runInfo(const std::string& input, bool all_points) {
+// A bag: every topic with its type, message count and time range, then the scans of the
+// PointCloud2 topic (`topic`, or the only one) as for a folder.
+int runInfo(const std::string& input, bool all_points, const std::string& topic) {
     std::error_code ec;
-    if (std::filesystem::is_regular_file(input, ec)) {
+    std::unique_ptr<io::ScanSequence> seq;
+    if (io::looksLikeBag(input)) {
+        // Every topic with its type, message count and time range, then the scans of the
+        // PointCloud2 topic (`topic`, or the only one) as for a folder. Opened before anything
+        // is printed, so that a wrong --topic prints nothing but the error.
+        const auto topics = io::bagTopics(input);
+        const auto clouds = std::count_if(topics.begin(), topics.end(),
+                                          [](const io::BagTopic& t) { return t.type == "sensor_msgs/PointCloud2"; });
+        if (!topic.empty() || clouds == 1) seq = openScans(input, topic);
+        std::cout << input << ": ROS1 bag, " << topics.size() << " topics\n";
+        for (const auto& t : topics)
+            std::cout << "  " << t.name << "  " << t.type << "  " << t.messages << " messages  t "
+                      << std::fixed << std::setprecision(3) << t.t0 << " .. " << t.t1 << "\n";
+        if (!seq) return 0;  // no PointCloud2 topic, or several to choose from
+    } else if (std::filesystem::is_regular_file(input, ec)) {
+        if (!topic.empty()) throw Error("--topic", "applies to ROS bags only; " + input + " is not one");
         io::ReadInfo info;
         const PointCloud c = io::readPointCloud(input, {}, &info);
         std::cout << input << ": " << info.format << ", " << info.points_in_file << " points ("
@@ -25,8 +43,9 @@ int runInfo(const std::string& input, bool all_points) {
                   << (info.kitti_stride ? ", " + std::to_string(info.kitti_stride) + "-byte records" : "")
                   << (c.hasIntensity() ? ", with intensity" : "") << "\n";
         return 0;
+    } else {
+        seq = openScans(input, topic);
     }
-    auto seq = (sim::isReplayFolder(input) ? sim::openReplay(input) : io::openSequence(input));
     for (const auto& w : seq->warnings) std::cerr << "ndtslam: warning: " << w << "\n";
     const std::size_t n = seq->size();
     std::cout << input << ": " << n << " scans, t " << std::fixed << std::setprecision(3) << seq->time(0)
@@ -41,9 +60,12 @@ int runInfo(const std::string& input, bool all_points) {
         which = {0, n / 2, n - 1};
         which.erase(std::unique(which.begin(), which.end()), which.end());
     }
-    for (std::size_t i : which)
+    for (std::size_t i : which) {
+        const PointCloud c = seq->load(i);
         std::cout << "  " << std::filesystem::path(seq->name(i)).filename().string() << "  t " << std::setprecision(3)
-                  << seq->time(i) << "  " << seq->load(i).size() << " points\n";
+                  << seq->time(i) << "  " << c.size() << " points" << (c.hasIntensity() ? ", intensity" : "")
+                  << (c.hasTime() ? ", per-point time" : "") << "\n";
+    }
     return 0;
 }
 
@@ -51,11 +73,13 @@ int runInfo(const std::string& input, bool all_points) {
 
 Action addInfoCommand(CLI::App& app) {
     auto input = std::make_shared<std::string>();
+    auto topic = std::make_shared<std::string>();
     auto all = std::make_shared<bool>(false);
-    CLI::App* sub = app.add_subcommand("info", "What a sequence folder or a scan file holds");
-    sub->add_option("INPUT", *input, "folder (KITTI layout or scans) or one .pcd/.ply/.bin")->required();
+    CLI::App* sub = app.add_subcommand("info", "What a sequence folder, a ROS1 bag or a scan file holds");
+    sub->add_option("INPUT", *input, "folder (KITTI layout or scans), ROS1 bag or one .pcd/.ply/.bin")->required();
+    sub->add_option("--topic", *topic, "bag: the PointCloud2 topic whose scans to describe");
     sub->add_flag("--all", *all, "point counts of every scan");
-    return [input, all] { return runInfo(*input, *all); };
+    return [input, all, topic] { return runInfo(*input, *all, *topic); };
 }
 
 }  // namespace ndtslam::app

@@ -1,5 +1,7 @@
 // `ndtslam run INPUT --out DIR`: LiDAR odometry over a sequence (the graph comes next).
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -8,9 +10,10 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "ndtslam/sim/simulate.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/io/rosbag_io.hpp"
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/graph/slam.hpp"
@@ -30,6 +33,8 @@ struct RunOptions {
     CLI::App* cli = nullptr;  // to tell which flags were given
     std::string mode = "default";
     long start = 0, count = -1;
+    std::string topic, gnss_topic, origin;
+    double start_time = 0.0, duration = -1.0;
     int threads = 1;
     bool quiet = false;
     double map_voxel = 0.2;
@@ -62,10 +67,11 @@ int runRun(const RunOptions& o) {
         cfg.vertical_correction_deg = o.vertical_correction;
     }
     if (given("--deskew")) {
+        cfg.deskew_times = o.deskew != "off";
         if (o.deskew == "cw") cfg.deskew_azimuth = -1;
         else if (o.deskew == "ccw") cfg.deskew_azimuth = 1;
-        else if (o.deskew == "off") cfg.deskew_azimuth = 0;
-        else throw Error("--deskew", "expected off, cw or ccw, got '" + o.deskew + "'");
+        else if (o.deskew == "off" || o.deskew == "times") cfg.deskew_azimuth = 0;
+        else throw Error("--deskew", "expected off, times, cw or ccw, got '" + o.deskew + "'");
     }
     if (given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
     if (o.no_loops) scfg.loop.enabled = false;
@@ -79,17 +85,62 @@ int runRun(const RunOptions& o) {
     if (o.out.empty()) throw Error("--out", "is required");
     if (o.start < 0) throw Error("--start", "must be >= 0");
     if (!(o.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
-    auto seq = (sim::isReplayFolder(o.input) ? sim::openReplay(o.input) : io::openSequence(o.input));
+    if (given("--start-time") && !(o.start_time >= 0.0)) throw Error("--start-time", "must be >= 0 s");
+    if (given("--duration") && !(o.duration > 0.0)) throw Error("--duration", "must be positive s");
+    auto seq = openScans(o.input, o.topic);
     for (const auto& w : seq->warnings)
         if (!o.quiet) std::cerr << "ndtslam: warning: " << w << "\n";
-    const std::size_t first = std::size_t(o.start);
+    std::size_t first = std::size_t(o.start);
     if (first >= seq->size())
         throw Error("--start", std::to_string(o.start) + " is past the last of " +
                                    std::to_string(seq->size()) + " scans");
-    const std::size_t last = o.count < 0 ? seq->size() : std::min(seq->size(), first + std::size_t(o.count));
+    std::size_t last = o.count < 0 ? seq->size() : std::min(seq->size(), first + std::size_t(o.count));
     if (last <= first) throw Error("--count", "selects no scans");
+    // --start-time / --duration: seconds after the first scan's time (as rosbag play -s / -u).
+    if (given("--start-time") || given("--duration")) {
+        const double from = seq->time(0) + o.start_time;
+        const double to = o.duration > 0.0 ? from + o.duration : 1e300;
+        while (first < last && seq->time(first) < from - 1e-9) ++first;
+        std::size_t end = first;
+        while (end < last && seq->time(end) <= to + 1e-9) ++end;
+        last = end;
+        if (last <= first)
+            throw Error(given("--start-time") ? "--start-time" : "--duration",
+                        "selects no scans (the input spans " + std::to_string(seq->time(seq->size() - 1) - seq->time(0)) + " s)");
+    }
 
     graph::Slam slam(scfg);
+    // GNSS priors from a NavSatFix topic of the input bag, in local ENU about --origin (default:
+    // the first fix).
+    nlohmann::ordered_json gnss_json;
+    if (!o.gnss_topic.empty()) {
+        if (!io::looksLikeBag(o.input)) throw Error("--gnss-topic", "needs a ROS bag as INPUT; " + o.input + " is not one");
+        std::optional<io::Geodetic> origin;
+        if (!o.origin.empty()) {
+            const auto v = splitFields(o.origin);
+            std::vector<double> d;
+            for (const auto& f : v) {
+                char* end = nullptr;
+                d.push_back(std::strtod(f.c_str(), &end));
+                if (end == f.c_str() || !std::isfinite(d.back())) d.clear();
+            }
+            if (d.size() != 3 || std::abs(d[0]) > 90.0 || std::abs(d[1]) > 180.0)
+                throw Error("--origin", "expected lat,lon,h in degrees and metres, got '" + o.origin + "'");
+            origin = io::Geodetic{d[0], d[1], d[2]};
+        }
+        const std::vector<io::GnssFix> fixes = io::readBagNavSatFix(o.input, o.gnss_topic);
+        io::Geodetic used;
+        const io::Trajectory enu = io::gnssToEnu(fixes, origin, &used);
+        for (std::size_t k = 0; k < fixes.size(); ++k) {
+            const io::GnssFix& f = fixes[k];
+            Eigen::Vector3d sd(scfg.gnss.sigma_horizontal, scfg.gnss.sigma_horizontal, scfg.gnss.sigma_vertical);
+            if (f.sd_e && f.sd_n && f.sd_u) sd = Eigen::Vector3d(*f.sd_e, *f.sd_n, *f.sd_u);
+            slam.addPositionPrior(enu[k].t, enu[k].T.translation(), sd.cwiseProduct(sd).asDiagonal());
+        }
+        gnss_json["topic"] = o.gnss_topic;
+        gnss_json["fixes"] = fixes.size();
+        gnss_json["enu_origin"] = {used.lat, used.lon, used.h};
+    }
     if (cfg.remove_moving) {
         // Vehicles within 40 m: farther ones hold few points.
         urban::TrafficConfig fc;
@@ -126,7 +177,6 @@ int runRun(const RunOptions& o) {
         reg_ms += s.register_ms;
         map_ms += s.map_ms;
         keyframes += s.keyframe ? 1 : 0;
-        odo_tum << io::tumLine(s.t, s.T_world_sensor);
         if (o.traffic) {
             std::vector<urban::Vehicle> v = urban::detectVehicles(scan, tcfg);
             if (i > first) urban::markMoving(v, prev_vehicles, s.T_prev_curr, s.t - prev_t, tcfg);
@@ -144,6 +194,15 @@ int runRun(const RunOptions& o) {
     }
     progress.finish();
     slam.finish();
+    // With GNSS priors the world is ENU: the chained odometry is moved there too.
+    for (const auto& s : steps) odo_tum << io::tumLine(s.t, slam.T_world_odom() * s.T_world_sensor);
+    if (!o.gnss_topic.empty()) {
+        gnss_json["priors_used"] = slam.priorsUsed();
+        if (!slam.priorNote().empty()) {
+            gnss_json["note"] = slam.priorNote();
+            if (!o.quiet) std::cerr << "ndtslam: warning: " << o.input << ": " << slam.priorNote() << "\n";
+        }
+    }
     std::ostringstream tum, kitti, rel, loops;
     rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction\n";
     rel << std::setprecision(9);
@@ -187,6 +246,8 @@ int runRun(const RunOptions& o) {
         j["traffic_radius_m"] = tcfg.radius;
     }
     j["loop_candidates"] = slam.loops().size();
+    j["world_frame"] = slam.priorsUsed() > 0 ? "enu" : "first scan";
+    if (!gnss_json.is_null()) j["gnss"] = gnss_json;
     if (cfg.remove_moving) j["moving_points_removed_per_scan"] = moving_removed / double(scans);
     j["map_points"] = map.size();
     j["time_s"] = time_s;
@@ -228,7 +289,14 @@ Action addRunCommand(CLI::App& app) {
     auto o = std::make_shared<RunOptions>();
     CLI::App* sub = app.add_subcommand("run", "NDT odometry, pose graph and loop closure over a sequence of scans");
     o->cli = sub;
-    sub->add_option("INPUT", o->input, "folder: KITTI layout or *.pcd/*.ply/*.bin");
+    sub->add_option("INPUT", o->input, "folder (KITTI layout or *.pcd/*.ply/*.bin) or ROS1 bag");
+    sub->add_option("--topic", o->topic, "bag: PointCloud2 topic (default: the only one)");
+    sub->add_option("--start-time", o->start_time, "s after the first scan to start at (with --start: whichever is later)");
+    sub->add_option("--duration", o->duration, "s of scans to process (default all)");
+    sub->add_option("--gnss-topic", o->gnss_topic,
+                    "bag: NavSatFix topic as position priors (covariance from the messages, Huber); "
+                    "outputs are then in local ENU");
+    sub->add_option("--origin", o->origin, "ENU origin lat,lon,h for --gnss-topic (default: the first fix)");
     sub->add_option("--out", o->out, "output folder");
     sub->add_option("--config", o->config, "YAML file overriding the mode's defaults (keys as --print-config)");
     sub->add_flag("--print-config", o->print_config, "print the effective configuration as YAML and exit");
@@ -240,9 +308,10 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--vertical-correction", o->vertical_correction,
                     "deg: lift each point's elevation angle (KITTI HDL-64E: 0.22)");
     sub->add_option("--deskew", o->deskew,
-                    "off | cw | ccw: undistort with the constant-velocity motion, point times "
-                    "from the azimuth of a sensor spinning clockwise / counter-clockwise seen "
-                    "from above (KITTI's HDL-64E: cw)");
+                    "off | times | cw | ccw: undistort with the constant-velocity motion; "
+                    "scans with per-point times (bags) use them unless off (default); cw / ccw: "
+                    "times of scans without them from the azimuth of a sensor spinning "
+                    "clockwise / counter-clockwise seen from above (KITTI's HDL-64E: cw)");
     sub->add_option("--edge-model", o->edge_model,
                     "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed");
     sub->add_flag("--no-loops", o->no_loops, "disable loop closure");

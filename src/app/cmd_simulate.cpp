@@ -5,6 +5,10 @@
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/gnss_io.hpp"
+#include "ndtslam/io/rosbag_io.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/sim/lidar.hpp"
 #include "ndtslam/sim/simulate.hpp"
 #include "progress.hpp"
 
@@ -13,11 +17,42 @@ namespace ndtslam::app {
 namespace {
 
 struct SimulateOptions {
-    std::string scenario, out;
+    std::string scenario, out, bag;
     std::uint64_t seed = 1;
     double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
 };
+
+// The drive as a ROS1 bag, as a recorder on the car would write it: /velodyne_points
+// (PointCloud2 with a per-point `time` field, seconds from the stamp = sweep middle),
+// /gnss/fix (NavSatFix from gt_llh.csv, 1 Hz) and /ground_truth/odometry (nav_msgs/Odometry,
+// the exact LiDAR pose in ENU at each scan).
+void writeSimulationBag(const sim::Scenario& sc, const std::string& folder, const std::string& path,
+                        Progress& progress) {
+    auto fixes = io::readGnssLog(folder + "/gt_llh.csv", io::parseGnssColumns("time=0,lat=1,lon=2,h=3"));
+    for (auto& f : fixes) {  // the simulated receiver's own standard deviations
+        f.sd_e = f.sd_n = sc.config.gnss_sd_horizontal;
+        f.sd_u = sc.config.gnss_sd_vertical;
+    }
+    const sim::LidarSimulator lidar(sc);
+    const double period = 1.0 / sc.config.lidar.rate_hz;
+    io::BagWriter bag(path);
+    std::size_t next_fix = 0;
+    for (int k = 0; k < sc.scans(); ++k) {
+        const double t = sc.scanTime(k);
+        for (; next_fix < fixes.size() && fixes[next_fix].t <= t; ++next_fix) bag.writeFix("/gnss/fix", fixes[next_fix]);
+        std::vector<float> frac;
+        PointCloud scan = lidar.scan(k, &frac);
+        scan.time.resize(frac.size());
+        for (std::size_t i = 0; i < frac.size(); ++i)
+            scan.time[i] = sc.config.lidar.distortion ? float((double(frac[i]) - 0.5) * period) : 0.0f;
+        bag.writeOdometry("/ground_truth/odometry", t, sc.lidarPose(t));
+        bag.writeCloud("/velodyne_points", t, scan);
+        progress.update(std::size_t(k + 1));
+    }
+    for (; next_fix < fixes.size(); ++next_fix) bag.writeFix("/gnss/fix", fixes[next_fix]);
+    bag.close();
+}
 
 int runSimulate(const SimulateOptions& o) {
     if (o.list) {
@@ -29,6 +64,8 @@ int runSimulate(const SimulateOptions& o) {
     }
     if (o.scenario.empty()) throw Error("--scenario", "is required (see --list)");
     if (o.out.empty()) throw Error("--out", "is required");
+    if (!o.bag.empty() && !io::rosbagSupported())
+        throw Error(o.bag, "this ndtslam was built without ROS bag support");
     sim::ScenarioConfig c = sim::scenarioPreset(o.scenario);
     c.seed = o.seed;
     if (!std::isnan(o.duration)) {
@@ -40,6 +77,11 @@ int runSimulate(const SimulateOptions& o) {
     Progress progress(std::size_t(sc.scans()), o.quiet);
     sim::writeSimulation(sc, o.out, !o.no_scans, [&](int done, int) { progress.update(std::size_t(done)); });
     progress.finish();
+    if (!o.bag.empty()) {
+        Progress bag_progress(std::size_t(sc.scans()), o.quiet);
+        writeSimulationBag(sc, o.out, o.bag, bag_progress);
+        bag_progress.finish();
+    }
     if (!o.quiet)
         std::cerr << "ndtslam simulate: " << o.scenario << ", " << sc.scans() << " scans, "
                   << sc.city.buildings.size() << " buildings, " << sc.actors.size()
@@ -59,6 +101,9 @@ Action addSimulateCommand(CLI::App& app) {
     sub->add_flag("--no-distortion", o->no_distortion, "every firing at the sweep's mid time");
     sub->add_flag("--no-scans", o->no_scans,
                   "leave out velodyne/ (~1 MB a scan): `ndtslam run` ray casts the scans again");
+    sub->add_option("--bag", o->bag,
+                    "also write the drive as a ROS1 bag: /velodyne_points (with per-point time), "
+                    "/gnss/fix, /ground_truth/odometry");
     sub->add_flag("--list", o->list, "list the scenarios");
     sub->add_flag("--quiet", o->quiet, "no progress line");
     return [o] { return runSimulate(*o); };

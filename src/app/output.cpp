@@ -5,10 +5,25 @@
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/rosbag_io.hpp"
+#include "ndtslam/sim/simulate.hpp"
 
 namespace ndtslam::app {
 
 namespace fs = std::filesystem;
+
+std::unique_ptr<io::ScanSequence> openScans(const std::string& input, const std::string& topic) {
+    std::error_code ec;
+    const std::string ext = fs::path(input).extension().string();
+    if (io::looksLikeBag(input) || (ext == ".bag" && !fs::is_directory(input, ec))) {
+        io::BagScanOptions b;
+        b.topic = topic;
+        return io::openBagSequence(input, b);
+    }
+    if (!topic.empty()) throw Error("--topic", "applies to ROS bags only; " + input + " is not one");
+    if (sim::isReplayFolder(input)) return sim::openReplay(input);
+    return io::openSequence(input);
+}
 
 void writeAll(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files) {
     std::error_code ec;

@@ -68,6 +68,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
                             [&o](YAML::Emitter& e) {
                                 e << (o.deskew_azimuth == 0 ? "off" : o.deskew_azimuth < 0 ? "cw" : "ccw");
                             }}});
+    f.push_back({"deskew_times", scalar(o.deskew_times)});
     f.push_back({"resolutions", doubles(o.resolutions)});
     f.push_back({"first_resolutions", doubles(o.first_resolutions)});
     f.push_back({"reinit_min_matched", scalar(o.reinit_min_matched)});
@@ -105,6 +106,11 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"loop_min_matched", scalar(c.loop.min_matched)});
     f.push_back({"loop_attempt_spacing", scalar(c.loop.attempt_spacing)});
     f.push_back({"loop_resolutions", doubles(c.loop.resolutions)});
+    f.push_back({"gnss_sigma_horizontal", scalar(c.gnss.sigma_horizontal)});
+    f.push_back({"gnss_sigma_vertical", scalar(c.gnss.sigma_vertical)});
+    f.push_back({"gnss_max_gap", scalar(c.gnss.max_gap)});
+    f.push_back({"gnss_min_spread", scalar(c.gnss.min_spread)});
+    f.push_back({"gnss_up_sigma_deg", scalar(c.gnss.up_sigma_deg)});
     return f;
 }
 
@@ -209,6 +215,10 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
     need(c.radius95_scale > 0.0, "radius95_scale", "must be positive");
     need(c.optimize_every >= 0, "optimize_every", "must be >= 0");
     need(c.loop.min_travel >= 0.0 && c.loop.max_distance > 0.0, "loop_min_travel/loop_max_distance", "must be >= 0 / positive");
+    need(c.gnss.sigma_horizontal > 0.0 && c.gnss.sigma_vertical > 0.0, "gnss_sigma_horizontal/gnss_sigma_vertical",
+         "must be positive metres");
+    need(c.gnss.max_gap > 0.0 && c.gnss.min_spread >= 0.0 && c.gnss.up_sigma_deg > 0.0,
+         "gnss_max_gap/gnss_min_spread/gnss_up_sigma_deg", "must be positive");
 }
 
 }  // namespace ndtslam::app

@@ -7,17 +7,19 @@ namespace ndtslam {
 namespace {
 template <typename Keep>
 std::size_t filterInPlace(PointCloud& cloud, Keep keep) {
-    const bool with_i = cloud.hasIntensity();
+    const bool with_i = cloud.hasIntensity(), with_t = cloud.hasTime();
     std::size_t out = 0;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {
         if (!keep(cloud.points[i])) continue;
         cloud.points[out] = cloud.points[i];
         if (with_i) cloud.intensity[out] = cloud.intensity[i];
+        if (with_t) cloud.time[out] = cloud.time[i];
         ++out;
     }
     const std::size_t dropped = cloud.points.size() - out;
     cloud.points.resize(out);
     if (with_i) cloud.intensity.resize(out);
+    if (with_t) cloud.time.resize(out);
     return dropped;
 }
 }  // namespace
@@ -37,10 +39,10 @@ std::size_t cropRange(PointCloud& cloud, double min_range, double max_range) {
 PointCloud voxelDownsample(const PointCloud& cloud, double voxel) {
     if (!(voxel > 0.0)) return cloud;
     const double inv = 1.0 / voxel;
-    const bool with_i = cloud.hasIntensity();
+    const bool with_i = cloud.hasIntensity(), with_t = cloud.hasTime();
     VoxelIndexMap map(cloud.size() / 4 + 16);
     std::vector<Eigen::Vector3d> sums;
-    std::vector<double> isums;
+    std::vector<double> isums, tsums;
     std::vector<int> counts;
     sums.reserve(cloud.size() / 4 + 16);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -54,17 +56,20 @@ PointCloud voxelDownsample(const PointCloud& cloud, double voxel) {
             sums.push_back(p);
             counts.push_back(1);
             if (with_i) isums.push_back(cloud.intensity[i]);
+            if (with_t) tsums.push_back(cloud.time[i]);
         } else {
             sums[idx] += p;
             counts[idx] += 1;
             if (with_i) isums[idx] += cloud.intensity[i];
+            if (with_t) tsums[idx] += cloud.time[i];
         }
     }
     PointCloud out;
-    out.reserve(sums.size(), with_i);
+    out.reserve(sums.size(), with_i, with_t);
     for (std::size_t k = 0; k < sums.size(); ++k) {
         out.points.push_back((sums[k] / counts[k]).cast<float>());
         if (with_i) out.intensity.push_back(float(isums[k] / counts[k]));
+        if (with_t) out.time.push_back(float(tsums[k] / counts[k]));
     }
     return out;
 }

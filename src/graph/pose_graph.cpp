@@ -45,6 +45,43 @@ struct RelativePoseError {
     const Matrix6d sqrt_information;
 };
 
+// r = sqrt(information) (p + q lever - z): an absolute position of a point on the node.
+struct PositionPriorError {
+    PositionPriorError(const PositionPrior& prior, const Eigen::Matrix3d& sqrt_info)
+        : lever(prior.lever), z(prior.position), sqrt_information(sqrt_info) {}
+    template <typename T>
+    bool operator()(const T* p_ptr, const T* q_ptr, T* residual_ptr) const {
+        Eigen::Map<const Eigen::Matrix<T, 3, 1>> p(p_ptr);
+        Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+        Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual_ptr);
+        r = sqrt_information.template cast<T>() * (p + q * lever.template cast<T>() - z.template cast<T>());
+        return true;
+    }
+    const Eigen::Vector3d lever, z;
+    const Eigen::Matrix3d sqrt_information;
+};
+
+// r = (q^-1 e_z - up_in_node) / sigma: the world's up axis in the node frame.
+struct UpPriorError {
+    explicit UpPriorError(const UpPrior& u) : up(u.up_in_node.normalized()), inv_sigma(1.0 / u.sigma_rad) {}
+    template <typename T>
+    bool operator()(const T* q_ptr, T* residual_ptr) const {
+        Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+        Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual_ptr);
+        r = (q.conjugate() * Eigen::Matrix<T, 3, 1>(T(0), T(0), T(1)) - up.template cast<T>()) * T(inv_sigma);
+        return true;
+    }
+    const Eigen::Vector3d up;
+    const double inv_sigma;
+};
+
+Eigen::Matrix3d sqrtInformation3(const Eigen::Matrix3d& info) {
+    const Eigen::LLT<Eigen::Matrix3d> llt(0.5 * (info + info.transpose()));
+    if (llt.info() != Eigen::Success || !info.allFinite())
+        throw Error("graph", "position prior information is not positive definite");
+    return llt.matrixL().transpose();
+}
+
 Matrix6d sqrtInformation(const Matrix6d& info) {
     const Eigen::LLT<Matrix6d> llt(0.5 * (info + info.transpose()));
     if (llt.info() != Eigen::Success) throw Error("graph", "edge information is not positive definite");
@@ -60,6 +97,27 @@ int PoseGraph::addNode(double t, const Eigen::Isometry3d& initial) {
     poses_.push_back({initial.translation(), Eigen::Quaterniond(initial.linear()).normalized()});
     times_.push_back(t);
     return int(poses_.size()) - 1;
+}
+
+void PoseGraph::addPositionPrior(const PositionPrior& p) {
+    if (p.node < 0 || p.node >= int(poses_.size())) throw Error("graph", "position prior on an unknown node");
+    if (!p.position.allFinite() || !p.lever.allFinite()) throw Error("graph", "position prior with NaN");
+    sqrtInformation3(p.information);  // validates
+    priors_.push_back(p);
+}
+
+void PoseGraph::addUpPrior(const UpPrior& u) {
+    if (u.node < 0 || u.node >= int(poses_.size())) throw Error("graph", "up prior on an unknown node");
+    if (!(u.sigma_rad > 0.0) || !(u.up_in_node.norm() > 0.5)) throw Error("graph", "up prior needs sigma > 0 and a unit axis");
+    up_priors_.push_back(u);
+}
+
+void PoseGraph::transformAll(const Eigen::Isometry3d& T) {
+    const Eigen::Quaterniond qT(T.linear());
+    for (Pose& p : poses_) {
+        p.p = T * p.p;
+        p.q = (qT * p.q).normalized();
+    }
 }
 
 void PoseGraph::addEdge(const Edge& e) {
@@ -80,7 +138,17 @@ Eigen::Isometry3d PoseGraph::pose(int i) const {
 namespace {
 void buildProblem(ceres::Problem& problem, std::vector<Eigen::Vector3d*>& ps,
                   std::vector<Eigen::Quaterniond*>& qs, const std::vector<Edge>& edges,
-                  const std::vector<bool>& active, double loss_scale) {
+                  const std::vector<bool>& active, double loss_scale,
+                  const std::vector<PositionPrior>& priors, const std::vector<UpPrior>& ups) {
+    for (const PositionPrior& pr : priors) {
+        ceres::LossFunction* loss = pr.robust ? new ceres::HuberLoss(loss_scale) : nullptr;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PositionPriorError, 3, 3, 4>(
+                                     new PositionPriorError(pr, sqrtInformation3(pr.information))),
+                                 loss, ps[std::size_t(pr.node)]->data(), qs[std::size_t(pr.node)]->coeffs().data());
+    }
+    for (const UpPrior& u : ups)
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<UpPriorError, 3, 4>(new UpPriorError(u)), nullptr,
+                                 qs[std::size_t(u.node)]->coeffs().data());
     for (std::size_t k = 0; k < edges.size(); ++k) {
         if (!active[k]) continue;
         const Edge& e = edges[k];
@@ -92,8 +160,8 @@ void buildProblem(ceres::Problem& problem, std::vector<Eigen::Vector3d*>& ps,
     for (std::size_t k = 0; k < qs.size(); ++k)
         if (problem.HasParameterBlock(qs[k]->coeffs().data()))
             problem.SetManifold(qs[k]->coeffs().data(), new ceres::EigenQuaternionManifold);
-    // Gauge: the first pose is held constant.
-    if (!qs.empty() && problem.HasParameterBlock(ps[0]->data())) {
+    // Gauge: the first pose is held constant, unless position priors anchor the graph.
+    if (priors.empty() && !qs.empty() && problem.HasParameterBlock(ps[0]->data())) {
         problem.SetParameterBlockConstant(ps[0]->data());
         problem.SetParameterBlockConstant(qs[0]->coeffs().data());
     }
@@ -102,7 +170,7 @@ void buildProblem(ceres::Problem& problem, std::vector<Eigen::Vector3d*>& ps,
 
 OptimizeResult PoseGraph::optimize(int max_iterations) {
     OptimizeResult out;
-    if (edges_.empty()) {
+    if (edges_.empty() && priors_.empty()) {
         out.converged = true;
         return out;
     }
@@ -112,7 +180,7 @@ OptimizeResult PoseGraph::optimize(int max_iterations) {
     const std::vector<Pose> start = poses_;
     for (bool first = true;; first = false) {
         ceres::Problem problem;
-        buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale);
+        buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale, priors_, up_priors_);
         ceres::Solver::Options options;
         options.max_num_iterations = max_iterations;
         options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -143,18 +211,19 @@ OptimizeResult PoseGraph::optimize(int max_iterations) {
 
 std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
     std::vector<Matrix6d> out;
-    if (edges_.empty()) return out;
+    if (edges_.empty() && priors_.empty()) return out;
+    const std::size_t first = priors_.empty() ? 1 : 0;  // the held pose has no covariance
     std::vector<Pose> copy = poses_;
     ceres::Problem problem;
     std::vector<Eigen::Vector3d*> ps;
     std::vector<Eigen::Quaterniond*> qs;
     for (Pose& p : copy) ps.push_back(&p.p), qs.push_back(&p.q);
-    buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale);
+    buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale, priors_, up_priors_);
     ceres::Covariance::Options options;
     options.algorithm_type = ceres::SPARSE_QR;
     ceres::Covariance cov(options);
     std::vector<std::pair<const double*, const double*>> blocks;
-    for (std::size_t k = 1; k < copy.size(); ++k) {
+    for (std::size_t k = first; k < copy.size(); ++k) {
         if (!problem.HasParameterBlock(ps[k]->data())) continue;
         blocks.push_back({ps[k]->data(), ps[k]->data()});
         blocks.push_back({ps[k]->data(), qs[k]->coeffs().data()});
@@ -162,7 +231,7 @@ std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
     }
     if (!cov.Compute(blocks, &problem)) return out;
     out.assign(copy.size(), Matrix6d::Zero());
-    for (std::size_t k = 1; k < copy.size(); ++k) {
+    for (std::size_t k = first; k < copy.size(); ++k) {
         if (!problem.HasParameterBlock(ps[k]->data())) continue;
         Eigen::Matrix3d pp, pq, qq;
         Eigen::Matrix<double, 3, 3, Eigen::RowMajor> a, b, c;

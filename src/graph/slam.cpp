@@ -2,6 +2,7 @@
 // closures verified by NDT, pose graph on Ceres (eq 11-12).
 #include "ndtslam/graph/slam.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -76,6 +77,7 @@ Slam::~Slam() = default;
 odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
     odometry::OdometryStep s = odo_.process(t, scan);
     odom_.push_back(s.T_world_sensor);
+    scan_t_.push_back(t);
     if (s.keyframe) {
         const auto t0 = std::chrono::steady_clock::now();
         const int k = graph_.addNode(t, s.T_world_sensor);
@@ -172,8 +174,89 @@ void Slam::tryLoop(int k) {
     loops_.push_back(rec);
 }
 
+void Slam::addPositionPrior(double t, const Eigen::Vector3d& position, const Eigen::Matrix3d& covariance) {
+    if (!std::isfinite(t) || !position.allFinite() || !covariance.allFinite())
+        throw Error("GNSS fix at t=" + std::to_string(t), "has NaN");
+    fixes_.push_back({t, position, covariance});
+}
+
+void Slam::applyPriors() {
+    if (fixes_.empty() || scan_t_.empty()) return;
+    // Each fix at time t: the odometry pose at t (interpolated between the two scans around
+    // it), expressed as a lever on that scan's keyframe.
+    struct Use {
+        int node;
+        Eigen::Vector3d lever, odo, enu;
+        Eigen::Matrix3d cov;
+    };
+    std::vector<Use> uses;
+    for (const Fix& f : fixes_) {
+        const auto it = std::lower_bound(scan_t_.begin(), scan_t_.end(), f.t);
+        std::size_t hi = std::size_t(it - scan_t_.begin());
+        if (hi == scan_t_.size()) {
+            if (f.t - scan_t_.back() > 1e-6) continue;
+            hi = scan_t_.size() - 1;
+        }
+        const std::size_t lo = hi > 0 && scan_t_[hi] > f.t ? hi - 1 : hi;
+        if (scan_t_[hi] < f.t - 1e-6 || scan_t_[lo] > f.t + 1e-6) continue;  // outside the drive
+        if (std::min(f.t - scan_t_[lo], scan_t_[hi] - f.t) > config_.gnss.max_gap) continue;
+        const double a = hi == lo ? 0.0 : (f.t - scan_t_[lo]) / (scan_t_[hi] - scan_t_[lo]);
+        const Eigen::Vector3d p_odo = (1.0 - a) * odom_[lo].translation() + a * odom_[hi].translation();
+        const std::size_t near = a < 0.5 ? lo : hi;
+        const int k = scan_kf_[near];
+        const Eigen::Isometry3d& Tk_odo = odom_[kf_scan_[std::size_t(k)]];
+        Use u;
+        u.node = k;
+        u.lever = Tk_odo.inverse() * p_odo;
+        u.odo = graph_.pose(k) * u.lever;  // where the graph has that point now
+        u.enu = f.p;
+        u.cov = f.cov;
+        uses.push_back(u);
+    }
+    if (uses.size() < 2) {
+        prior_note_ = "fewer than 2 GNSS fixes within the drive: priors not used";
+        return;
+    }
+    // Yaw + translation (4 DoF) from the horizontal positions.
+    Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+    for (const Use& u : uses) ca += u.odo / double(uses.size()), cb += u.enu / double(uses.size());
+    double sxx = 0, sxy = 0, spread = 0;
+    for (const Use& u : uses) {
+        const Eigen::Vector3d a = u.odo - ca, b = u.enu - cb;
+        sxx += a.x() * b.x() + a.y() * b.y();
+        sxy += a.x() * b.y() - a.y() * b.x();
+        spread = std::max(spread, b.head<2>().norm());
+    }
+    if (2.0 * spread < config_.gnss.min_spread) {
+        prior_note_ = "GNSS fixes span less than " + std::to_string(config_.gnss.min_spread) +
+                      " m: heading unknown, priors not used";
+        return;
+    }
+    const double yaw = std::atan2(sxy, sxx);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = cb - T.linear() * ca;
+    graph_.transformAll(T);
+    T_world_odom_ = T;
+    for (const Use& u : uses) {
+        PositionPrior p;
+        p.node = u.node;
+        p.lever = u.lever;
+        p.position = u.enu;
+        p.information = u.cov.inverse();
+        graph_.addPositionPrior(p);
+    }
+    UpPrior up;
+    up.node = 0;
+    up.up_in_node = graph_.pose(0).linear().transpose() * Eigen::Vector3d::UnitZ();
+    up.sigma_rad = deg2rad(config_.gnss.up_sigma_deg);
+    graph_.addUpPrior(up);
+    priors_used_ = uses.size();
+}
+
 void Slam::finish() {
     const auto t0 = std::chrono::steady_clock::now();
+    applyPriors();
     graph_.optimize(100);
     for (LoopRecord& l : loops_) {
         if (!l.verified) continue;
@@ -188,6 +271,7 @@ void Slam::finish() {
         const int k = scan_kf_[i];
         const std::size_t ks = kf_scan_[std::size_t(k)];
         // Non-keyframes ride on their keyframe: same odometry offset, optimised keyframe pose.
+        // (odom_ stays in the odometry frame: only the offset is taken from it.)
         optimized_[i] = graph_.pose(k) * odom_[ks].inverse() * odom_[i];
         if (!cov.empty()) radius95_[i] = config_.radius95_scale * graph::radius95(cov[std::size_t(k)].topLeftCorner<3, 3>());
     }

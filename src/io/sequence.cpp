@@ -7,6 +7,7 @@
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/io/rosbag_io.hpp"
 
 namespace ndtslam::io {
 
@@ -43,6 +44,15 @@ std::vector<double> readTimes(const std::string& path) {
 }
 
 }  // namespace
+
+bool looksLikeBag(const std::string& path) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return false;
+    std::ifstream f(path, std::ios::binary);
+    char magic[9] = {};
+    f.read(magic, 9);
+    return f.gcount() == 9 && std::string(magic, 9) == "#ROSBAG V";
+}
 
 std::unique_ptr<ScanSequence> openSequence(const std::string& path) {
     std::error_code ec;

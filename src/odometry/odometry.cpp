@@ -76,14 +76,13 @@ PointCloud preprocess(const PointCloud& scan, const OdometryConfig& c) {
     }
     if (c.remove_ego) {
         PointCloud kept;
-        kept.reserve(p.size(), p.hasIntensity());
+        kept.reserve(p.size(), p.hasIntensity(), p.hasTime());
         const Eigen::Vector3f h = c.ego_box_half.cast<float>();
         for (std::size_t i = 0; i < p.size(); ++i) {
             const Eigen::Vector3f& q = p.points[i];
             if (std::abs(q.x()) <= h.x() && std::abs(q.y()) <= h.y() && std::abs(q.z()) <= h.z())
                 continue;
-            kept.points.push_back(q);
-            if (p.hasIntensity()) kept.intensity.push_back(p.intensity[i]);
+            kept.pushFrom(p, i);
         }
         p = std::move(kept);
     }
@@ -125,14 +124,30 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     s.t = t;
     auto t0 = Clock::now();
     PointCloud pre;
+    const double dt = steps_ > 0 ? t - last_t_ : 0.0;
+    const PointCloud* raw = &scan;
+    PointCloud filtered;
     if (config_.remove_moving && filter_) {
-        pre = preprocess(filter_(scan, velocity_, steps_ > 0 ? t - last_t_ : 0.0, s.moving_removed), config_);
+        filtered = filter_(scan, velocity_, dt, s.moving_removed);
+        raw = &filtered;
+    }
+    // Constant-velocity deskew once a velocity exists (after the second scan). Per-point times
+    // (seconds from the stamp) move each point into the sensor frame at the stamp, so the pose
+    // refers to the stamp; done before downsampling, where a voxel could mix both ends of a sweep.
+    const bool by_time = config_.deskew_times && raw->hasTime() && steps_ >= 2 && dt > 0.0;
+    if (by_time) {
+        std::vector<float> s_frac(raw->size());
+        for (std::size_t i = 0; i < raw->size(); ++i) s_frac[i] = float(0.5 + raw->time[i] / dt);
+        pre = preprocess(deskew(*raw, velocity_, 0, s_frac), config_);
+        s.deskewed = true;
     } else {
-        pre = preprocess(scan, config_);
+        pre = preprocess(*raw, config_);
+        if (config_.deskew_azimuth != 0 && steps_ >= 2) {
+            pre = deskew(pre, velocity_, config_.deskew_azimuth);
+            s.deskewed = true;
+        }
     }
     last_t_ = t;
-    // Constant-velocity deskew once a velocity exists (after the second scan).
-    if (config_.deskew_azimuth != 0 && steps_ >= 2) pre = deskew(pre, velocity_, config_.deskew_azimuth);
     auto cloud = std::make_shared<const PointCloud>(std::move(pre));
     s.points = cloud->size();
     s.preprocess_ms = msSince(t0);

@@ -160,8 +160,7 @@ PointCloud MovingObjectFilter::operator()(const PointCloud& scan, const Eigen::I
             ++removed;
             continue;
         }
-        out.points.push_back(scan.points[i]);
-        if (scan.hasIntensity()) out.intensity.push_back(scan.intensity[i]);
+        out.pushFrom(scan, i);
     }
     return out;
 }

@@ -6,18 +6,29 @@
 
 namespace ndtslam {
 
-// Our point cloud: positions as float xyz (what sensors deliver), optional per-point intensity.
-// Plain vectors keep it cheap to build, slice and hand to TBB; PCL types stay behind io/.
+// Our point cloud: positions as float xyz (what sensors deliver), optional per-point intensity
+// and time. Plain vectors keep it cheap to build, slice and hand to TBB; PCL types stay behind io/.
 struct PointCloud {
     std::vector<Eigen::Vector3f> points;
     std::vector<float> intensity;  // empty, or one value per point
+    // Empty, or per point the time of its measurement in seconds relative to the scan's time
+    // stamp (negative before it): what motion-distortion correction needs.
+    std::vector<float> time;
 
     std::size_t size() const { return points.size(); }
     bool empty() const { return points.empty(); }
     bool hasIntensity() const { return !intensity.empty() && intensity.size() == points.size(); }
-    void reserve(std::size_t n, bool with_intensity) {
+    bool hasTime() const { return !time.empty() && time.size() == points.size(); }
+    void reserve(std::size_t n, bool with_intensity, bool with_time = false) {
         points.reserve(n);
         if (with_intensity) intensity.reserve(n);
+        if (with_time) time.reserve(n);
+    }
+    // Appends point i of `from` with the attributes this cloud carries.
+    void pushFrom(const PointCloud& from, std::size_t i) {
+        points.push_back(from.points[i]);
+        if (from.hasIntensity()) intensity.push_back(from.intensity[i]);
+        if (from.hasTime()) time.push_back(from.time[i]);
     }
 };
 
@@ -27,7 +38,8 @@ std::size_t dropNonFinite(PointCloud& cloud);
 // Keeps points with min_range <= |p| <= max_range (sensor frame); returns how many were dropped.
 std::size_t cropRange(PointCloud& cloud, double min_range, double max_range);
 
-// Centroid per voxel of edge `voxel` (metres), hash map, O(n). Output order is the order in
+// Centroid per voxel of edge `voxel` (metres), hash map, O(n); intensity and time are averaged
+// too. Output order is the order in
 // which voxels are first seen, so the result is deterministic. voxel <= 0 returns a copy.
 PointCloud voxelDownsample(const PointCloud& cloud, double voxel);
 

@@ -17,6 +17,24 @@ struct Edge {
     bool robust = false;  // loop closures: Huber loss bounds the pull of a false loop
 };
 
+// An absolute position measurement (GNSS): the world position of the point `lever` (in the
+// node's frame) is `position`, with `information` (inverse covariance, world frame).
+struct PositionPrior {
+    int node = 0;
+    Eigen::Vector3d lever = Eigen::Vector3d::Zero();
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+    bool robust = true;  // Huber: GNSS multipath in street canyons gives outliers of metres
+};
+
+// The world's up axis seen from a node is `up_in_node` within sigma_rad: holds roll and pitch
+// (not yaw) when position priors alone leave a rotation free (a straight drive).
+struct UpPrior {
+    int node = 0;
+    Eigen::Vector3d up_in_node = Eigen::Vector3d::UnitZ();
+    double sigma_rad = 0.1;
+};
+
 struct OptimizeResult {
     bool converged = false;
     int iterations = 0;
@@ -32,6 +50,12 @@ public:
     ~PoseGraph();
     int addNode(double t, const Eigen::Isometry3d& initial);
     void addEdge(const Edge& e);  // throws Error on unknown nodes or a non-PD information
+    // With position priors the gauge is theirs: no pose is held constant any more.
+    void addPositionPrior(const PositionPrior& p);  // throws Error like addEdge
+    void addUpPrior(const UpPrior& p);
+    std::size_t numPositionPriors() const { return priors_.size(); }
+    // Moves every node by T (world' = T world), e.g. onto the frame of position priors.
+    void transformAll(const Eigen::Isometry3d& T);
     std::size_t numNodes() const { return poses_.size(); }
     const std::vector<Edge>& edges() const { return edges_; }
     OptimizeResult optimize(int max_iterations = 50);
@@ -41,7 +65,7 @@ public:
     // compute it (rank-deficient graph).
     std::vector<Matrix6d> marginalCovariances() const;
 
-    double loop_loss_scale = 1.0;  // Huber scale of robust edges (in whitened units)
+    double loop_loss_scale = 1.0;  // Huber scale of robust edges and priors (in whitened units)
     // Consistency check: after a solve, the robust edge with the largest chi2 above this bound
     // is dropped and the graph solved again (chi2 with 6 dof, 99.9 %: 22.46).
     double loop_chi2_max = 22.46;
@@ -56,6 +80,8 @@ private:
     std::vector<double> times_;
     std::vector<Edge> edges_;
     std::vector<bool> active_;
+    std::vector<PositionPrior> priors_;
+    std::vector<UpPrior> up_priors_;
     double chi2(const Edge& e) const;
 };
 

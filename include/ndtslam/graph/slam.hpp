@@ -31,6 +31,16 @@ struct LoopConfig {
     std::vector<double> yaw_guesses_deg = {0.0, 15.0, -15.0};
 };
 
+// Absolute position priors (GNSS) on keyframes, added at the end: the graph is first aligned
+// to them (yaw and translation: the first scan's z axis is taken as up, as on a car), then the
+// priors (Huber) anchor it and the result is in their frame (local ENU).
+struct GnssConfig {
+    double sigma_horizontal = 2.0, sigma_vertical = 4.0;  // m, for fixes without a covariance
+    double max_gap = 0.5;        // s: a fix farther than this from the nearest scans is skipped
+    double min_spread = 5.0;     // m of horizontal extent of the fixes needed to fix the heading
+    double up_sigma_deg = 5.0;   // roll/pitch prior of the first keyframe (a straight drive)
+};
+
 struct SlamConfig {
     odometry::OdometryConfig odometry;
     EdgeModel edge_model = EdgeModel::Paper;
@@ -44,6 +54,7 @@ struct SlamConfig {
     // Scale of the 95 % radius from the marginal covariance (1 = as the graph says; fitted
     // against ground truth by `ndtslam calibrate`).
     double radius95_scale = 1.0;
+    GnssConfig gnss;
 };
 
 struct LoopRecord {
@@ -69,9 +80,16 @@ public:
     explicit Slam(const SlamConfig& config);
     ~Slam();
     odometry::OdometryStep process(double t, const PointCloud& scan);
+    // A GNSS position (local ENU, m) at time t with its covariance; used by finish().
+    void addPositionPrior(double t, const Eigen::Vector3d& position, const Eigen::Matrix3d& covariance);
     // Optimises the graph; fills optimised poses for every processed scan and a 95 % position
     // radius per scan from the marginal covariances (0 where unavailable).
     void finish();
+    // With priors: world (ENU) from the odometry frame of the first scan, and how many priors
+    // the graph used (0 and identity without, or when they could not fix the heading).
+    const Eigen::Isometry3d& T_world_odom() const { return T_world_odom_; }
+    std::size_t priorsUsed() const { return priors_used_; }
+    const std::string& priorNote() const { return prior_note_; }
     const std::vector<Eigen::Isometry3d>& optimized() const { return optimized_; }
     const std::vector<double>& radius95() const { return radius95_; }
     const std::vector<LoopRecord>& loops() const { return loops_; }
@@ -95,6 +113,17 @@ private:
     std::vector<double> radius95_;
     std::vector<LoopRecord> loops_;
     bool has_loop_edges_ = false;
+    std::vector<double> scan_t_;
+    struct Fix {
+        double t;
+        Eigen::Vector3d p;
+        Eigen::Matrix3d cov;
+    };
+    std::vector<Fix> fixes_;
+    Eigen::Isometry3d T_world_odom_ = Eigen::Isometry3d::Identity();
+    std::size_t priors_used_ = 0;
+    std::string prior_note_;
+    void applyPriors();
 };
 
 }  // namespace ndtslam::graph

@@ -34,6 +34,9 @@ struct OdometryConfig {
     // per-point times: each point's time within the sweep from its azimuth (a spinning sensor,
     // one revolution a scan). +1 / -1: time grows with / against the azimuth; 0 = off.
     int deskew_azimuth = 0;
+    // Motion-distortion correction from per-point times when a scan carries them (ROS bags
+    // with a time field); takes precedence over the azimuth model for such scans.
+    bool deskew_times = true;
     // Moving-object removal (the paper's future work) before preprocessing: runs the filter
     // installed with Odometry::setPointFilter (`ndtslam run` installs module urban's vehicle
     // detector: points of vehicles that moved since the previous scan are dropped). Nothing
@@ -69,6 +72,7 @@ struct OdometryStep {
     uncertainty::PaperUncertainty uncertainty;
     bool keyframe = false;
     bool reinitialized = false;  // the wide schedule was tried (poor first match)
+    bool deskewed = false;       // motion distortion corrected (per-point times or azimuth)
     std::size_t points = 0;  // after preprocessing
     std::size_t moving_removed = 0;  // points dropped by the moving-object filter
     double preprocess_ms = 0.0, register_ms = 0.0, map_ms = 0.0;
@@ -76,7 +80,8 @@ struct OdometryStep {
 
 // Undistorts a scan taken while moving by `motion` (pose of the sweep end in the sweep start
 // frame): point i, taken at fraction s_i of the sweep, is moved by exp((s_i - 0.5) log(motion)),
-// i.e. into the frame of the sweep middle. s_i from the azimuth when `times` is empty.
+// i.e. into the frame of the sweep middle. s_i from the azimuth when `times` is empty, else
+// s_i = times[i] (a fraction of the motion's interval; 0.5 = the frame the cloud ends in).
 PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int azimuth_sign,
                   const std::vector<float>& times = {});
 

@@ -1,0 +1,406 @@
+// ROS1 bags through librosbag_storage (Debian's ROS packages): the only file that includes
+// ROS headers. Every ROS exception becomes an Error naming the bag.
+#include "ndtslam/io/rosbag_io.hpp"
+
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <set>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/io/pointcloud2.hpp"
+
+// The header stamp of any stamped message without deserializing the rest: std_msgs/Header
+// is serialized first (seq, stamp.sec, stamp.nsec). MD5 "*" makes rosbag accept any type.
+namespace ndtslam::io::detail {
+struct StampOnly {
+    std::uint32_t seq = 0, sec = 0, nsec = 0;
+};
+}  // namespace ndtslam::io::detail
+
+namespace ros::message_traits {
+template <>
+struct MD5Sum<ndtslam::io::detail::StampOnly> {
+    static const char* value() { return "*"; }
+    static const char* value(const ndtslam::io::detail::StampOnly&) { return "*"; }
+};
+template <>
+struct DataType<ndtslam::io::detail::StampOnly> {
+    static const char* value() { return "*"; }
+    static const char* value(const ndtslam::io::detail::StampOnly&) { return "*"; }
+};
+template <>
+struct Definition<ndtslam::io::detail::StampOnly> {
+    static const char* value() { return ""; }
+    static const char* value(const ndtslam::io::detail::StampOnly&) { return ""; }
+};
+}  // namespace ros::message_traits
+
+namespace ros::serialization {
+template <>
+struct Serializer<ndtslam::io::detail::StampOnly> {
+    template <typename Stream>
+    static void read(Stream& s, ndtslam::io::detail::StampOnly& m) {
+        s.next(m.seq);
+        s.next(m.sec);
+        s.next(m.nsec);
+    }
+};
+}  // namespace ros::serialization
+
+namespace ndtslam::io {
+
+namespace {
+
+constexpr const char* kCloudType = "sensor_msgs/PointCloud2";
+
+// Runs f, turning ROS and boost exceptions into one Error naming the bag.
+template <typename F>
+auto guarded(const std::string& path, F&& f) -> decltype(f()) {
+    try {
+        return f();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::bad_alloc&) {
+        throw Error(path, "not a readable ROS bag (a record declares an impossible size)");
+    } catch (const std::exception& e) {
+        std::string w = e.what();
+        if (w.empty()) w = "unreadable";
+        throw Error(path, "not a readable ROS bag: " + w);
+    }
+}
+
+void openBag(rosbag::Bag& bag, const std::string& path) {
+    if (!looksLikeBag(path)) {
+        FILE* f = std::fopen(path.c_str(), "rb");
+        if (!f) throw Error(path, "cannot open");
+        std::fclose(f);
+        throw Error(path, "not a ROS1 bag (no '#ROSBAG V2.0' header)");
+    }
+    bag.open(path, rosbag::bagmode::Read);
+}
+
+std::string listTopics(rosbag::Bag& bag) {
+    rosbag::View all(bag);
+    std::set<std::string> names;
+    for (const rosbag::ConnectionInfo* c : all.getConnections()) names.insert(c->topic + " (" + c->datatype + ")");
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s.empty() ? "none" : s;
+}
+
+std::string typeOf(rosbag::Bag& bag, const std::string& path, const std::string& topic) {
+    rosbag::View v(bag, rosbag::TopicQuery(topic));
+    const auto conns = v.getConnections();
+    if (conns.empty()) throw Error(path, "has no topic '" + topic + "'; topics: " + listTopics(bag));
+    return conns.front()->datatype;
+}
+
+void expectType(rosbag::Bag& bag, const std::string& path, const std::string& topic, const std::string& type) {
+    const std::string t = typeOf(bag, path, topic);
+    if (t != type) throw Error(path, "topic '" + topic + "' has type " + t + ", expected " + type);
+}
+
+double stampOr(const ros::Time& stamp, const ros::Time& received) {
+    return stamp.isZero() ? received.toSec() : stamp.toSec();
+}
+
+class BagSequence : public ScanSequence {
+public:
+    BagSequence(const std::string& path, const BagScanOptions& o) : path_(path) {
+        openBag(bag_, path);
+        topic_ = o.topic;
+        if (topic_.empty()) {
+            rosbag::View all(bag_);
+            std::set<std::string> clouds;
+            for (const rosbag::ConnectionInfo* c : all.getConnections())
+                if (c->datatype == kCloudType) clouds.insert(c->topic);
+            if (clouds.empty()) throw Error(path, "has no sensor_msgs/PointCloud2 topic; topics: " + listTopics(bag_));
+            if (clouds.size() > 1) {
+                std::string s;
+                for (const auto& c : clouds) s += (s.empty() ? "" : ", ") + c;
+                throw Error(path, "has several PointCloud2 topics, choose one with --topic: " + s);
+            }
+            topic_ = *clouds.begin();
+        }
+        expectType(bag_, path, topic_, kCloudType);
+        view_ = std::make_unique<rosbag::View>(bag_, rosbag::TopicQuery(topic_));
+        // MessageInstance is not assignable: sort indices into the bag's order.
+        std::vector<rosbag::MessageInstance> in_bag;
+        std::vector<std::pair<double, std::size_t>> all;
+        for (const rosbag::MessageInstance& m : *view_) {
+            const auto s = m.instantiate<detail::StampOnly>();
+            if (!s) throw Error(path, "message on '" + topic_ + "' has no header");
+            all.push_back({stampOr(ros::Time(s->sec, s->nsec), m.getTime()), in_bag.size()});
+            in_bag.push_back(m);
+        }
+        if (all.empty()) throw Error(path, "topic '" + topic_ + "' holds no messages");
+        // Receive order may differ from stamp order (several drivers, bag merges).
+        std::stable_sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        for (std::size_t k = 1; k < all.size(); ++k)
+            if (!(all[k].first > all[k - 1].first))
+                throw Error(path, "two scans on '" + topic_ + "' have the same stamp " + std::to_string(all[k].first));
+        for (const auto& [t, k] : all) {
+            times_.push_back(t);
+            messages_.push_back(in_bag[k]);
+        }
+    }
+    std::size_t size() const override { return messages_.size(); }
+    double time(std::size_t i) const override { return times_[i]; }
+    std::string name(std::size_t i) const override {
+        return path_ + ":" + topic_ + "#" + std::to_string(i);
+    }
+    PointCloud load(std::size_t i) const override {
+        return guarded(name(i), [&] {
+            const auto msg = messages_[i].instantiate<sensor_msgs::PointCloud2>();
+            if (!msg) throw Error(name(i), "is not a sensor_msgs/PointCloud2");
+            PointCloud2View v;
+            v.height = msg->height;
+            v.width = msg->width;
+            v.point_step = msg->point_step;
+            v.row_step = msg->row_step;
+            v.is_bigendian = msg->is_bigendian != 0;
+            for (const auto& f : msg->fields) v.fields.push_back({f.name, f.offset, f.datatype, f.count});
+            v.data = msg->data.data();
+            v.data_size = msg->data.size();
+            PointCloud2Info info;
+            PointCloud c = decodePointCloud2(v, times_[i], name(i), &info);
+            if (!info.time_note.empty() && !time_warned_) {
+                time_warned_ = true;
+                std::fprintf(stderr, "ndtslam: warning: %s: %s\n", path_.c_str(), info.time_note.c_str());
+            }
+            return c;
+        });
+    }
+
+private:
+    std::string path_, topic_;
+    mutable rosbag::Bag bag_;
+    std::unique_ptr<rosbag::View> view_;
+    std::vector<rosbag::MessageInstance> messages_;
+    std::vector<double> times_;
+    mutable bool time_warned_ = false;
+};
+
+}  // namespace
+
+bool rosbagSupported() { return true; }
+
+std::vector<BagTopic> bagTopics(const std::string& path) {
+    return guarded(path, [&] {
+        rosbag::Bag bag;
+        openBag(bag, path);
+        rosbag::View all(bag);
+        std::map<std::string, BagTopic> topics;
+        for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+            BagTopic& t = topics[c->topic];
+            t.name = c->topic;
+            t.type = c->datatype;
+        }
+        for (auto& [name, t] : topics) {
+            rosbag::View v(bag, rosbag::TopicQuery(name));
+            t.messages = v.size();
+            if (t.messages > 0) {
+                t.t0 = v.getBeginTime().toSec();
+                t.t1 = v.getEndTime().toSec();
+            }
+        }
+        std::vector<BagTopic> out;
+        for (auto& [name, t] : topics) out.push_back(t);
+        return out;
+    });
+}
+
+std::string bagTopicType(const std::string& path, const std::string& topic) {
+    return guarded(path, [&] {
+        rosbag::Bag bag;
+        openBag(bag, path);
+        return typeOf(bag, path, topic);
+    });
+}
+
+std::unique_ptr<ScanSequence> openBagSequence(const std::string& path, const BagScanOptions& options) {
+    return guarded(path, [&] { return std::unique_ptr<ScanSequence>(new BagSequence(path, options)); });
+}
+
+std::vector<GnssFix> readBagNavSatFix(const std::string& path, const std::string& topic) {
+    return guarded(path, [&] {
+        rosbag::Bag bag;
+        openBag(bag, path);
+        expectType(bag, path, topic, "sensor_msgs/NavSatFix");
+        rosbag::View v(bag, rosbag::TopicQuery(topic));
+        std::vector<GnssFix> fixes;
+        for (const rosbag::MessageInstance& m : v) {
+            const auto f = m.instantiate<sensor_msgs::NavSatFix>();
+            if (!f) throw Error(path, "message on '" + topic + "' is not a sensor_msgs/NavSatFix");
+            if (f->status.status < sensor_msgs::NavSatStatus::STATUS_FIX) continue;
+            if (!std::isfinite(f->latitude) || !std::isfinite(f->longitude) || !std::isfinite(f->altitude)) continue;
+            GnssFix g;
+            g.t = stampOr(f->header.stamp, m.getTime());
+            g.lat = f->latitude;
+            g.lon = f->longitude;
+            g.h = f->altitude;
+            if (f->position_covariance_type != sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN) {
+                const auto& c = f->position_covariance;
+                if (c[0] > 0 && c[4] > 0 && c[8] > 0) {
+                    g.sd_e = std::sqrt(c[0]);
+                    g.sd_n = std::sqrt(c[4]);
+                    g.sd_u = std::sqrt(c[8]);
+                }
+            }
+            fixes.push_back(g);
+        }
+        std::stable_sort(fixes.begin(), fixes.end(), [](const GnssFix& a, const GnssFix& b) { return a.t < b.t; });
+        if (fixes.empty()) throw Error(path, "topic '" + topic + "' holds no valid fixes");
+        return fixes;
+    });
+}
+
+Trajectory readBagOdometry(const std::string& path, const std::string& topic) {
+    return guarded(path, [&] {
+        rosbag::Bag bag;
+        openBag(bag, path);
+        expectType(bag, path, topic, "nav_msgs/Odometry");
+        rosbag::View v(bag, rosbag::TopicQuery(topic));
+        Trajectory tr;
+        for (const rosbag::MessageInstance& m : v) {
+            const auto o = m.instantiate<nav_msgs::Odometry>();
+            if (!o) throw Error(path, "message on '" + topic + "' is not a nav_msgs/Odometry");
+            const auto& p = o->pose.pose.position;
+            const auto& q = o->pose.pose.orientation;
+            Eigen::Quaterniond qq(q.w, q.x, q.y, q.z);
+            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !(qq.norm() > 0.5))
+                throw Error(path, "topic '" + topic + "' has a pose with NaN or a zero quaternion");
+            StampedPose s;
+            s.t = stampOr(o->header.stamp, m.getTime());
+            s.T.linear() = qq.normalized().toRotationMatrix();
+            s.T.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+            tr.push_back(s);
+        }
+        std::stable_sort(tr.begin(), tr.end(), [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
+        if (tr.empty()) throw Error(path, "topic '" + topic + "' holds no messages");
+        checkMonotonic(path + ":" + topic, tr);
+        return tr;
+    });
+}
+
+struct BagWriter::Impl {
+    rosbag::Bag bag;
+    std::string staged;
+    bool open = false;
+    std::uint32_t seq = 0;
+};
+
+BagWriter::BagWriter(const std::string& path) : impl_(std::make_unique<Impl>()), path_(path) {
+    impl_->staged = path + ".partial";
+    guarded(path, [&] {
+        impl_->bag.open(impl_->staged, rosbag::bagmode::Write);
+        impl_->bag.setCompression(rosbag::compression::LZ4);
+        impl_->open = true;
+        return 0;
+    });
+}
+
+BagWriter::~BagWriter() {
+    if (!impl_->open) return;
+    try {
+        impl_->bag.close();
+    } catch (...) {
+    }
+    std::remove(impl_->staged.c_str());
+}
+
+void BagWriter::writeCloud(const std::string& topic, double stamp, const PointCloud& c, const std::string& frame_id) {
+    sensor_msgs::PointCloud2 m;
+    m.header.stamp = ros::Time(stamp);
+    m.header.seq = impl_->seq++;
+    m.header.frame_id = frame_id;
+    m.height = 1;
+    m.width = std::uint32_t(c.size());
+    const bool with_t = c.hasTime();
+    const char* names[] = {"x", "y", "z", "intensity", "time"};
+    const int nf = with_t ? 5 : 4;
+    for (int f = 0; f < nf; ++f) {
+        sensor_msgs::PointField pf;
+        pf.name = names[f];
+        pf.offset = std::uint32_t(4 * f);
+        pf.datatype = sensor_msgs::PointField::FLOAT32;
+        pf.count = 1;
+        m.fields.push_back(pf);
+    }
+    m.is_bigendian = false;
+    m.point_step = std::uint32_t(4 * nf);
+    m.row_step = m.point_step * m.width;
+    m.is_dense = true;
+    m.data.resize(std::size_t(m.row_step));
+    for (std::size_t k = 0; k < c.size(); ++k) {
+        const float v[5] = {c.points[k].x(), c.points[k].y(), c.points[k].z(),
+                            c.hasIntensity() ? c.intensity[k] : 0.0f, with_t ? c.time[k] : 0.0f};
+        std::memcpy(m.data.data() + k * m.point_step, v, m.point_step);
+    }
+    guarded(path_, [&] {
+        impl_->bag.write(topic, m.header.stamp, m);
+        return 0;
+    });
+}
+
+void BagWriter::writeFix(const std::string& topic, const GnssFix& g) {
+    sensor_msgs::NavSatFix m;
+    m.header.stamp = ros::Time(g.t);
+    m.header.frame_id = "gnss";
+    m.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
+    m.status.service = sensor_msgs::NavSatStatus::SERVICE_GPS;
+    m.latitude = g.lat;
+    m.longitude = g.lon;
+    m.altitude = g.h;
+    if (g.sd_e && g.sd_n && g.sd_u) {
+        m.position_covariance = {*g.sd_e * *g.sd_e, 0, 0, 0, *g.sd_n * *g.sd_n, 0, 0, 0, *g.sd_u * *g.sd_u};
+        m.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN;
+    }
+    guarded(path_, [&] {
+        impl_->bag.write(topic, m.header.stamp, m);
+        return 0;
+    });
+}
+
+void BagWriter::writeOdometry(const std::string& topic, double stamp, const Eigen::Isometry3d& pose,
+                              const std::string& frame_id, const std::string& child_frame_id) {
+    nav_msgs::Odometry m;
+    m.header.stamp = ros::Time(stamp);
+    m.header.frame_id = frame_id;
+    m.child_frame_id = child_frame_id;
+    const Eigen::Quaterniond q(pose.linear());
+    m.pose.pose.position.x = pose.translation().x();
+    m.pose.pose.position.y = pose.translation().y();
+    m.pose.pose.position.z = pose.translation().z();
+    m.pose.pose.orientation.x = q.x();
+    m.pose.pose.orientation.y = q.y();
+    m.pose.pose.orientation.z = q.z();
+    m.pose.pose.orientation.w = q.w();
+    guarded(path_, [&] {
+        impl_->bag.write(topic, m.header.stamp, m);
+        return 0;
+    });
+}
+
+void BagWriter::close() {
+    guarded(path_, [&] {
+        impl_->bag.close();
+        impl_->open = false;
+        if (std::rename(impl_->staged.c_str(), path_.c_str()) != 0) {
+            std::remove(impl_->staged.c_str());
+            throw Error(path_, "cannot move into place");
+        }
+        return 0;
+    });
+}
+
+}  // namespace ndtslam::io
