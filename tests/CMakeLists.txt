@@ -33,6 +33,14 @@ ndtslam_test(test_cli ndtslam_io)
 add_dependencies(test_cli ndtslam_cli)
 ndtslam_test(test_hostile)
 add_dependencies(test_hostile ndtslam_cli)
+ndtslam_test(test_batch)
+target_link_libraries(test_batch PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_batch ndtslam_cli)
+# Batch through a real single-node Slurm started by the test (skipped, with the reason, where
+# the Slurm packages are missing or the daemons cannot start).
+add_test(NAME Slurm.BatchThroughSlurmEqualsLocal
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/slurm/batch_test.sh $<TARGET_FILE:ndtslam_cli> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(Slurm.BatchThroughSlurmEqualsLocal PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 ndtslam_test(test_demo)
 target_link_libraries(test_demo PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_demo ndtslam_cli)

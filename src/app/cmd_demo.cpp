@@ -2,8 +2,6 @@
 // It drives this same executable's commands (simulate, run, eval, skyplot) as child processes,
 // so every number in the report is what a user gets from those commands; each step is cached
 // by its exact command line.
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -19,6 +17,7 @@
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/sim/scenario.hpp"
 #include "report.hpp"
+#include "steps.hpp"
 
 #ifndef NDTSLAM_DATA_DIR
 #define NDTSLAM_DATA_DIR ""
@@ -34,75 +33,6 @@ struct DemoOptions {
     std::string out = "demo-out", data = NDTSLAM_DATA_DIR;
     bool quick = false, quiet = false;
     int jobs = 2;
-};
-
-std::string quote(const std::string& s) {
-    std::string o = "'";
-    for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return o + "'";
-}
-
-std::string selfPath() {
-    char buf[4096];
-    const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-    if (n <= 0) throw Error("/proc/self/exe", "cannot find the ndtslam executable");
-    return std::string(buf, std::size_t(n));
-}
-
-std::string readText(const std::string& p) {
-    std::ifstream f(p);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
-struct Step {
-    std::string label, args, out, done_file;  // done_file: proof that `out` is complete
-};
-
-class Runner {
-public:
-    Runner(std::string exe, bool quiet, std::size_t total) : exe_(std::move(exe)), quiet_(quiet), total_(total) {
-        // A rebuilt executable must not reuse results of the old one: the stamp holds its
-        // modification time and size beside the command line.
-        std::error_code ec;
-        const auto t = fs::last_write_time(exe_, ec).time_since_epoch().count();
-        build_ = std::to_string(t) + " " + std::to_string(fs::file_size(exe_, ec));
-    }
-
-    // Runs one step unless its output exists from the same command line; throws on failure.
-    void run(const Step& s) {
-        const std::string cmd = quote(exe_) + " " + s.args;
-        const std::string stamp = s.out + ".cmd", stamp_text = cmd + "\n# executable " + build_ + "\n";
-        const auto t0 = std::chrono::steady_clock::now();
-        bool cached = fs::exists(s.out + "/" + s.done_file) && readText(stamp) == stamp_text;
-        if (!cached) {
-            const std::string log = s.out + ".log";
-            const int rc = std::system((cmd + " > " + quote(log) + " 2>&1").c_str());
-            if (rc != 0) {
-                std::string last, line;
-                std::ifstream f(log);
-                while (std::getline(f, line))
-                    if (!line.empty()) last = line;
-                throw Error(s.label, "failed: " + last + " (log: " + log + ")");
-            }
-            std::ofstream(stamp) << stamp_text;
-        }
-        const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const std::size_t k = ++done_;
-        if (!quiet_) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            std::cerr << "  [" << k << "/" << total_ << "] " << s.label << (cached ? "  (cached)" : "") << "  "
-                      << std::fixed << std::setprecision(1) << sec << " s\n";
-        }
-    }
-
-private:
-    std::string exe_, build_;
-    bool quiet_;
-    std::size_t total_;
-    std::atomic<std::size_t> done_{0};
-    std::mutex mutex_;
 };
 
 // The steps of one sequence: SLAM in both modes, evaluation (and for simulations first the

@@ -188,7 +188,8 @@ int runEval(const EvalOptions& o) {
     else throw Error("--at", "expected gt or estimate, got '" + o.at + "'");
     if (!(o.max_dt > 0.0)) throw Error("--max-dt", "must be positive seconds");
     if (!o.origin.empty()) {
-        if (o.gt_format != "gnss-csv") throw Error("--origin", "applies to --gt-format gnss-csv only");
+        if (o.gt_format != "gnss-csv" && !io::looksLikeBag(o.gt))
+            throw Error("--origin", "applies to --gt-format gnss-csv and NavSatFix bags only");
         parseNumberList("--origin", o.origin, 3);  // fail before reading anything
     }
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

@@ -34,6 +34,7 @@ struct RunOptions {
     std::string mode = "default";
     long start = 0, count = -1;
     std::string topic, gnss_topic, origin;
+    std::vector<std::string> meta;
     double start_time = 0.0, duration = -1.0;
     int threads = 1;
     bool quiet = false;
@@ -82,6 +83,9 @@ int runRun(const RunOptions& o) {
         return 0;
     }
     if (o.input.empty()) throw Error("INPUT", "a sequence folder is required");
+    for (const auto& m : o.meta)
+        if (m.find('=') == std::string::npos || m.front() == '=')
+            throw Error("--meta", "expected KEY=VALUE, got '" + m + "'");
     if (o.out.empty()) throw Error("--out", "is required");
     if (o.start < 0) throw Error("--start", "must be >= 0");
     if (!(o.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
@@ -236,6 +240,7 @@ int runRun(const RunOptions& o) {
     const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     nlohmann::ordered_json j;
     j["input"] = o.input;
+    for (const auto& m : o.meta) j["meta"][m.substr(0, m.find('='))] = m.substr(m.find('=') + 1);
     j["config"] = nlohmann::ordered_json::parse(configToJson(scfg));
     j["scans"] = scans;
     j["keyframes"] = keyframes;
@@ -320,6 +325,7 @@ Action addRunCommand(CLI::App& app) {
     sub->add_flag("--traffic", o->traffic,
                   "count vehicles around the ego per scan (moving / parked) into traffic.csv");
     sub->add_option("--traffic-radius", o->traffic_radius, "m around the ego for --traffic (default 20)");
+    sub->add_option("--meta", o->meta, "KEY=VALUE stored under run.json's \"meta\" (repeatable; batch keeps its input hash there)");
     sub->add_flag("--quiet", o->quiet, "no progress or summary on stderr");
     return [o] { return runRun(*o); };
 }

@@ -15,6 +15,7 @@ Action addInfoCommand(CLI::App& app);
 Action addSimulateCommand(CLI::App& app);
 Action addDemoCommand(CLI::App& app);
 Action addCalibrateCommand(CLI::App& app);
+Action addBatchCommand(CLI::App& app);
 
 // Parses "a,b,c" into numbers; throws ndtslam::Error naming `option` on a bad value.
 std::vector<double> parseNumberList(const std::string& option, const std::string& text);

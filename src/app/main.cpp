@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     ndtslam::app::Action simulate = ndtslam::app::addSimulateCommand(app);
     ndtslam::app::Action demo = ndtslam::app::addDemoCommand(app);
     ndtslam::app::Action calibrate = ndtslam::app::addCalibrateCommand(app);
+    ndtslam::app::Action batch = ndtslam::app::addBatchCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
         if (app.got_subcommand("simulate")) return simulate();
         if (app.got_subcommand("demo")) return demo();
         if (app.got_subcommand("calibrate")) return calibrate();
+        if (app.got_subcommand("batch")) return batch();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam: " << e.what() << "\n";
         return 2;

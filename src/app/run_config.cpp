@@ -138,6 +138,10 @@ void applyYamlConfig(const std::string& path, graph::SlamConfig& config) {
     } catch (const YAML::Exception& ex) {
         throw Error(path, std::string("not valid YAML: ") + ex.what());
     }
+    applyYamlNode(root, path, config);
+}
+
+void applyYamlNode(const YAML::Node& root, const std::string& path, graph::SlamConfig& config) {
     if (root.IsNull()) return;  // empty file: defaults
     if (!root.IsMap()) throw Error(path, "expected a map of key: value");
     auto table = fields(config);

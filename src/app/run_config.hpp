@@ -12,6 +12,15 @@ std::string configToYaml(const graph::SlamConfig& config);
 // Overrides fields from a YAML file; unknown keys and bad values are errors naming the file
 // and the key.
 void applyYamlConfig(const std::string& path, graph::SlamConfig& config);
+}  // namespace ndtslam::app
+
+namespace YAML {
+class Node;
+}
+
+namespace ndtslam::app {
+// The same from a parsed map; errors name `where`.
+void applyYamlNode(const YAML::Node& map, const std::string& where, graph::SlamConfig& config);
 
 // The same configuration as a JSON object text (for run.json).
 std::string configToJson(const graph::SlamConfig& config);

@@ -1,0 +1,84 @@
+#include "steps.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "ndtslam/core/error.hpp"
+
+namespace ndtslam::app {
+
+namespace fs = std::filesystem;
+
+std::string quote(const std::string& s) {
+    std::string o = "'";
+    for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return o + "'";
+}
+
+std::string selfPath() {
+    char buf[4096];
+    const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+    if (n <= 0) throw Error("/proc/self/exe", "cannot find the ndtslam executable");
+    return std::string(buf, std::size_t(n));
+}
+
+std::string readText(const std::string& p) {
+    std::ifstream f(p);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+Runner::Runner(std::string exe, bool quiet, std::size_t total) : exe_(std::move(exe)), quiet_(quiet), total_(total) {
+    std::error_code ec;
+    const auto t = fs::last_write_time(exe_, ec).time_since_epoch().count();
+    build_ = std::to_string(t) + " " + std::to_string(fs::file_size(exe_, ec));
+}
+
+StepResult Runner::tryRun(const Step& s) {
+    StepResult r;
+    const std::string cmd = quote(exe_) + " " + s.args;
+    const std::string stamp = s.out + ".cmd";
+    const std::string stamp_text = cmd + "\n# executable " + build_ + "\n" + (s.key.empty() ? "" : "# key " + s.key + "\n");
+    const auto t0 = std::chrono::steady_clock::now();
+    r.log = s.out + ".log";
+    r.cached = fs::exists(s.out + "/" + s.done_file) && readText(stamp) == stamp_text;
+    r.ok = true;
+    if (!r.cached) {
+        std::error_code ec;
+        fs::remove(stamp, ec);  // an interrupted or failed step must not look complete
+        const int status = std::system((cmd + " > " + quote(r.log) + " 2>&1").c_str());
+        r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+        if (r.exit_code != 0) {
+            r.ok = false;
+            std::string line;
+            std::ifstream f(r.log);
+            while (std::getline(f, line))
+                if (!line.empty()) r.last_line = line;
+        } else {
+            std::ofstream(stamp) << stamp_text;
+        }
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::size_t k = ++done_;
+    if (!quiet_) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        std::cerr << "  [" << k << "/" << total_ << "] " << s.label << (r.cached ? "  (cached)" : "")
+                  << (r.ok ? "" : "  FAILED") << "  " << std::fixed << std::setprecision(1) << r.seconds << " s\n";
+    }
+    return r;
+}
+
+void Runner::run(const Step& s) {
+    const StepResult r = tryRun(s);
+    if (!r.ok) throw Error(s.label, "failed: " + r.last_line + " (log: " + r.log + ")");
+}
+
+}  // namespace ndtslam::app
