@@ -28,7 +28,7 @@ add_library(ndtslam_eval STATIC eval/metrics.cpp)
 target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
 ndtslam_target_options(ndtslam_eval)
 
-add_library(ndtslam_uncertainty STATIC uncertainty/paper_model.cpp)
+add_library(ndtslam_uncertainty STATIC uncertainty/paper_model.cpp uncertainty/degeneracy.cpp)
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 

@@ -1,6 +1,7 @@
 // Pose graph (eq 11-12) on a simulated loop with known noisy odometry.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <random>
 
 #include "ndtslam/core/error.hpp"
@@ -179,4 +180,118 @@ TEST(LoopClosure, VerifiesARevisitAndRejectsAnotherPlace) {
     const PointCloud other = io::readPointCloud(test::dataPath("kitti07_keyframes/000002/points.bin"));
     const LoopCheck bad = verifyLoop(p.source, other, Eigen::Isometry3d::Identity(), cfg, ndt);
     EXPECT_FALSE(bad.ok) << bad.registration.mean_residual_m << " " << bad.registration.matched_fraction;
+}
+
+// Degenerate scenes (issue 8), hand-built: 32,000 rays a scan in random directions within
+// -15..+15 deg of elevation (1 cm range noise) cast against planes.
+namespace {
+struct Plane {
+    Eigen::Vector3d n;
+    double d;  // n . p = d
+};
+PointCloud castPlanes(const std::vector<Plane>& planes, const Eigen::Isometry3d& T, std::mt19937& rng) {
+    // Random directions (a non-repetitive pattern): the rings of a spinning sensor fall on the
+    // same places of a plane in every scan and make NDT stick at zero motion in a scene of
+    // nothing but planes (measured), which is not what this test is about.
+    std::normal_distribution<double> noise(0.0, 0.01);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    PointCloud c;
+    for (int l = 0; l < 32; ++l) {
+        for (int a = 0; a < 1000; ++a) {
+            const double el = deg2rad(-15.0 + 30.0 * u(rng)), az = 2.0 * kPi * u(rng);
+            const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+            const Eigen::Vector3d o = T.translation(), dw = T.linear() * dir;
+            double best = 80.0;
+            for (const Plane& p : planes) {
+                const double den = p.n.dot(dw);
+                if (std::abs(den) < 1e-9) continue;
+                const double r = (p.d - p.n.dot(o)) / den;
+                if (r > 0.5 && r < best) best = r;
+            }
+            if (best < 80.0) c.points.push_back(((best + noise(rng)) * dir).cast<float>());
+        }
+    }
+    return c;
+}
+struct DegenerateRun {
+    std::size_t flagged = 0, steps = 0;
+    Eigen::Matrix3d last_cov = Eigen::Matrix3d::Zero();
+    double last_radius = 0.0, end_x = 0.0;
+};
+// Drives 1 m a scan along x: the first `lead` scans also see a cross wall 40 m ahead (x is
+// observable there, the odometry learns the speed), then only `planes`.
+DegenerateRun driveThrough(const std::vector<Plane>& planes, double ratio, int scans = 25, int lead = 6) {
+    SlamConfig cfg;
+    cfg.odometry = odometry::OdometryConfig::forMode(odometry::Mode::Default);
+    cfg.odometry.degenerate.t = ratio;
+    cfg.odometry.degenerate.r = ratio / 10.0;
+    cfg.loop.enabled = false;
+    Slam slam(cfg);
+    std::mt19937 rng(3);
+    DegenerateRun out;
+    for (int k = 0; k < scans; ++k) {
+        std::vector<Plane> scene = planes;
+        if (k < lead) scene.push_back({Eigen::Vector3d::UnitX(), 40.0});
+        const auto s = slam.process(0.1 * k, castPlanes(scene, poseFromXYZRPY(1.0 * k, 0, 0, 0, 0, 0), rng));
+        if (k >= lead) out.flagged += s.degenerate ? 1 : 0;
+        ++out.steps;
+    }
+    slam.finish();
+    const auto cov = slam.graph().marginalCovariances();
+    if (!cov.empty()) out.last_cov = cov.back().topLeftCorner<3, 3>();
+    out.last_radius = slam.radius95().back();
+    out.end_x = slam.optimized().back().translation().x();
+    return out;
+}
+}  // namespace
+
+TEST(Degenerate, TunnelIsFlaggedAndItsCovarianceGrowsAlongTheTunnel) {
+    // Walls 5 m either side, floor 1.9 m below, ceiling 4 m above, featureless along x.
+    const std::vector<Plane> tunnel = {{Eigen::Vector3d::UnitY(), 5.0}, {Eigen::Vector3d::UnitY(), -5.0},
+                                       {Eigen::Vector3d::UnitZ(), -1.9}, {Eigen::Vector3d::UnitZ(), 4.0}};
+    const DegenerateRun on = driveThrough(tunnel, 0.02), off = driveThrough(tunnel, 0.0);
+    EXPECT_EQ(on.steps, 25u);    // odometry went on through every scan
+    EXPECT_EQ(on.flagged, 19u);  // every scan in the tunnel
+    EXPECT_EQ(off.flagged, 0u);
+    // Inside, the scans cannot tell x: NDT alone sticks (its cells fake a constraint along the
+    // walls), constant velocity along the weak direction carries on.
+    EXPECT_NEAR(on.end_x, 24.0, 2.0);
+    EXPECT_LT(off.end_x, 12.0);
+    // The covariance's main axis is the tunnel's (x), far larger than across it.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(on.last_cov);
+    EXPECT_GT(std::abs(es.eigenvectors().col(2).x()), 0.95);
+    EXPECT_GT(on.last_cov(0, 0), 10.0 * on.last_cov(1, 1));
+    EXPECT_GT(on.last_radius, 1.0);  // metres after 19 m without a constraint along x
+}
+
+TEST(Degenerate, OpenFieldAndSparseScansAreFlaggedAndSurvived) {
+    const std::vector<Plane> field = {{Eigen::Vector3d::UnitZ(), -1.9}};
+    const DegenerateRun f = driveThrough(field, 0.02, 16);
+    EXPECT_EQ(f.steps, 16u);
+    EXPECT_EQ(f.flagged, 10u);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(f.last_cov);
+    EXPECT_LT(std::abs(es.eigenvectors().col(2).z()), 0.2);  // weak in the ground plane, not in height
+    // Sparse scans in a normal drive: 50 points (flagged, matched) and 5 points (flagged, not
+    // matched: the constant-velocity prediction), then back to full scans.
+    SlamConfig cfg;
+    cfg.loop.enabled = false;
+    Slam slam(cfg);
+    std::mt19937 rng(4);
+    const std::vector<Plane> street = {{Eigen::Vector3d::UnitY(), 5.0}, {Eigen::Vector3d::UnitY(), -5.0},
+                                       {Eigen::Vector3d::UnitZ(), -1.9}, {Eigen::Vector3d::UnitX(), 40.0},
+                                       {Eigen::Vector3d(1, 1, 0).normalized(), 30.0}};
+    std::vector<odometry::OdometryStep> steps;
+    for (int k = 0; k < 12; ++k) {
+        PointCloud c = castPlanes(street, poseFromXYZRPY(0.5 * k, 0, 0, 0, 0, 0), rng);
+        if (k == 6) c.points.resize(50);
+        if (k == 7) c.points.resize(5);
+        steps.push_back(slam.process(0.1 * k, c));
+    }
+    slam.finish();
+    EXPECT_TRUE(steps[6].degenerate);
+    EXPECT_TRUE(steps[7].degenerate);
+    EXPECT_TRUE(steps[7].skipped);
+    EXPECT_FALSE(steps[8].skipped);
+    EXPECT_NEAR(steps[7].T_world_sensor.translation().x(), 3.5, 0.1);  // predicted
+    EXPECT_NEAR(slam.optimized().back().translation().x(), 5.5, 0.1);  // and back on track
 }

@@ -165,7 +165,7 @@ int runRun(const RunOptions& o) {
     traffic_csv << "t,vehicles,moving,parked,class\n" << std::setprecision(9);
     Progress progress(last - first, o.quiet);
     double load_ms = 0, pre_ms = 0, reg_ms = 0, map_ms = 0;
-    std::size_t keyframes = 0;
+    std::size_t keyframes = 0, degenerate_scans = 0, skipped_scans = 0;
     for (std::size_t i = first; i < last; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         const PointCloud scan = seq->load(i);
@@ -181,6 +181,8 @@ int runRun(const RunOptions& o) {
         reg_ms += s.register_ms;
         map_ms += s.map_ms;
         keyframes += s.keyframe ? 1 : 0;
+        degenerate_scans += s.degenerate ? 1 : 0;
+        skipped_scans += s.skipped ? 1 : 0;
         if (o.traffic) {
             std::vector<urban::Vehicle> v = urban::detectVehicles(scan, tcfg);
             if (i > first) urban::markMoving(v, prev_vehicles, s.T_prev_curr, s.t - prev_t, tcfg);
@@ -193,6 +195,7 @@ int runRun(const RunOptions& o) {
             prev_t = s.t;
         }
         s.registration.hessian.setZero();  // not needed past this point
+        s.plane_hessian.setZero();
         steps.push_back(s);
         progress.update(i - first + 1);
     }
@@ -208,7 +211,8 @@ int runRun(const RunOptions& o) {
         }
     }
     std::ostringstream tum, kitti, rel, loops;
-    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction\n";
+    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction,points,"
+           "degenerate,ratio_t,ratio_r\n";
     rel << std::setprecision(9);
     for (std::size_t k = 0; k < steps.size(); ++k) {
         const odometry::OdometryStep& s = steps[k];
@@ -218,7 +222,8 @@ int runRun(const RunOptions& o) {
         rel << s.t << ',' << u.U_delta << ',' << u.U_t << ',' << u.U_N << ',' << u.U << ','
             << u.reliability_m << ',' << slam.radius95()[k] << ',' << s.registration.iterations << ','
             << (k == 0 || s.registration.converged ? 1 : 0) << ',' << s.registration.nvtl << ','
-            << s.registration.matched_fraction << '\n';
+            << s.registration.matched_fraction << ',' << s.points << ',' << (s.skipped ? 2 : s.degenerate ? 1 : 0)
+            << ',' << s.ratio_t << ',' << s.ratio_r << '\n';
     }
     loops << "from_keyframe,to_keyframe,from_t,to_t,verified,accepted,residual_m,matched_fraction\n";
     std::size_t loops_accepted = 0;
@@ -244,6 +249,8 @@ int runRun(const RunOptions& o) {
     j["config"] = nlohmann::ordered_json::parse(configToJson(scfg));
     j["scans"] = scans;
     j["keyframes"] = keyframes;
+    j["degenerate_scans"] = degenerate_scans;
+    j["skipped_scans"] = skipped_scans;
     j["loops_accepted"] = loops_accepted;
     if (o.traffic) {
         j["traffic_mean_vehicles"] = vehicle_sum / double(scans);

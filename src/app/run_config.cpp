@@ -73,6 +73,9 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"first_resolutions", doubles(o.first_resolutions)});
     f.push_back({"reinit_min_matched", scalar(o.reinit_min_matched)});
     f.push_back({"remove_moving", scalar(o.remove_moving)});
+    f.push_back({"degenerate_ratio_t", scalar(o.degenerate.t)});
+    f.push_back({"degenerate_ratio_r", scalar(o.degenerate.r)});
+    f.push_back({"min_points", scalar(o.min_points)});
     f.push_back({"neighbors", {[&o](const YAML::Node& n) { o.ndt.neighbors = ndt::neighborSearchFromString(n.as<std::string>()); },
                                [&o](YAML::Emitter& e) { e << ndt::toString(o.ndt.neighbors); }}});
     f.push_back({"transformation_epsilon", scalar(o.ndt.transformation_epsilon)});
@@ -217,6 +220,9 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
     need(o.paper.C_p > 0.0 && o.paper.C_r > 0.0 && o.paper.C_t >= 0.0 && o.paper.C_N >= 0.0, "C_p/C_r/C_t/C_N",
          "C_p and C_r must be positive, C_t and C_N >= 0");
     need(c.radius95_scale > 0.0, "radius95_scale", "must be positive");
+    need(o.degenerate.t >= 0.0 && o.degenerate.t < 1.0 && o.degenerate.r >= 0.0 && o.degenerate.r < 1.0,
+         "degenerate_ratio_t/degenerate_ratio_r", "must be in [0, 1)");
+    need(o.min_points >= 0, "min_points", "must be >= 0");
     need(c.optimize_every >= 0, "optimize_every", "must be >= 0");
     need(c.loop.min_travel >= 0.0 && c.loop.max_distance > 0.0, "loop_min_travel/loop_max_distance", "must be >= 0 / positive");
     need(c.gnss.sigma_horizontal > 0.0 && c.gnss.sigma_vertical > 0.0, "gnss_sigma_horizontal/gnss_sigma_vertical",

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/uncertainty/degeneracy.hpp"
 
 namespace ndtslam::graph {
 
@@ -104,6 +105,15 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
                     Eigen::Matrix3d::Identity() / (config_.fixed_sigma_t * config_.fixed_sigma_t);
                 const double sr = deg2rad(config_.fixed_sigma_r_deg);
                 e.information.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sr * sr);
+            }
+            // The paper's and the fixed model are isotropic: where the match left a direction
+            // weak (a tunnel, an open field), the edge must be as weak along it. (The Hessian
+            // model is weak there by construction.)
+            if (s.degenerate && config_.edge_model != EdgeModel::Hessian) {
+                // The plane Hessian is in the current scan's frame, the edge in the previous keyframe's.
+                const Eigen::Matrix3d R_cur_edge = e.T_i_j.linear().transpose();
+                e.information = uncertainty::inflateDegenerate(e.information, s.plane_hessian, R_cur_edge,
+                                                               config_.odometry.degenerate);
             }
             graph_.addEdge(e);
         }

@@ -173,8 +173,13 @@ PointCloud readPcd(const std::string& path, ReadInfo& info) {
     Eigen::Quaternionf orientation;
     int version = 0, data_type = 0;
     unsigned int data_idx = 0;
-    if (reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx) < 0)
-        throw Error(path, "not a valid PCD file (unreadable header)");
+    int header = -1;
+    try {  // PCL's header parser throws std::out_of_range on some malformed headers (fuzzing found it)
+        header = reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx);
+    } catch (const std::exception& e) {
+        throw Error(path, std::string("not a valid PCD file (malformed header: ") + e.what() + ")");
+    }
+    if (header < 0) throw Error(path, "not a valid PCD file (unreadable header)");
     if (blob.fields.empty() || blob.point_step == 0 || data_idx == 0 || data_type < 0 ||
         data_type > 2)
         throw Error(path, "not a valid PCD file (no FIELDS/SIZE/DATA header)");

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/uncertainty/degeneracy.hpp"
 
 namespace ndtslam::odometry {
 
@@ -151,7 +152,18 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     auto cloud = std::make_shared<const PointCloud>(std::move(pre));
     s.points = cloud->size();
     s.preprocess_ms = msSince(t0);
-    if (cloud->size() < 10) throw Error("scan at t=" + std::to_string(t), "fewer than 10 points after preprocessing");
+    if (cloud->size() < std::size_t(std::max(10, config_.min_points))) s.degenerate = true;
+    if (cloud->size() < 10) {
+        if (steps_ == 0) throw Error("scan at t=" + std::to_string(t), "fewer than 10 points after preprocessing");
+        // Nothing to match (a sensor dropout, a scan of sky): carry on with the prediction;
+        // the scan is neither a keyframe nor a reference.
+        s.skipped = true;
+        s.T_prev_curr = velocity_;
+        s.T_world_sensor = last_pose_ * velocity_;
+        last_pose_ = s.T_world_sensor;
+        ++steps_;
+        return s;
+    }
 
     if (steps_ == 0) {  // the first scan defines the world frame
         s.keyframe = true;
@@ -165,11 +177,14 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     if (config_.mode == Mode::Paper) {
         // Reference = previous scan (every scan is a keyframe), input = current scan,
         // guess = constant velocity.
+        // The reference is the last matched scan (the previous one unless it was skipped).
         const std::vector<double>& res = steps_ == 1 ? config_.first_resolutions : config_.resolutions;
-        s.registration =
-            ndt::alignMultiResolution(*cloud, *keyframes_.back().second, velocity_, config_.ndt, res);
-        s.T_prev_curr = s.registration.T_target_source;
-        s.T_world_sensor = last_pose_ * s.T_prev_curr;
+        const Eigen::Isometry3d& ref = keyframes_.back().first;
+        const bool ref_is_last = ref.matrix() == last_pose_.matrix();
+        const Eigen::Isometry3d guess = ref_is_last ? velocity_ : ref.inverse() * last_pose_ * velocity_;
+        s.registration = ndt::alignMultiResolution(*cloud, *keyframes_.back().second, guess, config_.ndt, res);
+        s.T_world_sensor = ref * s.registration.T_target_source;
+        s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
         s.keyframe = true;
     } else {
         const Eigen::Isometry3d guess = last_pose_ * velocity_;
@@ -201,6 +216,17 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
     s.register_ms = msSince(t0);
     s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
+    s.plane_hessian = uncertainty::planeHessian(*raw);
+    const uncertainty::Degeneracy dg = uncertainty::degeneracy(s.plane_hessian, config_.degenerate);
+    s.ratio_t = dg.ratio_t;
+    s.ratio_r = dg.ratio_r;
+    s.degenerate = s.degenerate || dg.degenerate;
+    if (dg.degenerate && steps_ >= 2) {
+        // A tunnel: where the scan cannot tell, go on with constant velocity.
+        s.T_world_sensor = uncertainty::remapDegenerate(s.T_world_sensor, last_pose_ * velocity_, s.plane_hessian,
+                                                        config_.degenerate);
+        s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
+    }
     velocity_ = s.T_prev_curr;
     last_pose_ = s.T_world_sensor;
 

@@ -6,19 +6,29 @@
 # reason where Slurm cannot start.
 # Usage: batch_test.sh NDTSLAM_BINARY TEST_DATA_DIR
 set -u
-NDTSLAM=$1
-DATA=$2
-skip() { echo "SKIPPED: $*"; exit 77; }
+NDTSLAM=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+DATA=$(cd "$2" && pwd)
+skip() {
+    echo "SKIPPED: $*"
+    for f in "$T"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -5 "$f"; }; done
+    exit 77
+}
 fail() { echo "FAILED: $*"; for f in "$T"/*.log; do echo "== $f"; tail -20 "$f"; done; exit 1; }
 for b in munged mungekey slurmctld slurmd sbatch scontrol; do
     command -v "$b" > /dev/null 2>&1 || skip "$b not installed (scripts/setup installs slurmctld slurmd slurm-client munge)"
 done
 [ "$(id -u)" = 0 ] || skip "slurmd needs root here"
 T=$(mktemp -d /tmp/ndtslam-slurm-XXXXXX)
+[ -d /sys/fs/cgroup ] || { rmdir "$T"; skip "no cgroup filesystem at /sys/fs/cgroup (slurmd needs it; a chroot without /sys?)"; }
 chmod 755 "$T"
 stop() {
     for p in slurmd slurmctld munged; do
-        [ -f "$T/$p.pid" ] && kill "$(cat "$T/$p.pid")" 2> /dev/null
+        [ -f "$T/$p.pid" ] || continue
+        pid=$(cat "$T/$p.pid")
+        kill "$pid" 2> /dev/null
+        # Bounded wait for it to exit before its folder goes.
+        i=0
+        while kill -0 "$pid" 2> /dev/null && [ $i -lt 50 ]; do sleep 0.1; i=$((i + 1)); done
     done
     rm -rf "$T"
 }

@@ -8,6 +8,7 @@
 
 #include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/ndt/registration.hpp"
+#include "ndtslam/uncertainty/degeneracy.hpp"
 #include "ndtslam/uncertainty/paper_model.hpp"
 
 namespace ndtslam::odometry {
@@ -51,6 +52,14 @@ struct OdometryConfig {
     // typical share depends on the sensor and the scene (KITTI HDL-64: ~0.85, HDL-32E in a
     // simulated street: ~0.5).
     double reinit_min_matched = 0.75;
+    // Degenerate scenes (tunnels, open fields): a scan whose plane Hessian block (translation
+    // or rotation) has smallest / largest eigenvalue below these is flagged, its pose keeps the
+    // constant-velocity prediction along the weak directions (uncertainty::remapDegenerate)
+    // and its edge information is weakened there (uncertainty::inflateDegenerate). 0 = off.
+    uncertainty::DegeneracyBounds degenerate;
+    // Scans with fewer points than this (after preprocessing) are flagged; below 10 they are
+    // not matched at all: the pose is the constant-velocity prediction.
+    int min_points = 100;
     // Keyframes and local map (default mode).
     // Chosen on KITTI 00 frames 0-100 (see README): against 1 m / 20 keyframes / 0.2 m voxels
     // these give the same ATE (1.52 vs 1.55 m) at a third of the time (17.7 vs 50.6 ms/scan).
@@ -73,6 +82,10 @@ struct OdometryStep {
     bool keyframe = false;
     bool reinitialized = false;  // the wide schedule was tried (poor first match)
     bool deskewed = false;       // motion distortion corrected (per-point times or azimuth)
+    bool degenerate = false;     // weak direction(s) in the match, or too few points
+    bool skipped = false;        // fewer than 10 points: not matched, pose predicted
+    double ratio_t = 1.0, ratio_r = 1.0;  // smallest / largest eigenvalue per block of:
+    Matrix6d plane_hessian = Matrix6d::Zero();  // uncertainty::planeHessian of the scan (sensor frame)
     std::size_t points = 0;  // after preprocessing
     std::size_t moving_removed = 0;  // points dropped by the moving-object filter
     double preprocess_ms = 0.0, register_ms = 0.0, map_ms = 0.0;

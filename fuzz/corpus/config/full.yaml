@@ -1,0 +1,49 @@
+mode: default
+min_range: 1
+max_range: 100
+remove_ego: true
+ego_box_half: [2.5, 1.2, 2]
+voxel: 0.4
+vertical_correction_deg: 0
+deskew: off
+deskew_times: true
+resolutions: [2, 1]
+first_resolutions: [8, 4, 2, 1]
+reinit_min_matched: 0.75
+remove_moving: false
+neighbors: direct1
+transformation_epsilon: 0.001
+step_size: 0.1
+max_iterations: 35
+outlier_ratio: 0.55
+min_points_per_cell: 5
+min_eigen_ratio: 0.01
+num_threads: 1
+residual_max_points: 4000
+keyframe_distance: 2
+keyframe_angle_deg: 10
+local_map_keyframes: 10
+map_voxel: 0.4
+C_t: 1
+C_N: 0.01
+C_p: 1
+C_r: 0.05
+machine_time: false
+edge_model: paper
+hessian_scale: 0.005
+fixed_sigma_t: 0.05
+fixed_sigma_r_deg: 0.2
+optimize_every: 10
+radius95_scale: 1
+loops: true
+loop_min_travel: 30
+loop_max_distance: 15
+loop_max_residual: 0.25
+loop_min_matched: 0.8
+loop_attempt_spacing: 5
+loop_resolutions: [4, 2, 1]
+gnss_sigma_horizontal: 2
+gnss_sigma_vertical: 4
+gnss_max_gap: 0.5
+gnss_min_spread: 5
+gnss_up_sigma_deg: 5
