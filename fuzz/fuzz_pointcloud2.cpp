@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (!p.allFinite()) __builtin_trap();
         if (c.hasTime())
             for (float t : c.time)
-                if (!(t > -1.01f && t < 1.01f)) __builtin_trap();  // ignored unless within a sweep
+                if (!(t >= -1.0f && t <= 1.0f)) __builtin_trap();  // ignored unless within 1 s of the stamp
     } catch (const ndtslam::Error&) {
     }
     return 0;

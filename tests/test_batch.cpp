@@ -128,6 +128,7 @@ TEST(Batch, ManifestErrorsNameTheEntryAndFieldBeforeAnyWork) {
         {"- name: a\n  input: " + s + "\n  buildings: " + s + "/calib.txt\n", "'buildings' needs a TUM trajectory"},
         {"- name: a\n  input: " + s + "\n  gt_topic: /x\n", "need a 'gt'"},
         {"- [unclosed\n", "not valid YAML"},
+        {"- name: a\n  input: " + s + "\n  [x]: 1\n", "field names must be plain names"},
     };
     for (const auto& c : cases) {
         writeFile(d.file("m.yaml"), c.yaml);

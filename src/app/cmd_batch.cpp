@@ -89,7 +89,8 @@ std::vector<Entry> readManifest(const std::string& path) {
         e.name = str("name");
         if (!e.name.empty()) where = path + ": entry '" + e.name + "' (#" + std::to_string(i) + ")";
         for (const auto& kv : n) {
-            const std::string key = kv.first.as<std::string>();
+            if (!kv.first.IsScalar()) throw Error(where, "field names must be plain names");
+            const std::string key = kv.first.Scalar();
             if (!knownKeys().count(key)) throw Error(where, "unknown field '" + key + "'");
         }
         if (e.name.empty()) throw Error(where, "field 'name' is required");

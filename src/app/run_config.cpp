@@ -157,7 +157,9 @@ void applyYamlNode(const YAML::Node& root, const std::string& path, graph::SlamC
         }
     }
     for (const auto& kv : root) {
-        const std::string key = kv.first.as<std::string>();
+        // A key that is not a plain name (a list or map used as key: found by fuzzing).
+        if (!kv.first.IsScalar()) throw Error(path, "keys must be plain names (see ndtslam run --print-config)");
+        const std::string key = kv.first.Scalar();
         if (key == "mode") continue;
         auto it = std::find_if(table.begin(), table.end(), [&](const auto& p) { return p.first == key; });
         if (it == table.end()) throw Error(path, "unknown key '" + key + "' (see ndtslam run --print-config)");

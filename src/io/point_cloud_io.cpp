@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
@@ -110,10 +111,23 @@ void checkPcd(const std::string& path) {
     std::string line, data;
     std::uintmax_t width = 0, height = 1, points = 0, point_bytes = 0, values = 0;
     std::vector<std::uintmax_t> sizes, counts;
+    std::vector<std::string> fields, types;
+    bool have_width = false;
     while (data.empty() && std::getline(f, line)) {
         std::istringstream ss(line);
         std::string key;
         ss >> key;
+        // PCL's parser tolerates lines it does not know and then mis-reads the data (fuzzing
+        // found heap corruption behind such headers): only the PCD v0.7 keys pass.
+        if (key.empty() || key[0] == '#' || key == "VERSION" || key == "VIEWPOINT") continue;
+        if (key == "FIELDS" || key == "TYPE") {
+            std::string t;
+            while (ss >> t) (key == "FIELDS" ? fields : types).push_back(t);
+            continue;
+        }
+        if (key != "WIDTH" && key != "HEIGHT" && key != "POINTS" && key != "SIZE" && key != "COUNT" && key != "DATA")
+            throw Error(path, "not a valid PCD file (unknown header line '" + line.substr(0, 60) + "')");
+        have_width = have_width || key == "WIDTH";
         auto numbers = [&](std::vector<std::uintmax_t>& out) {
             long double x = 0;
             while (ss >> x) {
@@ -129,7 +143,22 @@ void checkPcd(const std::string& path) {
         else if (key == "COUNT") numbers(counts);
         else if (key == "DATA") ss >> data;
     }
-    if (data.empty()) return;  // PCL's header parser names what is missing
+    if (data.empty()) throw Error(path, "not a valid PCD file (no DATA line)");
+    if (data != "ascii" && data != "binary" && data != "binary_compressed")
+        throw Error(path, "not a valid PCD file (DATA '" + data + "', expected ascii, binary or binary_compressed)");
+    if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size() ||
+        (!counts.empty() && counts.size() != fields.size()))
+        throw Error(path, "not a valid PCD file (FIELDS, SIZE, TYPE and COUNT disagree in length)");
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+        const std::uintmax_t z = sizes[i];
+        const std::string& t = types[i];
+        if ((z != 1 && z != 2 && z != 4 && z != 8) || (t != "I" && t != "U" && t != "F") || (t == "F" && z < 4) ||
+            (!counts.empty() && (counts[i] < 1 || counts[i] > 1000000)))
+            throw Error(path, "not a valid PCD file (field '" + fields[i] + "' has SIZE " + std::to_string(z) +
+                                  " TYPE " + t + ")");
+    }
+    if (!have_width || width == 0 || height == 0 || (points != 0 && points != width * height))
+        throw Error(path, "not a valid PCD file (WIDTH x HEIGHT must be positive and equal POINTS)");
     for (std::size_t i = 0; i < sizes.size(); ++i) {
         const std::uintmax_t c = i < counts.size() ? counts[i] : 1;
         point_bytes += sizes[i] * c;
@@ -217,13 +246,89 @@ PointCloud readPcd(const std::string& path, ReadInfo& info) {
     return fromBlob(path, blob, info);
 }
 
-PointCloud readPly(const std::string& path, ReadInfo& info) {
-    {
-        std::ifstream f(path, std::ios::binary);
-        std::string magic;
-        std::getline(f, magic);
-        if (magic.rfind("ply", 0) != 0) throw Error(path, "not a PLY file (missing 'ply' magic)");
+// PCL's PLY parser reads past the end of a short file and trusts its header (found by
+// fuzzing: uninitialised reads, then heap corruption): the header is checked here first.
+// Accepted: "ply", one "format ascii|binary_little_endian|binary_big_endian 1.0", comments,
+// elements with scalar properties of the PLY types (lists only after the vertex element),
+// "end_header"; the vertex element needs x, y and z; binary data must be as long as declared.
+void checkPly(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::string line;
+    if (!std::getline(f, line) || (line != "ply" && line != "ply\r"))
+        throw Error(path, "not a PLY file (missing 'ply' magic)");
+    static const std::map<std::string, int> sizes = {
+        {"char", 1}, {"uchar", 1}, {"int8", 1}, {"uint8", 1}, {"short", 2}, {"ushort", 2}, {"int16", 2},
+        {"uint16", 2}, {"int", 4}, {"uint", 4}, {"int32", 4}, {"uint32", 4}, {"float", 4}, {"float32", 4},
+        {"double", 8}, {"float64", 8}};
+    std::string format, element;
+    std::uintmax_t vertices = 0, vertex_bytes = 0;
+    bool in_vertex = false, seen_vertex = false, ended = false, has_list_before = false;
+    int xyz = 0, lines = 0;
+    while (std::getline(f, line)) {
+        if (++lines > 10000) throw Error(path, "PLY header too long (no end_header)");
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        std::istringstream ss(line);
+        std::string key;
+        ss >> key;
+        if (key == "comment" || key == "obj_info" || key.empty()) continue;
+        if (key == "end_header") {
+            ended = true;
+            break;
+        }
+        if (key == "format") {
+            std::string version;
+            ss >> format >> version;
+            if ((format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian") || version != "1.0")
+                throw Error(path, "PLY header: unknown format '" + line + "'");
+        } else if (key == "element") {
+            long double n = -1;
+            ss >> element >> n;
+            if (ss.fail() || !(n >= 0) || n > 1e9) throw Error(path, "PLY header: bad element line '" + line + "'");
+            in_vertex = element == "vertex";
+            if (in_vertex) {
+                if (seen_vertex) throw Error(path, "PLY header: two vertex elements");
+                seen_vertex = true;
+                vertices = std::uintmax_t(n);
+            }
+        } else if (key == "property") {
+            if (element.empty()) throw Error(path, "PLY header: property before any element");
+            std::string type, name;
+            ss >> type;
+            if (type == "list") {
+                std::string count_type, item_type;
+                ss >> count_type >> item_type >> name;
+                if (!sizes.count(count_type) || !sizes.count(item_type))
+                    throw Error(path, "PLY header: bad list property '" + line + "'");
+                if (in_vertex) throw Error(path, "PLY header: list properties on vertices are not supported");
+                if (!seen_vertex) has_list_before = true;
+                continue;
+            }
+            ss >> name;
+            if (!sizes.count(type) || name.empty()) throw Error(path, "PLY header: bad property '" + line + "'");
+            if (in_vertex) {
+                vertex_bytes += std::uintmax_t(sizes.at(type));
+                if (name == "x" || name == "y" || name == "z") ++xyz;
+            }
+        } else {
+            throw Error(path, "PLY header: unknown line '" + line + "'");
+        }
     }
+    if (!ended) throw Error(path, "truncated PLY header (no end_header)");
+    if (format.empty()) throw Error(path, "PLY header without a format line");
+    if (!seen_vertex || xyz != 3) throw Error(path, "PLY file without a vertex element with x, y and z");
+    if (vertices == 0) throw Error(path, "contains no points");
+    if (has_list_before) throw Error(path, "PLY elements with lists before the vertices are not supported");
+    if (format != "ascii") {
+        const std::uintmax_t at = std::uintmax_t(f.tellg()), size = fs::file_size(path);
+        if (size < at || size - at < vertices * vertex_bytes)
+            throw Error(path, "truncated: header declares " + std::to_string(vertices) + " points (" +
+                                  std::to_string(vertices * vertex_bytes) + " bytes) but the file holds " +
+                                  std::to_string(size < at ? 0 : size - at) + " bytes of data");
+    }
+}
+
+PointCloud readPly(const std::string& path, ReadInfo& info) {
+    checkPly(path);
     pcl::PCLPointCloud2 blob;
     pcl::PLYReader reader;
     int rc = -1;

@@ -106,7 +106,7 @@ PointCloud decodePointCloud2(const PointCloud2View& m, double stamp, const std::
     if (ft && !c.time.empty()) {
         const auto [lo, hi] = std::minmax_element(c.time.begin(), c.time.end());
         const bool finite = std::all_of(c.time.begin(), c.time.end(), [](float v) { return std::isfinite(v); });
-        if (!finite || *hi - *lo > 1.0f || std::abs(*lo) > 1.0f) {
+        if (!finite || *hi - *lo > 1.0f || *lo < -1.0f || *hi > 1.0f) {
             time_note = "time field '" + ft->name + "' ignored: its values are not within a 1 s sweep of the stamp";
             c.time.clear();
         }

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -78,6 +79,62 @@ auto guarded(const std::string& path, F&& f) -> decltype(f()) {
     }
 }
 
+// The record structure of a v2.0 bag, walked before rosbag sees the file: rosbag allocates
+// whatever a record header declares (fuzzing found a 90-byte file asking for 2.3 GB). Every
+// top-level record must fit in the file, and a chunk may not claim to expand beyond 200 times
+// its compressed size (16 MB at least, 1 GB at most).
+void checkBagStructure(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const std::uint64_t size = std::uint64_t(f.tellg());
+    std::uint64_t pos = 13;  // "#ROSBAG V2.0\n"
+    auto u32 = [&](std::uint64_t at, std::uint32_t& v) {
+        f.seekg(std::streamoff(at));
+        unsigned char b[4];
+        if (!f.read(reinterpret_cast<char*>(b), 4)) return false;
+        v = std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24;
+        return true;
+    };
+    auto bad = [&](const std::string& what) {
+        throw Error(path, "not a readable ROS bag: record at byte " + std::to_string(pos) + " " + what);
+    };
+    int records = 0;
+    while (pos < size) {
+        std::uint32_t hl = 0, dl = 0;
+        if (pos + 4 > size || !u32(pos, hl)) bad("is cut off (truncated bag?)");
+        if (pos + 4 + std::uint64_t(hl) + 4 > size) bad("declares a " + std::to_string(hl) + "-byte header beyond the end of the file (truncated?)");
+        std::string header(hl, '\0');
+        f.seekg(std::streamoff(pos + 4));
+        f.read(header.data(), std::streamsize(hl));
+        if (!u32(pos + 4 + hl, dl)) bad("is cut off");
+        if (pos + 8 + std::uint64_t(hl) + dl > size) bad("declares " + std::to_string(dl) + " bytes of data beyond the end of the file (truncated?)");
+        // Fields: uint32 length, then "name=value".
+        int op = -1;
+        std::uint64_t chunk_size = 0;
+        for (std::size_t at = 0; at + 4 <= header.size();) {
+            const auto* b = reinterpret_cast<const unsigned char*>(header.data() + at);
+            const std::uint32_t fl = std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24;
+            if (at + 4 + std::uint64_t(fl) > header.size()) bad("has a header field beyond its header");
+            const std::string field = header.substr(at + 4, fl);
+            const auto eq = field.find('=');
+            if (eq != std::string::npos) {
+                const std::string name = field.substr(0, eq), value = field.substr(eq + 1);
+                if (name == "op" && value.size() == 1) op = static_cast<unsigned char>(value[0]);
+                if (name == "size" && value.size() == 4) {
+                    const auto* v = reinterpret_cast<const unsigned char*>(value.data());
+                    chunk_size = std::uint32_t(v[0]) | std::uint32_t(v[1]) << 8 | std::uint32_t(v[2]) << 16 | std::uint32_t(v[3]) << 24;
+                }
+            }
+            at += 4 + fl;
+        }
+        if (op == 0x05 && (chunk_size > (1ull << 30) || chunk_size > std::max<std::uint64_t>(16ull << 20, 200ull * dl)))
+            bad("is a chunk of " + std::to_string(dl) + " bytes claiming to expand to " + std::to_string(chunk_size));
+        pos += 8 + std::uint64_t(hl) + dl;
+        ++records;
+    }
+    if (records == 0) throw Error(path, "not a readable ROS bag: no records after the version line");
+}
+
 void openBag(rosbag::Bag& bag, const std::string& path) {
     if (!looksLikeBag(path)) {
         FILE* f = std::fopen(path.c_str(), "rb");
@@ -85,6 +142,7 @@ void openBag(rosbag::Bag& bag, const std::string& path) {
         std::fclose(f);
         throw Error(path, "not a ROS1 bag (no '#ROSBAG V2.0' header)");
     }
+    checkBagStructure(path);
     bag.open(path, rosbag::bagmode::Read);
 }
 

@@ -37,7 +37,7 @@ struct PointCloud2Info {
 // as seconds relative to `stamp` (the header's time): float32 and small float64 values are
 // seconds relative to the stamp (Velodyne, Hesai relative), float64 values above 1e6 are
 // absolute seconds (Hesai), integer values are nanoseconds (Ouster `t`, Livox `offset_time`).
-// A time field whose values span more than 1 s is ignored (time_note says why).
+// A time field with values more than 1 s from the stamp is ignored (time_note says why).
 // Throws Error naming `where` for a layout that does not fit the data.
 PointCloud decodePointCloud2(const PointCloud2View& msg, double stamp, const std::string& where,
                              PointCloud2Info* info = nullptr);
