@@ -121,15 +121,9 @@ int runRun(const RunOptions& o) {
         if (!io::looksLikeBag(o.input)) throw Error("--gnss-topic", "needs a ROS bag as INPUT; " + o.input + " is not one");
         std::optional<io::Geodetic> origin;
         if (!o.origin.empty()) {
-            const auto v = splitFields(o.origin);
-            std::vector<double> d;
-            for (const auto& f : v) {
-                char* end = nullptr;
-                d.push_back(std::strtod(f.c_str(), &end));
-                if (end == f.c_str() || !std::isfinite(d.back())) d.clear();
-            }
-            if (d.size() != 3 || std::abs(d[0]) > 90.0 || std::abs(d[1]) > 180.0)
-                throw Error("--origin", "expected lat,lon,h in degrees and metres, got '" + o.origin + "'");
+            const std::vector<double> d = parseNumberList("--origin", o.origin, 3);
+            if (std::abs(d[0]) > 90.0 || std::abs(d[1]) > 180.0)
+                throw Error("--origin", "latitude or longitude out of range in '" + o.origin + "'");
             origin = io::Geodetic{d[0], d[1], d[2]};
         }
         const std::vector<io::GnssFix> fixes = io::readBagNavSatFix(o.input, o.gnss_topic);
