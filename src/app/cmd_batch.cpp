@@ -22,6 +22,7 @@
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
 #include "output.hpp"
+#include "report.hpp"
 #include "run_config.hpp"
 #include "steps.hpp"
 
@@ -299,11 +300,6 @@ json readJsonFile(const std::string& p) {
     }
 }
 
-double num(const json& j, const std::string& a, const std::string& b = "") {
-    if (!j.is_object() || !j.contains(a)) return NAN;
-    const json& v = b.empty() ? j[a] : (j[a].is_object() && j[a].contains(b) ? j[a][b] : json());
-    return v.is_number() ? v.get<double>() : NAN;
-}
 
 // The paper's table columns (means over the epochs of each drive, as its Tables 2-7).
 struct Column {
@@ -375,7 +371,7 @@ json aggregate(const std::vector<Entry>& entries, const std::string& out, const 
         }
         if (ok && ev.is_object())
             for (const auto& c : columns()) {
-                const double v = num(ev, c.key, c.sub);
+                const double v = jsonNumber(ev, c.key, c.sub);
                 row["metrics"][std::string(c.key) + (c.sub[0] ? std::string("_") + c.sub : "")] =
                     std::isfinite(v) ? json(v) : json();
             }

@@ -140,23 +140,8 @@ io::Trajectory load(const std::string& path, const std::string& format, const st
     };
     if (gnss && io::looksLikeBag(path)) {
         // A bag: NavSatFix fixes (to ENU like a GNSS log) or nav_msgs/Odometry poses as given.
-        std::string topic = gnss->gt_topic;
-        if (topic.empty()) {
-            std::vector<std::string> found;
-            for (const auto& t : io::bagTopics(path))
-                if (t.type == "sensor_msgs/NavSatFix" || t.type == "nav_msgs/Odometry") found.push_back(t.name);
-            if (found.size() != 1) {
-                std::string list;
-                for (const auto& f : found) list += (list.empty() ? "" : ", ") + f;
-                throw Error(path, found.empty() ? "has no NavSatFix or Odometry topic for ground truth"
-                                                : "has several ground-truth topics, choose one with --gt-topic: " + list);
-            }
-            topic = found.front();
-        }
-        const std::string type = io::bagTopicType(path, topic);
-        if (type == "sensor_msgs/NavSatFix") return io::gnssToEnu(io::readBagNavSatFix(path, topic), gnssOrigin());
-        if (type == "nav_msgs/Odometry") return io::readBagOdometry(path, topic);
-        throw Error(path, "topic '" + topic + "' has type " + type + ", expected sensor_msgs/NavSatFix or nav_msgs/Odometry");
+        const io::BagGroundTruth gt = io::readBagGroundTruth(path, gnss->gt_topic);
+        return gt.type == "nav_msgs/Odometry" ? gt.poses : io::gnssToEnu(gt.fixes, gnssOrigin());
     }
     if (gnss && !gnss->gt_topic.empty()) throw Error("--gt-topic", "applies to ROS bags only; " + path + " is not one");
     if (format == "tum") return io::readTum(path);

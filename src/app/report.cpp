@@ -53,11 +53,6 @@ std::string num(const json& v, int prec = 3) {
     return b;
 }
 
-double val(const json& j, const std::string& key, const std::string& sub = "") {
-    if (!j.contains(key)) return NAN;
-    const json& v = sub.empty() ? j[key] : (j[key].is_object() && j[key].contains(sub) ? j[key][sub] : json());
-    return v.is_number() ? v.get<double>() : NAN;
-}
 
 // The paper's published rows: experiment -> column -> mean.
 std::map<std::string, std::map<std::string, double>> readPublished(const std::string& path) {
@@ -131,6 +126,12 @@ const std::vector<Row>& tableRows() {
 
 }  // namespace
 
+double jsonNumber(const json& j, const std::string& key, const std::string& sub) {
+    if (!j.is_object() || !j.contains(key)) return NAN;
+    const json& v = sub.empty() ? j[key] : (j[key].is_object() && j[key].contains(sub) ? j[key][sub] : json());
+    return v.is_number() ? v.get<double>() : NAN;
+}
+
 json writeReport(const std::string& dir, const std::vector<ReportScenario>& scenarios,
                  const std::string& published_csv, bool quick, std::vector<std::string>* warnings) {
     const auto published = readPublished(published_csv);
@@ -164,7 +165,7 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
             entry["duration_s"] = ep["duration_s"];
             entry["detected_vehicles"] = rd.contains("traffic_mean_vehicles") ? rd["traffic_mean_vehicles"] : json();
         }
-        entry["ms_per_scan"] = {{"paper", 1000.0 / val(rp, "scans_per_s")}, {"default", 1000.0 / val(rd, "scans_per_s")}};
+        entry["ms_per_scan"] = {{"paper", 1000.0 / jsonNumber(rp, "scans_per_s")}, {"default", 1000.0 / jsonNumber(rd, "scans_per_s")}};
         entry["paper_mode"] = ep;
         entry["default_mode"] = ed;
 
@@ -191,7 +192,7 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
                 body << "<td>" << (r.pub_key.empty() || !m.count(r.pub_key) ? "" : num(m.at(r.pub_key), r.prec)) << "</td>";
             }
             for (const json* e : {&ep, &ed}) {
-                const double v = val(*e, r.key, r.sub);
+                const double v = jsonNumber(*e, r.key, r.sub);
                 body << "<td>" << (std::isnan(v) ? "n/a" : num(v, r.prec)) << "</td>";
             }
             body << "</tr>\n";
@@ -247,7 +248,7 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
     std::map<std::string, const json*> by;
     for (const json& e : summary["scenarios"]) by[e["name"].get<std::string>()] = &e;
     auto get = [&](const char* name, const char* key, const char* sub = "") {
-        return by.count(name) ? val((*by[name])["paper_mode"], key, sub) : NAN;
+        return by.count(name) ? jsonNumber((*by[name])["paper_mode"], key, sub) : NAN;
     };
     struct Level {
         const char* label;

@@ -12,6 +12,10 @@ struct ReportScenario {
     bool simulated = true;
 };
 
+// j[key] (or j[key][sub]) when it is a number, else NaN: for summary files whose fields may be
+// missing or null (shared by the demo report and batch aggregation).
+double jsonNumber(const nlohmann::ordered_json& j, const std::string& key, const std::string& sub = "");
+
 // Writes DIR/report.html (self-contained, plots as inline SVG from gnuplot, or tables only
 // with a warning when gnuplot is missing) and DIR/summary.json; returns the summary.
 // `published` is the paper's Tables 2-7 (tests/data/paper/published_tables.csv).

@@ -277,48 +277,71 @@ std::vector<BagTopic> bagTopics(const std::string& path) {
     });
 }
 
-std::string bagTopicType(const std::string& path, const std::string& topic) {
-    return guarded(path, [&] {
-        rosbag::Bag bag;
-        openBag(bag, path);
-        return typeOf(bag, path, topic);
-    });
-}
-
 std::unique_ptr<ScanSequence> openBagSequence(const std::string& path, const BagScanOptions& options) {
     return guarded(path, [&] { return std::unique_ptr<ScanSequence>(new BagSequence(path, options)); });
 }
+
+namespace {
+std::vector<GnssFix> fixesFrom(rosbag::Bag& bag, const std::string& path, const std::string& topic) {
+    expectType(bag, path, topic, "sensor_msgs/NavSatFix");
+    rosbag::View v(bag, rosbag::TopicQuery(topic));
+    std::vector<GnssFix> fixes;
+    for (const rosbag::MessageInstance& m : v) {
+        const auto f = m.instantiate<sensor_msgs::NavSatFix>();
+        if (!f) throw Error(path, "message on '" + topic + "' is not a sensor_msgs/NavSatFix");
+        if (f->status.status < sensor_msgs::NavSatStatus::STATUS_FIX) continue;
+        if (!std::isfinite(f->latitude) || !std::isfinite(f->longitude) || !std::isfinite(f->altitude)) continue;
+        GnssFix g;
+        g.t = stampOr(f->header.stamp, m.getTime());
+        g.lat = f->latitude;
+        g.lon = f->longitude;
+        g.h = f->altitude;
+        if (f->position_covariance_type != sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN) {
+            const auto& c = f->position_covariance;
+            if (c[0] > 0 && c[4] > 0 && c[8] > 0) {
+                g.sd_e = std::sqrt(c[0]);
+                g.sd_n = std::sqrt(c[4]);
+                g.sd_u = std::sqrt(c[8]);
+            }
+        }
+        fixes.push_back(g);
+    }
+    std::stable_sort(fixes.begin(), fixes.end(), [](const GnssFix& a, const GnssFix& b) { return a.t < b.t; });
+    if (fixes.empty()) throw Error(path, "topic '" + topic + "' holds no valid fixes");
+    return fixes;
+}
+
+Trajectory posesFrom(rosbag::Bag& bag, const std::string& path, const std::string& topic) {
+    expectType(bag, path, topic, "nav_msgs/Odometry");
+    rosbag::View v(bag, rosbag::TopicQuery(topic));
+    Trajectory tr;
+    for (const rosbag::MessageInstance& m : v) {
+        const auto o = m.instantiate<nav_msgs::Odometry>();
+        if (!o) throw Error(path, "message on '" + topic + "' is not a nav_msgs/Odometry");
+        const auto& p = o->pose.pose.position;
+        const auto& q = o->pose.pose.orientation;
+        Eigen::Quaterniond qq(q.w, q.x, q.y, q.z);
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !(qq.norm() > 0.5))
+            throw Error(path, "topic '" + topic + "' has a pose with NaN or a zero quaternion");
+        StampedPose s;
+        s.t = stampOr(o->header.stamp, m.getTime());
+        s.T.linear() = qq.normalized().toRotationMatrix();
+        s.T.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+        tr.push_back(s);
+    }
+    std::stable_sort(tr.begin(), tr.end(), [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
+    if (tr.empty()) throw Error(path, "topic '" + topic + "' holds no messages");
+    checkMonotonic(path + ":" + topic, tr);
+    return tr;
+}
+
+}  // namespace
 
 std::vector<GnssFix> readBagNavSatFix(const std::string& path, const std::string& topic) {
     return guarded(path, [&] {
         rosbag::Bag bag;
         openBag(bag, path);
-        expectType(bag, path, topic, "sensor_msgs/NavSatFix");
-        rosbag::View v(bag, rosbag::TopicQuery(topic));
-        std::vector<GnssFix> fixes;
-        for (const rosbag::MessageInstance& m : v) {
-            const auto f = m.instantiate<sensor_msgs::NavSatFix>();
-            if (!f) throw Error(path, "message on '" + topic + "' is not a sensor_msgs/NavSatFix");
-            if (f->status.status < sensor_msgs::NavSatStatus::STATUS_FIX) continue;
-            if (!std::isfinite(f->latitude) || !std::isfinite(f->longitude) || !std::isfinite(f->altitude)) continue;
-            GnssFix g;
-            g.t = stampOr(f->header.stamp, m.getTime());
-            g.lat = f->latitude;
-            g.lon = f->longitude;
-            g.h = f->altitude;
-            if (f->position_covariance_type != sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN) {
-                const auto& c = f->position_covariance;
-                if (c[0] > 0 && c[4] > 0 && c[8] > 0) {
-                    g.sd_e = std::sqrt(c[0]);
-                    g.sd_n = std::sqrt(c[4]);
-                    g.sd_u = std::sqrt(c[8]);
-                }
-            }
-            fixes.push_back(g);
-        }
-        std::stable_sort(fixes.begin(), fixes.end(), [](const GnssFix& a, const GnssFix& b) { return a.t < b.t; });
-        if (fixes.empty()) throw Error(path, "topic '" + topic + "' holds no valid fixes");
-        return fixes;
+        return fixesFrom(bag, path, topic);
     });
 }
 
@@ -326,27 +349,36 @@ Trajectory readBagOdometry(const std::string& path, const std::string& topic) {
     return guarded(path, [&] {
         rosbag::Bag bag;
         openBag(bag, path);
-        expectType(bag, path, topic, "nav_msgs/Odometry");
-        rosbag::View v(bag, rosbag::TopicQuery(topic));
-        Trajectory tr;
-        for (const rosbag::MessageInstance& m : v) {
-            const auto o = m.instantiate<nav_msgs::Odometry>();
-            if (!o) throw Error(path, "message on '" + topic + "' is not a nav_msgs/Odometry");
-            const auto& p = o->pose.pose.position;
-            const auto& q = o->pose.pose.orientation;
-            Eigen::Quaterniond qq(q.w, q.x, q.y, q.z);
-            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || !(qq.norm() > 0.5))
-                throw Error(path, "topic '" + topic + "' has a pose with NaN or a zero quaternion");
-            StampedPose s;
-            s.t = stampOr(o->header.stamp, m.getTime());
-            s.T.linear() = qq.normalized().toRotationMatrix();
-            s.T.translation() = Eigen::Vector3d(p.x, p.y, p.z);
-            tr.push_back(s);
+        return posesFrom(bag, path, topic);
+    });
+}
+
+BagGroundTruth readBagGroundTruth(const std::string& path, const std::string& topic) {
+    return guarded(path, [&] {
+        rosbag::Bag bag;  // opened once: a drive's bag holds the clouds too
+        openBag(bag, path);
+        BagGroundTruth gt;
+        gt.topic = topic;
+        if (gt.topic.empty()) {
+            std::set<std::string> found;
+            rosbag::View all(bag);
+            for (const rosbag::ConnectionInfo* c : all.getConnections())
+                if (c->datatype == "sensor_msgs/NavSatFix" || c->datatype == "nav_msgs/Odometry") found.insert(c->topic);
+            if (found.size() != 1) {
+                std::string list;
+                for (const auto& f : found) list += (list.empty() ? "" : ", ") + f;
+                throw Error(path, found.empty() ? "has no NavSatFix or Odometry topic for ground truth"
+                                                : "has several ground-truth topics, choose one with --gt-topic: " + list);
+            }
+            gt.topic = *found.begin();
         }
-        std::stable_sort(tr.begin(), tr.end(), [](const StampedPose& a, const StampedPose& b) { return a.t < b.t; });
-        if (tr.empty()) throw Error(path, "topic '" + topic + "' holds no messages");
-        checkMonotonic(path + ":" + topic, tr);
-        return tr;
+        gt.type = typeOf(bag, path, gt.topic);
+        if (gt.type == "sensor_msgs/NavSatFix") gt.fixes = fixesFrom(bag, path, gt.topic);
+        else if (gt.type == "nav_msgs/Odometry") gt.poses = posesFrom(bag, path, gt.topic);
+        else
+            throw Error(path, "topic '" + gt.topic + "' has type " + gt.type +
+                                  ", expected sensor_msgs/NavSatFix or nav_msgs/Odometry");
+        return gt;
     });
 }
 

@@ -13,7 +13,7 @@ namespace {
 
 bool rosbagSupported() { return false; }
 std::vector<BagTopic> bagTopics(const std::string& path) { unsupported(path); }
-std::string bagTopicType(const std::string& path, const std::string&) { unsupported(path); }
+BagGroundTruth readBagGroundTruth(const std::string& path, const std::string&) { unsupported(path); }
 std::unique_ptr<ScanSequence> openBagSequence(const std::string& path, const BagScanOptions&) { unsupported(path); }
 std::vector<GnssFix> readBagNavSatFix(const std::string& path, const std::string&) { unsupported(path); }
 Trajectory readBagOdometry(const std::string& path, const std::string&) { unsupported(path); }

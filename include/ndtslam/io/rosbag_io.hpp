@@ -36,8 +36,14 @@ std::unique_ptr<ScanSequence> openBagSequence(const std::string& path, const Bag
 std::vector<GnssFix> readBagNavSatFix(const std::string& path, const std::string& topic);
 // nav_msgs/Odometry poses (header stamps) as they are in the message's frame.
 Trajectory readBagOdometry(const std::string& path, const std::string& topic);
-// The type of one topic (throws Error listing the topics when it is not in the bag).
-std::string bagTopicType(const std::string& path, const std::string& topic);
+// Ground truth from a bag, opened once: the NavSatFix or nav_msgs/Odometry topic `topic`, or
+// the only such topic when empty (else an Error listing them); `fixes` or `poses` filled by type.
+struct BagGroundTruth {
+    std::string topic, type;
+    std::vector<GnssFix> fixes;
+    Trajectory poses;
+};
+BagGroundTruth readBagGroundTruth(const std::string& path, const std::string& topic);
 
 // Writes a bag (lz4 chunks) for tests and the simulator, message by message (a long drive
 // does not fit in memory): PointCloud2 scans (x, y, z, intensity float32 and, when the cloud
