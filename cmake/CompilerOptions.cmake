@@ -27,4 +27,9 @@ option(NDTSLAM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 if(NDTSLAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan Eigen switches to its own aligned allocator (an offset stored before each
+  # block), while Debian's PCL, built without ASan, uses malloc: Eigen objects that cross the
+  # boundary (PCL's NDT voxel leaves in test_ndt_vs_pcl) were freed the wrong way (ASan:
+  # heap-buffer-overflow in handmade_aligned_free). malloc is 16-byte aligned under ASan too.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
