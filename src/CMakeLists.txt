@@ -1,5 +1,5 @@
 # One static library a module; dependencies follow DESIGN.md (core < io, ndt < ... < app).
-add_library(ndtslam_core STATIC core/point_cloud.cpp core/se3.cpp)
+add_library(ndtslam_core STATIC core/point_cloud.cpp core/se3.cpp core/cloud_archive.cpp)
 target_include_directories(ndtslam_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(ndtslam_core PUBLIC Eigen3::Eigen)

@@ -1,6 +1,7 @@
 // End-to-end: the ndtslam binary as a user runs it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -178,6 +179,34 @@ TEST(Cli, EvalAgainstGnssLogInEnu) {
     EXPECT_NEAR(j["altitude"]["mean"].get<double>(), 1.0, 1e-6);
     EXPECT_NEAR(j["horizontal"]["mean"].get<double>(), 0.0, 1e-6);
     EXPECT_GT(j["epochs"].get<int>(), 400);
+}
+
+TEST(Cli, MapBuiltInPassesEqualsMapBuiltAtOnce) {
+    // A map larger than --map-max-voxels is built in several passes over the archived
+    // keyframes; the points are the same, only their order differs.
+    TempDir tmp;
+    const std::string seq = dataPath("kitti00/seq");
+    const CommandResult a = runCommand("run " + seq + " --count 12 --quiet --out " + tmp.file("a"));
+    const CommandResult b = runCommand("run " + seq + " --count 12 --quiet --map-max-voxels 5000 --out " + tmp.file("b"));
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    auto passes = [&](const std::string& d) {
+        std::ifstream f(tmp.file(d + "/run.json"));
+        return nlohmann::json::parse(f)["map_passes"].get<int>();
+    };
+    EXPECT_EQ(passes("a"), 1);
+    EXPECT_GE(passes("b"), 4);
+    PointCloud ma = io::readPointCloud(tmp.file("a/map.pcd")), mb = io::readPointCloud(tmp.file("b/map.pcd"));
+    ASSERT_EQ(ma.size(), mb.size());
+    ASSERT_GT(ma.size(), 20000u);
+    auto less = [](const Eigen::Vector3f& x, const Eigen::Vector3f& y) {
+        return std::lexicographical_compare(x.data(), x.data() + 3, y.data(), y.data() + 3);
+    };
+    std::sort(ma.points.begin(), ma.points.end(), less);
+    std::sort(mb.points.begin(), mb.points.end(), less);
+    EXPECT_TRUE(ma.points == mb.points);
+    EXPECT_EQ(readFile(tmp.file("a/trajectory.tum")), readFile(tmp.file("b/trajectory.tum")));
+    EXPECT_EQ(runCommand("run " + seq + " --count 3 --quiet --map-max-voxels 10 --out " + tmp.file("c")).exit_code, 2);
 }
 
 TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {

@@ -1,9 +1,13 @@
 // Core types against hand-derived values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <random>
 
+#include "ndtslam/core/cloud_archive.hpp"
 #include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/core/voxel_hash.hpp"
@@ -110,4 +114,80 @@ TEST(SE3, ApplyUpdateIsLeftRotationAndAddedTranslation) {
 TEST(SE3, RollPitchYawRoundTrip) {
     const Eigen::Isometry3d T = poseFromXYZRPY(0, 0, 0, 0.1, -0.4, 2.5);
     EXPECT_TRUE(rpyFromRotation(T.linear()).isApprox(Eigen::Vector3d(0.1, -0.4, 2.5), 1e-12));
+}
+
+namespace {
+PointCloud randomCloud(std::size_t n, float range, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-range, range);
+    PointCloud c;
+    for (std::size_t i = 0; i < n; ++i) c.points.emplace_back(u(rng), u(rng), 0.1f * u(rng));
+    return c;
+}
+}  // namespace
+
+TEST(CloudArchive, RoundTripWithinHalfAQuantumInMemoryAndOnDisk) {
+    const std::string dir = ::testing::TempDir();
+    for (const std::string& folder : {std::string(), dir}) {
+        CloudArchive a(folder);
+        EXPECT_EQ(a.onDisk(), !folder.empty());
+        const PointCloud c0 = randomCloud(5000, 100.f, 1), c1 = randomCloud(300, 3.f, 2);
+        EXPECT_EQ(a.put(c0), 0u);
+        EXPECT_EQ(a.put(PointCloud{}), 1u);  // empty clouds are fine
+        EXPECT_EQ(a.put(c1), 2u);
+        for (const auto& [id, c] : {std::pair<std::size_t, const PointCloud*>{0, &c0}, {2, &c1}}) {
+            const PointCloud b = a.get(id);
+            ASSERT_EQ(b.size(), c->size());
+            float maxabs = 0.f, err = 0.f;
+            for (std::size_t i = 0; i < b.size(); ++i) {
+                maxabs = std::max(maxabs, c->points[i].cwiseAbs().maxCoeff());
+                err = std::max(err, (b.points[i] - c->points[i]).cwiseAbs().maxCoeff());
+            }
+            // One scale per cloud: max |coordinate| / 32767, rounding error half of it.
+            EXPECT_LE(err, 0.5f * maxabs / 32767.f * 1.001f) << folder;
+            EXPECT_GT(err, 0.f);
+        }
+        EXPECT_TRUE(a.get(1).empty());
+        // 6 bytes a point: on disk nothing but the table stays in memory.
+        if (folder.empty()) EXPECT_GE(a.memoryBytes(), 6u * 5300u);
+        else EXPECT_LT(a.memoryBytes(), 1000u);
+    }
+    // The anonymous file leaves nothing in the folder.
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().rfind(".keyframes.", 0), std::string::npos) << e.path();
+}
+
+TEST(VoxelCentroids, EqualsVoxelDownsampleOfTheConcatenationAndPartsSplitIt) {
+    const PointCloud a = randomCloud(20000, 10.f, 3), b = randomCloud(20000, 10.f, 4);
+    const Eigen::Isometry3d Tb = poseFromXYZRPY(1.5, -2.0, 0.3, 0.0, 0.0, 0.4);
+    PointCloud all = a;
+    const PointCloud bw = transformed(b, Tb);
+    all.points.insert(all.points.end(), bw.points.begin(), bw.points.end());
+    const PointCloud ref = voxelDownsample(all, 0.5);
+    VoxelCentroids acc(0.5);
+    acc.add(a);
+    acc.add(b, Tb);
+    const std::vector<Eigen::Vector3f> c = acc.centroids();
+    ASSERT_EQ(c.size(), ref.size());
+    for (std::size_t i = 0; i < c.size(); ++i) EXPECT_LT((c[i] - ref.points[i]).norm(), 1e-4f) << i;
+    // Three parts: disjoint, together the same voxels, each a fair share.
+    std::size_t total = 0;
+    std::vector<Eigen::Vector3f> merged;
+    for (unsigned p = 0; p < 3; ++p) {
+        VoxelCentroids part(0.5, p, 3);
+        part.add(a);
+        part.add(b, Tb);
+        EXPECT_GT(part.size(), ref.size() / 5) << p;
+        total += part.size();
+        const auto pc = part.centroids();
+        merged.insert(merged.end(), pc.begin(), pc.end());
+    }
+    EXPECT_EQ(total, ref.size());
+    auto less = [](const Eigen::Vector3f& x, const Eigen::Vector3f& y) {
+        return std::lexicographical_compare(x.data(), x.data() + 3, y.data(), y.data() + 3);
+    };
+    std::vector<Eigen::Vector3f> sorted_ref(c);
+    std::sort(sorted_ref.begin(), sorted_ref.end(), less);
+    std::sort(merged.begin(), merged.end(), less);
+    for (std::size_t i = 0; i < merged.size(); ++i) EXPECT_EQ(merged[i], sorted_ref[i]) << i;
 }

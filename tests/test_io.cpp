@@ -55,6 +55,31 @@ TEST(IO, PcdWriteReadRoundTripInAllEncodings) {
     }
 }
 
+TEST(IO, StreamedPcdReadsBackThroughPclAndLeavesNothingWhenUnfinished) {
+    TempDir tmp;
+    const PointCloud src = io::readPointCloud(dataPath("registration/ndt_omp/251371071.pcd"));
+    const std::string path = tmp.file("map.pcd");
+    {
+        io::PcdStreamWriter w(path);
+        const std::size_t half = src.size() / 2;
+        w.append(std::vector<Eigen::Vector3f>(src.points.begin(), src.points.begin() + long(half)));
+        w.append({});
+        w.append(std::vector<Eigen::Vector3f>(src.points.begin() + long(half), src.points.end()));
+        EXPECT_TRUE(listFiles(tmp.path).empty() || listFiles(tmp.path) == std::vector<std::string>{"map.pcd.tmp"});
+        EXPECT_EQ(w.finish(), src.size());
+    }
+    const PointCloud back = io::readPointCloud(path);  // PCL's reader (after our header check)
+    ASSERT_EQ(back.size(), src.size());
+    for (std::size_t i = 0; i < src.size(); ++i) ASSERT_EQ(back.points[i], src.points[i]) << i;
+    EXPECT_EQ(listFiles(tmp.path), std::vector<std::string>{"map.pcd"});
+    {
+        io::PcdStreamWriter w(tmp.file("partial.pcd"));
+        w.append(src.points);
+    }  // not finished (an exception on the way): no file, no temp
+    EXPECT_EQ(listFiles(tmp.path), std::vector<std::string>{"map.pcd"});
+    EXPECT_THROW(io::PcdStreamWriter("/nonexistent-dir/x.pcd"), Error);
+}
+
 TEST(IO, AsciiPlyAndNaNPointsAreDroppedAndCounted) {
     TempDir tmp;
     writeFile(tmp.file("a.ply"),

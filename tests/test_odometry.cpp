@@ -179,3 +179,56 @@ TEST(Odometry, KeyframeRateStepsOfUpToTwelveMetres) {
         EXPECT_LT(rad2deg(rotationError(d_est, d_ref)), 0.3) << i;
     }
 }
+
+TEST(Odometry, OldKeyframesAreArchivedCompactAndPaperModeKeepsEveryTwoMetres) {
+    const std::string dir = dataPath("kitti00/seq");
+    auto seq = io::openSequence(dir);
+    for (auto mode : {odometry::Mode::Default, odometry::Mode::Paper}) {
+        auto cfg = odometry::OdometryConfig::forMode(mode);
+        cfg.local_map_keyframes = 4;  // 26 m of drive: 11 keyframes
+        odometry::Odometry odo(cfg);
+        odo.setArchiveFolder(::testing::TempDir());
+        std::vector<PointCloud> pre;  // what each keyframe was
+        for (std::size_t i = 0; i < seq->size(); ++i) {
+            const PointCloud scan = seq->load(i);
+            const auto s = odo.process(seq->time(i), scan);
+            if (s.keyframe) pre.push_back(odometry::preprocess(scan, cfg));
+        }
+        ASSERT_EQ(odo.numKeyframes(), pre.size());
+        EXPECT_THROW(odo.setArchiveFolder(::testing::TempDir()), Error);  // too late
+        const std::size_t window = mode == odometry::Mode::Default ? std::size_t(cfg.local_map_keyframes) : 1;
+        ASSERT_GT(pre.size(), window + 3);
+        Eigen::Isometry3d last_kept;
+        bool any = false;
+        std::size_t kept = 0;
+        for (std::size_t k = 0; k < pre.size(); ++k) {
+            if (!odo.hasKeyframeCloud(k)) {
+                EXPECT_EQ(mode, odometry::Mode::Paper) << k;
+                EXPECT_TRUE(odo.keyframeCloud(k).empty());
+                continue;
+            }
+            ++kept;
+            const PointCloud c = odo.keyframeCloud(k);
+            ASSERT_EQ(c.size(), pre[k].size()) << k;
+            double err = 0.0;
+            for (std::size_t i = 0; i < c.size(); ++i)
+                err = std::max(err, double((c.points[i] - pre[k].points[i]).norm()));
+            // Archived: 100 m range / 32767 per axis, half of it rounding; recent ones exact.
+            if (k + window < pre.size()) {
+                EXPECT_LT(err, 0.003) << k;
+            } else {
+                EXPECT_EQ(err, 0.0) << k;
+            }
+            if (mode == odometry::Mode::Paper && any && k + window < pre.size()) {
+                EXPECT_GE((last_kept.inverse() * odo.keyframePose(k)).translation().norm(), cfg.keyframe_distance - 1e-9) << k;
+            }
+            last_kept = odo.keyframePose(k);
+            any = true;
+        }
+        if (mode == odometry::Mode::Paper) {
+            EXPECT_LT(kept, pre.size() / 2);  // ~0.8 m a scan: about every third
+        } else {
+            EXPECT_EQ(kept, pre.size());
+        }
+    }
+}

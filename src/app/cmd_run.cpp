@@ -8,9 +8,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <sys/resource.h>
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
@@ -39,6 +41,7 @@ struct RunOptions {
     int threads = 1;
     bool quiet = false;
     double map_voxel = 0.2;
+    std::size_t map_max_voxels = 4000000;
     double vertical_correction = 0.0;
     std::string deskew = "off";
     std::string edge_model = "paper";
@@ -46,6 +49,40 @@ struct RunOptions {
     bool traffic = false;
     double traffic_radius = urban::TrafficConfig{}.radius;
 };
+
+// Peak resident memory of this process so far (MB).
+double peakRssMb() {
+    struct rusage u {};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_maxrss) / 1024.0;  // Linux: kB
+}
+
+struct MapStats {
+    std::size_t points = 0;
+    unsigned parts = 1;
+};
+
+// map.pcd: the keyframe scans at their optimised poses, voxel centroids. At most max_voxels
+// voxels are held at once: when the map is larger it is built in several passes over the
+// keyframes, each pass a disjoint share of the voxels (VoxelCentroids' parts), appended to the
+// file as it goes. The result is the same set of centroids whatever the number of passes.
+MapStats writeMap(const std::string& path, const graph::Slam& slam, double voxel, std::size_t max_voxels) {
+    const odometry::Odometry& odo = slam.odometry();
+    for (unsigned parts = 1;; parts *= 4) {
+        io::PcdStreamWriter writer(path);
+        bool overflow = false;
+        for (unsigned part = 0; part < parts && !overflow; ++part) {
+            VoxelCentroids acc(voxel, part, parts);
+            for (std::size_t k = 0; k < odo.numKeyframes() && !overflow; ++k) {
+                if (!odo.hasKeyframeCloud(k)) continue;
+                acc.add(odo.keyframeCloud(k), slam.graph().pose(int(k)));
+                overflow = acc.size() > max_voxels && parts < (1u << 20);
+            }
+            if (!overflow) writer.append(acc.centroids());
+        }
+        if (!overflow) return {writer.finish(), parts};
+    }
+}
 
 int runRun(const RunOptions& o) {
     const auto t_start = std::chrono::steady_clock::now();
@@ -89,6 +126,7 @@ int runRun(const RunOptions& o) {
     if (o.out.empty()) throw Error("--out", "is required");
     if (o.start < 0) throw Error("--start", "must be >= 0");
     if (!(o.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
+    if (o.map_max_voxels < 1000) throw Error("--map-max-voxels", "must be at least 1000");
     if (given("--start-time") && !(o.start_time >= 0.0)) throw Error("--start-time", "must be >= 0 s");
     if (given("--duration") && !(o.duration > 0.0)) throw Error("--duration", "must be positive s");
     auto seq = openScans(o.input, o.topic);
@@ -114,6 +152,13 @@ int runRun(const RunOptions& o) {
     }
 
     graph::Slam slam(scfg);
+    // Old keyframe scans go to an anonymous file in the temporary folder ($TMPDIR), so memory
+    // does not grow with the length of the drive.
+    {
+        std::error_code ec;
+        const std::filesystem::path tmp = std::filesystem::temp_directory_path(ec);
+        slam.setArchiveFolder(ec ? std::string("/tmp") : tmp.string());
+    }
     // GNSS priors from a NavSatFix topic of the input bag, in local ENU about --origin (default:
     // the first fix).
     nlohmann::ordered_json gnss_json;
@@ -227,14 +272,11 @@ int runRun(const RunOptions& o) {
               << l.residual_m << ',' << l.matched << '\n';
         loops_accepted += l.accepted ? 1 : 0;
     }
-    // Global map from the keyframe poses, voxelized.
-    PointCloud map;
-    const auto& kfs = slam.odometry().keyframes();
-    for (std::size_t k = 0; k < kfs.size(); ++k) {
-        const PointCloud w = transformed(*kfs[k].second, slam.graph().pose(int(k)));
-        map.points.insert(map.points.end(), w.points.begin(), w.points.end());
-    }
-    map = voxelDownsample(map, o.map_voxel);
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (!std::filesystem::is_directory(o.out, ec)) throw Error(o.out, "cannot create output folder");
+    const std::string staged = o.out + "/.map.pcd.staged";
+    const MapStats map = writeMap(staged, slam, o.map_voxel, o.map_max_voxels);
     const std::size_t scans = last - first;
     const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     nlohmann::ordered_json j;
@@ -255,18 +297,15 @@ int runRun(const RunOptions& o) {
     j["world_frame"] = slam.priorsUsed() > 0 ? "enu" : "first scan";
     if (!gnss_json.is_null()) j["gnss"] = gnss_json;
     if (cfg.remove_moving) j["moving_points_removed_per_scan"] = moving_removed / double(scans);
-    j["map_points"] = map.size();
+    j["map_points"] = map.points;
+    j["map_passes"] = map.parts;
+    j["peak_rss_mb"] = peakRssMb();
     j["time_s"] = time_s;
     j["scans_per_s"] = double(scans) / time_s;
     j["stage_ms"] = {{"load", load_ms / scans}, {"preprocess", pre_ms / scans},
                      {"register", reg_ms / scans}, {"local_map", map_ms / scans},
                      {"graph", slam.graph_ms / scans}, {"loops", slam.loop_ms / scans}};
 
-    std::error_code ec;
-    std::filesystem::create_directories(o.out, ec);
-    if (!std::filesystem::is_directory(o.out, ec)) throw Error(o.out, "cannot create output folder");
-    const std::string staged = o.out + "/.map.pcd.staged";
-    io::writePcd(staged, map);
     try {
         std::vector<std::pair<std::string, std::string>> files = {{"odometry.tum", odo_tum.str()},
                          {"trajectory.tum", tum.str()},
@@ -311,6 +350,8 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--count", o->count, "number of scans (default all)");
     sub->add_option("--threads", o->threads, "worker threads for NDT");
     sub->add_option("--map-voxel", o->map_voxel, "voxel of the saved map.pcd in m (default 0.2)");
+    sub->add_option("--map-max-voxels", o->map_max_voxels,
+                    "voxels of map.pcd held at once; a larger map is built in several passes (default 4000000)");
     sub->add_option("--vertical-correction", o->vertical_correction,
                     "deg: lift each point's elevation angle (KITTI HDL-64E: 0.22)");
     sub->add_option("--deskew", o->deskew,

@@ -2,6 +2,8 @@
 
 #include "ndtslam/core/voxel_hash.hpp"
 
+#include <algorithm>
+
 namespace ndtslam {
 
 namespace {
@@ -79,6 +81,42 @@ PointCloud transformed(const PointCloud& cloud, const Eigen::Isometry3d& T) {
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d t = T.translation();
     for (auto& p : out.points) p = (R * p.cast<double>() + t).cast<float>();
+    return out;
+}
+
+struct VoxelCentroids::Index {
+    VoxelIndexMap map;
+};
+
+VoxelCentroids::VoxelCentroids(double voxel, unsigned part, unsigned parts)
+    : inv_(1.0 / voxel), part_(part), parts_(std::max(1u, parts)), index_(std::make_unique<Index>()) {}
+VoxelCentroids::~VoxelCentroids() = default;
+
+void VoxelCentroids::add(const PointCloud& cloud, const Eigen::Isometry3d& T) {
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    for (const auto& q : cloud.points) {
+        const Eigen::Vector3d p = R * q.cast<double>() + t;
+        Eigen::Array3i c;
+        if (!voxelCoords(p, inv_, c)) continue;
+        const VoxelKey key = packVoxel(c.x(), c.y(), c.z());
+        // A multiplicative hash spreads neighbouring voxels over the parts evenly.
+        if (parts_ > 1 && ((key * 0x9E3779B97F4A7C15ull) >> 40) % parts_ != part_) continue;
+        bool inserted = false;
+        const std::int32_t idx = index_->map.findOrInsert(key, std::int32_t(sums_.size()), inserted);
+        if (inserted) {
+            sums_.push_back(p);
+            counts_.push_back(1);
+        } else {
+            sums_[std::size_t(idx)] += p;
+            counts_[std::size_t(idx)] += 1;
+        }
+    }
+}
+
+std::vector<Eigen::Vector3f> VoxelCentroids::centroids() const {
+    std::vector<Eigen::Vector3f> out(sums_.size());
+    for (std::size_t k = 0; k < sums_.size(); ++k) out[k] = (sums_[k] / counts_[k]).cast<float>();
     return out;
 }
 

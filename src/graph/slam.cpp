@@ -146,23 +146,22 @@ void Slam::tryLoop(int k) {
     for (int j = 0; j < k; ++j) {
         if (kf_travel_[std::size_t(k)] - kf_travel_[std::size_t(j)] < config_.loop.min_travel) break;
         const double d = (graph_.pose(j).translation() - Tk.translation()).norm();
-        if (d <= best_d) best_d = d, best = j;
+        if (d <= best_d && odo_.hasKeyframeCloud(std::size_t(j))) best_d = d, best = j;
     }
     if (best < 0) return;
     last_loop_attempt_ = kf_travel_[std::size_t(k)];
     // Target: the candidate keyframe and its neighbours, in the candidate's frame.
-    const auto& kfs = odo_.keyframes();
     PointCloud target;
     const Eigen::Isometry3d Tj_inv = graph_.pose(best).inverse();
     for (int n = std::max(0, best - config_.loop.target_neighbors);
          n <= std::min(k - 1, best + config_.loop.target_neighbors); ++n) {
-        const PointCloud w = transformed(*kfs[std::size_t(n)].second, Tj_inv * graph_.pose(n));
+        const PointCloud w = transformed(odo_.keyframeCloud(std::size_t(n)), Tj_inv * graph_.pose(n));
         target.points.insert(target.points.end(), w.points.begin(), w.points.end());
     }
     target = voxelDownsample(target, config_.odometry.map_voxel);
     LoopConfig lc = config_.loop;
     if (odo_.matchedAverage() > 0.0) lc.min_matched *= odo_.matchedAverage();
-    const LoopCheck c = verifyLoop(*kfs[std::size_t(k)].second, target, Tj_inv * Tk, lc, config_.odometry.ndt);
+    const LoopCheck c = verifyLoop(odo_.keyframeCloud(std::size_t(k)), target, Tj_inv * Tk, lc, config_.odometry.ndt);
     LoopRecord rec;
     rec.from = k;
     rec.to = best;

@@ -458,4 +458,57 @@ void writePcd(const std::string& path, const PointCloud& cloud, PcdFormat format
     }
 }
 
+namespace {
+// Fixed-width counts, so that the header can be rewritten in place once the count is known.
+std::string streamPcdHeader(std::size_t n) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
+                  "TYPE F F F\nCOUNT 1 1 1\nWIDTH %015zu\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+                  "POINTS %015zu\nDATA binary\n",
+                  n, n);
+    return buf;
+}
+}  // namespace
+
+PcdStreamWriter::PcdStreamWriter(const std::string& path) : path_(path), tmp_(path + ".tmp") {
+    file_ = std::fopen(tmp_.c_str(), "wb");
+    if (!file_) throw Error(path, "cannot write (folder missing or not writable)");
+    const std::string h = streamPcdHeader(0);
+    if (std::fwrite(h.data(), 1, h.size(), file_) != h.size()) throw Error(path, "cannot write");
+}
+
+PcdStreamWriter::~PcdStreamWriter() {
+    if (file_) {
+        std::fclose(file_);
+        std::remove(tmp_.c_str());
+    }
+}
+
+void PcdStreamWriter::append(const std::vector<Eigen::Vector3f>& points) {
+    if (!file_) throw Error(path_, "already finished");
+    for (const auto& p : points)
+        if (std::fwrite(p.data(), sizeof(float), 3, file_) != 3) throw Error(path_, "cannot write (disk full?)");
+    count_ += points.size();
+}
+
+std::size_t PcdStreamWriter::finish() {
+    if (!file_) throw Error(path_, "already finished");
+    const std::string h = streamPcdHeader(count_);
+    const bool ok = std::fseek(file_, 0, SEEK_SET) == 0 && std::fwrite(h.data(), 1, h.size(), file_) == h.size();
+    const bool closed = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!ok || !closed) {
+        std::remove(tmp_.c_str());
+        throw Error(path_, "cannot write (disk full?)");
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp_, path_, ec);
+    if (ec) {
+        std::remove(tmp_.c_str());
+        throw Error(path_, "cannot move into place");
+    }
+    return count_;
+}
+
 }  // namespace ndtslam::io

@@ -90,7 +90,7 @@ PointCloud preprocess(const PointCloud& scan, const OdometryConfig& c) {
     return voxelDownsample(p, c.voxel);
 }
 
-Odometry::Odometry(const OdometryConfig& config) : config_(config) {
+Odometry::Odometry(const OdometryConfig& config) : config_(config), archive_(std::make_unique<CloudArchive>()) {
     if (config.resolutions.empty() || config.first_resolutions.empty())
         throw Error("resolutions", "need at least one NDT resolution");
     if (!(config.max_range > config.min_range)) throw Error("max_range", "must exceed min_range");
@@ -98,11 +98,48 @@ Odometry::Odometry(const OdometryConfig& config) : config_(config) {
 }
 Odometry::~Odometry() = default;
 
+void Odometry::setArchiveFolder(const std::string& folder) {
+    if (!keyframes_.empty()) throw Error("keyframe archive", "must be set before the first scan");
+    archive_ = std::make_unique<CloudArchive>(folder);
+}
+
+PointCloud Odometry::keyframeCloud(std::size_t k) const {
+    const Keyframe& kf = keyframes_.at(k);
+    if (kf.cloud) {
+        PointCloud out;
+        out.points = kf.cloud->points;
+        return out;
+    }
+    return kf.archive_id >= 0 ? archive_->get(std::size_t(kf.archive_id)) : PointCloud{};
+}
+
+void Odometry::addKeyframe(const Eigen::Isometry3d& pose, std::shared_ptr<const PointCloud> cloud) {
+    keyframes_.push_back({pose, std::move(cloud), -1});
+    // The local map (default mode) or the reference scan (paper mode) needs the last few in
+    // full; the one that just left that window goes into the archive.
+    const std::size_t window = config_.mode == Mode::Default ? std::size_t(config_.local_map_keyframes) : 1;
+    if (keyframes_.size() <= window) return;
+    Keyframe& old = keyframes_[keyframes_.size() - window - 1];
+    if (!old.cloud) return;
+    bool keep = true;
+    if (config_.mode == Mode::Paper && archived_any_) {
+        const Eigen::Isometry3d d = last_archived_pose_.inverse() * old.pose;
+        keep = d.translation().norm() >= config_.keyframe_distance ||
+               rad2deg(Eigen::AngleAxisd(d.linear()).angle()) >= config_.keyframe_angle_deg;
+    }
+    if (keep) {
+        old.archive_id = long(archive_->put(*old.cloud));
+        last_archived_pose_ = old.pose;
+        archived_any_ = true;
+    }
+    old.cloud.reset();
+}
+
 void Odometry::rebuildLocalMap() {
     PointCloud all;
     const std::size_t n = keyframes_.size(), k = std::size_t(config_.local_map_keyframes);
     for (std::size_t i = n > k ? n - k : 0; i < n; ++i) {
-        const PointCloud w = transformed(*keyframes_[i].second, keyframes_[i].first);
+        const PointCloud w = transformed(*keyframes_[i].cloud, keyframes_[i].pose);
         all.points.insert(all.points.end(), w.points.begin(), w.points.end());
     }
     local_map_ = voxelDownsample(all, config_.map_voxel);
@@ -167,7 +204,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
 
     if (steps_ == 0) {  // the first scan defines the world frame
         s.keyframe = true;
-        keyframes_.push_back({Eigen::Isometry3d::Identity(), cloud});
+        addKeyframe(Eigen::Isometry3d::Identity(), cloud);
         last_keyframe_pose_ = Eigen::Isometry3d::Identity();
         if (config_.mode == Mode::Default) rebuildLocalMap();
         ++steps_;
@@ -179,10 +216,10 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         // guess = constant velocity.
         // The reference is the last matched scan (the previous one unless it was skipped).
         const std::vector<double>& res = steps_ == 1 ? config_.first_resolutions : config_.resolutions;
-        const Eigen::Isometry3d& ref = keyframes_.back().first;
+        const Eigen::Isometry3d& ref = keyframes_.back().pose;
         const bool ref_is_last = ref.matrix() == last_pose_.matrix();
         const Eigen::Isometry3d guess = ref_is_last ? velocity_ : ref.inverse() * last_pose_ * velocity_;
-        s.registration = ndt::alignMultiResolution(*cloud, *keyframes_.back().second, guess, config_.ndt, res);
+        s.registration = ndt::alignMultiResolution(*cloud, *keyframes_.back().cloud, guess, config_.ndt, res);
         s.T_world_sensor = ref * s.registration.T_target_source;
         s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
         s.keyframe = true;
@@ -235,14 +272,14 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         const double angle = rad2deg(Eigen::AngleAxisd(d.linear()).angle());
         if (d.translation().norm() >= config_.keyframe_distance || angle >= config_.keyframe_angle_deg) {
             s.keyframe = true;
-            keyframes_.push_back({s.T_world_sensor, cloud});
+            addKeyframe(s.T_world_sensor, cloud);
             last_keyframe_pose_ = s.T_world_sensor;
             t0 = Clock::now();
             rebuildLocalMap();
             s.map_ms = msSince(t0);
         }
     } else {
-        keyframes_.push_back({s.T_world_sensor, cloud});
+        addKeyframe(s.T_world_sensor, cloud);
     }
     ++steps_;
     return s;

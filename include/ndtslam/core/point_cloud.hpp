@@ -2,6 +2,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace ndtslam {
@@ -44,5 +45,27 @@ std::size_t cropRange(PointCloud& cloud, double min_range, double max_range);
 PointCloud voxelDownsample(const PointCloud& cloud, double voxel);
 
 PointCloud transformed(const PointCloud& cloud, const Eigen::Isometry3d& T);
+
+// Voxel centroids of positions accumulated cloud by cloud, without holding the clouds: the
+// same as voxelDownsample of their concatenation (positions only). With parts > 1 only the
+// voxels whose key falls into `part` (key hash mod parts) are kept, so that a map too large
+// for memory can be built in several passes over its clouds, each pass a disjoint share.
+class VoxelCentroids {
+public:
+    explicit VoxelCentroids(double voxel, unsigned part = 0, unsigned parts = 1);
+    ~VoxelCentroids();
+    void add(const PointCloud& cloud, const Eigen::Isometry3d& T = Eigen::Isometry3d::Identity());
+    std::size_t size() const { return counts_.size(); }
+    // Centroids in the order their voxels were first seen.
+    std::vector<Eigen::Vector3f> centroids() const;
+
+private:
+    double inv_;
+    unsigned part_, parts_;
+    struct Index;
+    std::unique_ptr<Index> index_;
+    std::vector<Eigen::Vector3d> sums_;
+    std::vector<int> counts_;
+};
 
 }  // namespace ndtslam

@@ -96,6 +96,8 @@ public:
     const PoseGraph& graph() const { return graph_; }
     const odometry::Odometry& odometry() const { return odo_; }
     void setPointFilter(odometry::Odometry::PointFilter f) { odo_.setPointFilter(std::move(f)); }
+    // Old keyframe scans into an anonymous file in `folder` (before the first scan).
+    void setArchiveFolder(const std::string& folder) { odo_.setArchiveFolder(folder); }
     std::size_t numKeyframes() const { return kf_scan_.size(); }
     double graph_ms = 0.0, loop_ms = 0.0;
 

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdio>
 #include <string>
 
 #include "ndtslam/core/point_cloud.hpp"
@@ -29,5 +30,24 @@ enum class PcdFormat { Ascii, Binary, BinaryCompressed };
 // Writes a PCD (fields x y z [intensity]) through a temporary file renamed into place.
 void writePcd(const std::string& path, const PointCloud& cloud,
               PcdFormat format = PcdFormat::Binary);
+
+// A binary PCD (x y z, float32) written block by block, for clouds too large to hold at once:
+// the header's counts are filled in by finish(), which renames the temporary file into place.
+// Without finish() (an exception) the temporary file is removed.
+class PcdStreamWriter {
+public:
+    explicit PcdStreamWriter(const std::string& path);  // throws Error naming the path
+    ~PcdStreamWriter();
+    PcdStreamWriter(const PcdStreamWriter&) = delete;
+    PcdStreamWriter& operator=(const PcdStreamWriter&) = delete;
+    void append(const std::vector<Eigen::Vector3f>& points);
+    std::size_t finish();  // returns the number of points
+    std::size_t points() const { return count_; }
+
+private:
+    std::string path_, tmp_;
+    std::FILE* file_ = nullptr;
+    std::size_t count_ = 0;
+};
 
 }  // namespace ndtslam::io

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "ndtslam/core/cloud_archive.hpp"
 #include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/ndt/registration.hpp"
 #include "ndtslam/uncertainty/degeneracy.hpp"
@@ -107,10 +108,19 @@ public:
     ~Odometry();
     OdometryStep process(double t, const PointCloud& scan);
     const OdometryConfig& config() const { return config_; }
-    // Keyframe scans (preprocessed, sensor frame) and their poses, for the map.
-    const std::vector<std::pair<Eigen::Isometry3d, std::shared_ptr<const PointCloud>>>& keyframes() const {
-        return keyframes_;
-    }
+    // Keyframes: pose (odometry) and preprocessed scan (sensor frame, positions), for loops and
+    // the map. Only the last few keyframes' scans are held in full (the local map's); older
+    // ones are moved into a compact archive (core/cloud_archive.hpp: 3 mm quantization), on disk
+    // with setArchiveFolder. In paper mode, where every scan is a keyframe, only scans at least
+    // keyframe_distance / keyframe_angle_deg from the previously kept one are archived; the
+    // others have no cloud afterwards (hasKeyframeCloud false).
+    std::size_t numKeyframes() const { return keyframes_.size(); }
+    const Eigen::Isometry3d& keyframePose(std::size_t k) const { return keyframes_[k].pose; }
+    bool hasKeyframeCloud(std::size_t k) const { return keyframes_[k].cloud || keyframes_[k].archive_id >= 0; }
+    PointCloud keyframeCloud(std::size_t k) const;  // empty when it has none
+    // Call before the first scan: archive old keyframe scans in an anonymous file in `folder`.
+    void setArchiveFolder(const std::string& folder);
+    std::size_t archiveMemoryBytes() const { return archive_->memoryBytes(); }
 
     // The moving-object filter: gets the raw scan, the predicted motion since the previous
     // scan and the time since it; returns the scan without moving objects, and how many
@@ -124,8 +134,17 @@ public:
 
 private:
     void rebuildLocalMap();
+    void addKeyframe(const Eigen::Isometry3d& pose, std::shared_ptr<const PointCloud> cloud);
     OdometryConfig config_;
-    std::vector<std::pair<Eigen::Isometry3d, std::shared_ptr<const PointCloud>>> keyframes_;
+    struct Keyframe {
+        Eigen::Isometry3d pose;
+        std::shared_ptr<const PointCloud> cloud;  // recent keyframes only
+        long archive_id = -1;                     // older ones: in archive_, or none (-1)
+    };
+    std::vector<Keyframe> keyframes_;
+    std::unique_ptr<CloudArchive> archive_;
+    Eigen::Isometry3d last_archived_pose_ = Eigen::Isometry3d::Identity();
+    bool archived_any_ = false;
     // One registration per resolution on the current local map, rebuilt only when the map
     // changes (a keyframe): the voxel maps and the residual k-d tree are reused across scans.
     ndt::Levels levels_;
