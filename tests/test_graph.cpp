@@ -109,6 +109,35 @@ TEST(PoseGraph, CovarianceGrowsAlongAnOpenChain) {
     EXPECT_NEAR(radius95(cov[1].topLeftCorner<3, 3>()), std::sqrt(7.814727903) * 0.02, 1e-4);
 }
 
+TEST(PoseGraph, SelectedInversionEqualsCeresCovariance) {
+    // The square with its loop (fill-in across the whole graph), a robust loop edge, and the
+    // same with GNSS-style priors instead of a held pose: every 6x6 marginal block equals
+    // ceres::Covariance's (an independent method: sparse QR).
+    for (int variant = 0; variant < 2; ++variant) {
+        Built b;
+        build(b, true, false);
+        if (variant == 1)
+            for (std::size_t i = 0; i < b.truth.size(); i += 7) {
+                PositionPrior p;
+                p.node = int(i);
+                p.position = b.truth[i].translation();
+                p.information = Eigen::Matrix3d::Identity() / 0.25;
+                b.graph.addPositionPrior(p);
+            }
+        b.graph.optimize();
+        const std::vector<Matrix6d> ours = b.graph.marginalCovariances();
+        const std::vector<Matrix6d> ref = b.graph.marginalCovariancesByCeres();
+        ASSERT_EQ(ours.size(), ref.size());
+        ASSERT_EQ(ours.size(), b.graph.numNodes());
+        for (std::size_t k = 0; k < ours.size(); ++k) {
+            const double scale = std::max(1e-12, ref[k].norm());
+            EXPECT_LT((ours[k] - ref[k]).norm(), 1e-6 * scale + 1e-12) << variant << " node " << k;
+        }
+        if (variant == 0) EXPECT_EQ(ours[0].norm(), 0.0);  // the held pose
+        else EXPECT_GT(ours[0].norm(), 0.0);
+    }
+}
+
 // GNSS: the drifting square without a loop, in a world rotated by 30 deg and shifted from the
 // odometry frame, with a 0.3 m fix every 5th node and one 40 m multipath outlier.
 TEST(PoseGraph, PositionPriorsAnchorTheDriftAndResistAnOutlier) {

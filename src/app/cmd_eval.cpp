@@ -128,7 +128,8 @@ ReliabilityInput readReliability(const std::string& path) {
 
 io::Trajectory load(const std::string& path, const std::string& format, const std::string& calib,
                     const std::string& times, const std::string& option,
-                    const EvalOptions* gnss = nullptr) {
+                    const EvalOptions* gnss = nullptr, bool* attitude = nullptr) {
+    if (attitude) *attitude = true;
     auto gnssOrigin = [&]() {
         std::optional<io::Geodetic> origin;
         if (!gnss->origin.empty()) {
@@ -141,7 +142,9 @@ io::Trajectory load(const std::string& path, const std::string& format, const st
     if (gnss && io::looksLikeBag(path)) {
         // A bag: NavSatFix fixes (to ENU like a GNSS log) or nav_msgs/Odometry poses as given.
         const io::BagGroundTruth gt = io::readBagGroundTruth(path, gnss->gt_topic);
-        return gt.type == "nav_msgs/Odometry" ? gt.poses : io::gnssToEnu(gt.fixes, gnssOrigin());
+        if (gt.type == "nav_msgs/Odometry") return gt.poses;
+        if (attitude) *attitude = false;  // NavSatFix: positions only
+        return io::gnssToEnu(gt.fixes, gnssOrigin());
     }
     if (gnss && !gnss->gt_topic.empty()) throw Error("--gt-topic", "applies to ROS bags only; " + path + " is not one");
     if (format == "tum") return io::readTum(path);
@@ -150,6 +153,7 @@ io::Trajectory load(const std::string& path, const std::string& format, const st
         const io::GnssColumns cols = io::parseGnssColumns(gnss->gt_columns);
         std::error_code ec;
         if (!std::filesystem::exists(path, ec)) throw Error(path, "no such file");
+        if (attitude) *attitude = cols.roll >= 0 && cols.pitch >= 0 && cols.heading >= 0;
         return io::gnssToEnu(io::readGnssLog(path, cols), gnssOrigin());
     }
     throw Error(option, "unknown format '" + format + "' (expected tum, kitti" +
@@ -185,7 +189,7 @@ int runEval(const EvalOptions& o) {
     ReliabilityInput rin;
     if (!o.reliability.empty()) rin = readReliability(o.reliability);
     io::Trajectory est = load(o.estimate, o.est_format, o.est_calib, o.est_times, "--est-format");
-    const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format", &o);
+    const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format", &o, &cfg.gt_attitude);
     for (auto& p : est) p.T = p.T * X;  // pose of the ground-truth body, as the GT reports it
     const eval::EvalResult r = eval::evaluate(est, gt, cfg);
     std::optional<eval::ReliabilityStats> rel;
@@ -249,6 +253,7 @@ int runEval(const EvalOptions& o) {
     j["epochs"] = r.epochs.size();
     j["duration_s"] = r.duration_s;
     j["alignment"] = o.align;
+    j["gt_attitude"] = cfg.gt_attitude;
     j["lateral"] = statsJson(r.lateral);
     j["longitudinal"] = statsJson(r.longitudinal);
     j["altitude"] = statsJson(r.altitude);

@@ -116,8 +116,13 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
     // 2. Align the estimate into the GT frame.
     EvalResult r;
     Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
-    if (config.alignment == Alignment::Initial) {
-        // The paper: first position and heading aligned, nothing fitted. Headings are the
+    if (config.alignment == Alignment::Initial && config.gt_attitude) {
+        // The paper: the frames calibrated at the start, nothing fitted: the first pose.
+        // (Aligning the heading only would leave the vehicle's initial roll and pitch out:
+        // a 0.75 deg slope at the start becomes 1.3 % of the distance in altitude error.)
+        A = G[0] * E[0].inverse();
+    } else if (config.alignment == Alignment::Initial) {
+        // Positions only (GNSS): first position and heading aligned. Headings are the
         // directions of travel over the first 2 m (frame-independent: GNSS has no attitude).
         const auto hg = initialHeading(pg, 2.0), he = initialHeading(pe, 2.0);
         const double yaw = hg && he ? *hg - *he : 0.0;

@@ -3,6 +3,10 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
@@ -209,7 +213,116 @@ OptimizeResult PoseGraph::optimize(int max_iterations) {
     return out;
 }
 
+namespace {
+// Block diagonal of H^-1 for a sparse symmetric positive definite H (m x m, 6x6 blocks) by
+// selected inversion (Takahashi, Fagan, Chen 1973): with P H P' = L D L' (AMD ordering),
+// Z = (L D L')^-1 satisfies, column by column from the last,
+//   Z_ij = -sum_{k in S_j} L_kj Z_ik (i in S_j),   Z_jj = 1/D_j - sum_{k in S_j} L_kj Z_kj,
+// where S_j is the pattern of column j of L below the diagonal. Only entries on the pattern
+// of L are needed, so the cost is sum_j |S_j|^2 instead of the m solves of a full inverse: a
+// drive of 10,000 keyframes takes seconds where ceres::Covariance (one back-substitution per
+// column) took hours. Returns false when H is not positive definite.
+bool blockDiagonalOfInverse(const Eigen::SparseMatrix<double>& H, std::vector<Matrix6d>& blocks) {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt(H);
+    if (ldlt.info() != Eigen::Success) return false;
+    const Eigen::VectorXd D = ldlt.vectorD();
+    if (!(D.array() > 0.0).all()) return false;
+    // The factor as stored (every entry of the symbolic pattern; converting the triangular
+    // view instead would drop the numerically zero ones the recursion needs).
+    const Eigen::SparseMatrix<double>& L = ldlt.matrixL().nestedExpression();
+    const Eigen::Index m = H.rows();
+    // Column patterns of L below the diagonal, sorted, and Z on the same pattern.
+    const std::size_t ms = std::size_t(m);
+    std::vector<std::vector<int>> rows(ms);
+    std::vector<std::vector<double>> lval(ms), zval(ms);
+    for (Eigen::Index j = 0; j < m; ++j) {
+        std::vector<std::pair<int, double>> col;
+        for (Eigen::SparseMatrix<double>::InnerIterator it(L, j); it; ++it)
+            if (it.row() > j) col.push_back({int(it.row()), it.value()});
+        std::sort(col.begin(), col.end());
+        for (const auto& [r, v] : col) rows[std::size_t(j)].push_back(r), lval[std::size_t(j)].push_back(v);
+        zval[std::size_t(j)].assign(col.size(), 0.0);
+    }
+    std::vector<double> zdiag(ms, 0.0);
+    auto z = [&](int a, int b) -> double {  // Z_ab for a pair on the filled pattern
+        if (a == b) return zdiag[std::size_t(a)];
+        const int r = std::max(a, b), c = std::min(a, b);
+        const auto& rc = rows[std::size_t(c)];
+        const auto it = std::lower_bound(rc.begin(), rc.end(), r);
+        return it != rc.end() && *it == r ? zval[std::size_t(c)][std::size_t(it - rc.begin())] : 0.0;
+    };
+    for (Eigen::Index jj = m - 1; jj >= 0; --jj) {
+        const std::size_t j = std::size_t(jj);
+        const auto& S = rows[j];
+        const auto& Lj = lval[j];
+        for (std::size_t a = 0; a < S.size(); ++a) {
+            double sum = 0.0;
+            for (std::size_t b = 0; b < S.size(); ++b) sum += Lj[b] * z(S[a], S[b]);
+            zval[j][a] = -sum;
+        }
+        double d = 1.0 / D[jj];
+        for (std::size_t b = 0; b < S.size(); ++b) d -= Lj[b] * zval[j][b];
+        zdiag[j] = d;
+    }
+    // Back to the original order: H_perm(perm[a], perm[b]) = H(a, b).
+    const auto& perm = ldlt.permutationP().indices();
+    blocks.assign(std::size_t(m / 6), Matrix6d::Zero());
+    for (Eigen::Index n = 0; n < m / 6; ++n)
+        for (int a = 0; a < 6; ++a)
+            for (int b = 0; b < 6; ++b) blocks[std::size_t(n)](a, b) = z(perm[6 * n + a], perm[6 * n + b]);
+    return true;
+}
+}  // namespace
+
 std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
+    std::vector<Matrix6d> out;
+    if (edges_.empty() && priors_.empty()) return out;
+    const std::size_t first = priors_.empty() ? 1 : 0;  // the held pose has no covariance
+    std::vector<Pose> copy = poses_;
+    ceres::Problem problem;
+    std::vector<Eigen::Vector3d*> ps;
+    std::vector<Eigen::Quaterniond*> qs;
+    for (Pose& p : copy) ps.push_back(&p.p), qs.push_back(&p.q);
+    buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale, priors_, up_priors_);
+    // The Gauss-Newton information J'J at the optimum, in the tangent space of each pose
+    // ([translation, rotation] as ceres::Covariance reports it), without the held pose.
+    ceres::Problem::EvaluateOptions eo;
+    std::vector<std::size_t> nodes;
+    for (std::size_t k = 0; k < copy.size(); ++k) {
+        if (!problem.HasParameterBlock(ps[k]->data())) continue;
+        eo.parameter_blocks.push_back(ps[k]->data());
+        eo.parameter_blocks.push_back(qs[k]->coeffs().data());
+        nodes.push_back(k);
+    }
+    ceres::CRSMatrix J;
+    if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J) || J.num_cols != int(6 * nodes.size()))
+        return marginalCovariancesByCeres();
+    const int skip = first == 1 && !nodes.empty() && nodes[0] == 0 ? 6 : 0;  // held: dropped
+    const int cols = J.num_cols - skip;
+    if (cols <= 0) return out;
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(J.values.size());
+    for (int r = 0; r < J.num_rows; ++r)
+        for (int e = J.rows[std::size_t(r)]; e < J.rows[std::size_t(r) + 1]; ++e)
+            if (J.cols[std::size_t(e)] >= skip) trip.emplace_back(r, J.cols[std::size_t(e)] - skip, J.values[std::size_t(e)]);
+    Eigen::SparseMatrix<double> Js(J.num_rows, cols);
+    Js.setFromTriplets(trip.begin(), trip.end());
+    // Each node's 6x6 block is made structurally dense (explicit zeros where J'J has none):
+    // the recursion only yields entries on the pattern, and the marginals need whole blocks.
+    std::vector<Eigen::Triplet<double>> diag;
+    for (int c = 0; c < cols; ++c)
+        for (int d = (c / 6) * 6; d < (c / 6) * 6 + 6; ++d) diag.emplace_back(c, d, 0.0);
+    Eigen::SparseMatrix<double> Hd(cols, cols);
+    Hd.setFromTriplets(diag.begin(), diag.end());
+    const Eigen::SparseMatrix<double> H = Eigen::SparseMatrix<double>(Js.transpose() * Js) + Hd;
+    std::vector<Matrix6d> blocks;
+    if (!blockDiagonalOfInverse(H, blocks)) return out;
+    out.assign(copy.size(), Matrix6d::Zero());
+    for (std::size_t b = 0; b < blocks.size(); ++b) out[nodes[b + (skip ? 1 : 0)]] = blocks[b];
+    return out;
+}
+
+std::vector<Matrix6d> PoseGraph::marginalCovariancesByCeres() const {
     std::vector<Matrix6d> out;
     if (edges_.empty() && priors_.empty()) return out;
     const std::size_t first = priors_.empty() ? 1 : 0;  // the held pose has no covariance

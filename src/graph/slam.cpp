@@ -126,11 +126,18 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
             loop_ms += msSince(t1);
         }
         // Incremental: keeps loop candidates searched on optimised positions. Without loops
-        // an odometry chain is already at its optimum, so this only costs after a loop.
-        if (config_.optimize_every > 0 && k > 0 && k % config_.optimize_every == 0 && has_loop_edges_) {
+        // an odometry chain is already at its optimum, so this only costs after a loop. A solve
+        // costs in proportion to the graph, so the interval grows with it (at least
+        // optimize_every, at most a twentieth of the keyframes): the total cost stays linear in
+        // the length of the drive instead of quadratic (measured: 38 -> 17 scans/s after 23,000
+        // scans of a 34,000-scan drive with a solve every 10 keyframes).
+        const int interval = std::max(config_.optimize_every, k / 20);
+        if (config_.optimize_every > 0 && loops_pending_ && k - last_optimized_ >= interval) {
             const auto t2 = std::chrono::steady_clock::now();
             graph_.optimize(10);
             graph_ms += msSince(t2);
+            last_optimized_ = k;
+            loops_pending_ = false;
         }
     }
     scan_kf_.push_back(int(kf_scan_.size()) - 1);
@@ -176,9 +183,8 @@ void Slam::tryLoop(int k) {
         e.information = uncertainty::paperUncertainty(c.registration, config_.odometry.paper).information;
         e.robust = true;
         graph_.addEdge(e);
-        has_loop_edges_ = true;
-        graph_.optimize(20);  // incremental: cheap at keyframe scale
-        rec.accepted = graph_.edgeActive(graph_.edges().size() - 1);
+        loops_pending_ = true;  // solved at the next incremental optimisation; accepted or not
+        rec.accepted = true;    // is settled there and finally in finish()
     }
     loops_.push_back(rec);
 }

@@ -18,6 +18,12 @@ struct EvalConfig {
     Alignment alignment = Alignment::Initial;
     AssociateAt at = AssociateAt::GroundTruth;
     double max_dt = 0.5;  // s: an epoch needs estimate samples this close on both sides
+    // The GT carries attitude (TUM / KITTI poses, nav_msgs/Odometry, a GNSS/INS log with roll,
+    // pitch and heading). Alignment::Initial then aligns the whole first pose, as the paper's
+    // "LiDAR and SPAN-CPT calibrated at the beginning of the tests" (and evo's --align_origin);
+    // without attitude (GNSS positions only) it aligns the first position and the direction of
+    // travel, and the estimate's first frame is taken as level.
+    bool gt_attitude = true;
 };
 
 // One compared epoch (paper section 4): errors of the estimate against ground truth in the

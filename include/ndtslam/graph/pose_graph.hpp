@@ -64,6 +64,9 @@ public:
     // Marginal covariance of every node ([t, r] in the node frame); empty when Ceres cannot
     // compute it (rank-deficient graph).
     std::vector<Matrix6d> marginalCovariances() const;
+    // The same through ceres::Covariance (SPARSE_QR): the reference in the tests; its cost
+    // grows with the square of the graph.
+    std::vector<Matrix6d> marginalCovariancesByCeres() const;
 
     double loop_loss_scale = 1.0;  // Huber scale of robust edges and priors (in whitened units)
     // Consistency check: after a solve, the robust edge with the largest chi2 above this bound

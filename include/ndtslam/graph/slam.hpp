@@ -114,7 +114,8 @@ private:
     std::vector<Eigen::Isometry3d> optimized_;
     std::vector<double> radius95_;
     std::vector<LoopRecord> loops_;
-    bool has_loop_edges_ = false;
+    bool loops_pending_ = false;  // loop edges added since the last incremental optimisation
+    int last_optimized_ = 0;      // keyframe of the last incremental optimisation
     std::vector<double> scan_t_;
     struct Fix {
         double t;
