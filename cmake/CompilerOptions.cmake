@@ -25,7 +25,8 @@ endif()
 # Sanitizer preset: cmake -DNDTSLAM_SANITIZE=ON
 option(NDTSLAM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 if(NDTSLAM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -g1: line numbers in the reports at a fraction of -g's compile time.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=address,undefined)
   # Under ASan Eigen switches to its own aligned allocator (an offset stored before each
   # block), while Debian's PCL, built without ASan, uses malloc: Eigen objects that cross the
