@@ -1,6 +1,8 @@
 // `ndtslam simulate`, `run` on a simulation and `ndtslam demo --quick` end to end, as a user runs them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -61,6 +63,32 @@ TEST(Simulate, RunOnAReplayedSimulationTracksTheGroundTruth) {
     const nlohmann::json j = nlohmann::json::parse(readFile(d.file("eval/summary.json")));
     EXPECT_EQ(j["epochs"].get<int>(), 60);
     EXPECT_LT(j["error_3d"]["max"].get<double>(), 0.5);  // 6 s of default-mode odometry
+}
+
+// Paper mode standing almost still (exp2's start: the scan-to-scan match returns its guess for
+// dozens of scans) must keep every rotation in SO(3). Before poses were re-orthonormalised, a
+// 1e-5 scale crept in from scan 145 on, fed back through the constant-velocity guess, wrote
+// non-unit quaternions, and a 395 s drive ended in a NaN pose in Ceres.
+TEST(Simulate, PaperModeStallKeepsRotationsOrthonormal) {
+    TempDir d;
+    ASSERT_EQ(runCommand("simulate --scenario exp2-sparse-dense --duration 17 --no-scans --quiet --out " + d.file("sim")).exit_code, 0);
+    const CommandResult run = runCommand("run " + d.file("sim") + " --mode paper --no-loops --quiet --out " + d.file("run"));
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    for (const char* f : {"run/odometry.tum", "run/trajectory.tum"}) {
+        std::istringstream in(readFile(d.file(f)));
+        std::string line;
+        int n = 0;
+        double worst = 0.0;
+        while (std::getline(in, line)) {
+            std::istringstream ls(line);
+            double t, x, y, z, qx, qy, qz, qw;
+            ASSERT_TRUE(bool(ls >> t >> x >> y >> z >> qx >> qy >> qz >> qw)) << line;
+            worst = std::max(worst, std::abs(std::sqrt(qx * qx + qy * qy + qz * qz + qw * qw) - 1.0));
+            ++n;
+        }
+        EXPECT_EQ(n, 170) << f;
+        EXPECT_LT(worst, 2e-9) << f;  // 9 printed decimals
+    }
 }
 
 TEST(Demo, QuickRunWritesTheReportAndSummary) {

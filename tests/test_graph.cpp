@@ -126,7 +126,7 @@ TEST(PoseGraph, SelectedInversionEqualsCeresCovariance) {
             }
         b.graph.optimize();
         const std::vector<Matrix6d> ours = b.graph.marginalCovariances();
-        const std::vector<Matrix6d> ref = b.graph.marginalCovariancesByCeres();
+        const std::vector<Matrix6d> ref = b.graph.marginalCovariances(PoseGraph::CovarianceMethod::Ceres);
         ASSERT_EQ(ours.size(), ref.size());
         ASSERT_EQ(ours.size(), b.graph.numNodes());
         for (std::size_t k = 0; k < ours.size(); ++k) {

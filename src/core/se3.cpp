@@ -34,6 +34,12 @@ Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R) {
     return Eigen::Vector3d(roll, pitch, yaw);
 }
 
+Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T) {
+    Eigen::Isometry3d out = T;
+    out.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
+    return out;
+}
+
 Eigen::Isometry3d applyUpdate(const Eigen::Isometry3d& T, const Vector6d& delta) {
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
     // Re-orthonormalise through a quaternion so that long runs of updates stay in SO(3).

@@ -274,7 +274,40 @@ bool blockDiagonalOfInverse(const Eigen::SparseMatrix<double>& H, std::vector<Ma
 }
 }  // namespace
 
-std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
+namespace {
+// ceres::Covariance (SPARSE_QR) of every node's [p, q] blocks in the tangent space.
+std::vector<Matrix6d> ceresCovariances(ceres::Problem& problem, const std::vector<Eigen::Vector3d*>& ps,
+                                       const std::vector<Eigen::Quaterniond*>& qs, std::size_t first) {
+    std::vector<Matrix6d> out;
+    ceres::Covariance::Options options;
+    options.algorithm_type = ceres::SPARSE_QR;
+    ceres::Covariance cov(options);
+    std::vector<std::pair<const double*, const double*>> blocks;
+    for (std::size_t k = first; k < ps.size(); ++k) {
+        if (!problem.HasParameterBlock(ps[k]->data())) continue;
+        blocks.push_back({ps[k]->data(), ps[k]->data()});
+        blocks.push_back({ps[k]->data(), qs[k]->coeffs().data()});
+        blocks.push_back({qs[k]->coeffs().data(), qs[k]->coeffs().data()});
+    }
+    if (!cov.Compute(blocks, &problem)) return out;
+    out.assign(ps.size(), Matrix6d::Zero());
+    for (std::size_t k = first; k < ps.size(); ++k) {
+        if (!problem.HasParameterBlock(ps[k]->data())) continue;
+        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> a, b, c;
+        cov.GetCovarianceBlockInTangentSpace(ps[k]->data(), ps[k]->data(), a.data());
+        cov.GetCovarianceBlockInTangentSpace(ps[k]->data(), qs[k]->coeffs().data(), b.data());
+        cov.GetCovarianceBlockInTangentSpace(qs[k]->coeffs().data(), qs[k]->coeffs().data(), c.data());
+        out[k].topLeftCorner<3, 3>() = a;
+        out[k].topRightCorner<3, 3>() = b;
+        out[k].bottomLeftCorner<3, 3>() = b.transpose();
+        out[k].bottomRightCorner<3, 3>() = c;
+    }
+    return out;
+}
+
+}  // namespace
+
+std::vector<Matrix6d> PoseGraph::marginalCovariances(CovarianceMethod method) const {
     std::vector<Matrix6d> out;
     if (edges_.empty() && priors_.empty()) return out;
     const std::size_t first = priors_.empty() ? 1 : 0;  // the held pose has no covariance
@@ -284,6 +317,7 @@ std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
     std::vector<Eigen::Quaterniond*> qs;
     for (Pose& p : copy) ps.push_back(&p.p), qs.push_back(&p.q);
     buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale, priors_, up_priors_);
+    if (method == CovarianceMethod::Ceres) return ceresCovariances(problem, ps, qs, first);
     // The Gauss-Newton information J'J at the optimum, in the tangent space of each pose
     // ([translation, rotation] as ceres::Covariance reports it), without the held pose.
     ceres::Problem::EvaluateOptions eo;
@@ -296,7 +330,7 @@ std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
     }
     ceres::CRSMatrix J;
     if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J) || J.num_cols != int(6 * nodes.size()))
-        return marginalCovariancesByCeres();
+        return ceresCovariances(problem, ps, qs, first);
     const int skip = first == 1 && !nodes.empty() && nodes[0] == 0 ? 6 : 0;  // held: dropped
     const int cols = J.num_cols - skip;
     if (cols <= 0) return out;
@@ -319,43 +353,6 @@ std::vector<Matrix6d> PoseGraph::marginalCovariances() const {
     if (!blockDiagonalOfInverse(H, blocks)) return out;
     out.assign(copy.size(), Matrix6d::Zero());
     for (std::size_t b = 0; b < blocks.size(); ++b) out[nodes[b + (skip ? 1 : 0)]] = blocks[b];
-    return out;
-}
-
-std::vector<Matrix6d> PoseGraph::marginalCovariancesByCeres() const {
-    std::vector<Matrix6d> out;
-    if (edges_.empty() && priors_.empty()) return out;
-    const std::size_t first = priors_.empty() ? 1 : 0;  // the held pose has no covariance
-    std::vector<Pose> copy = poses_;
-    ceres::Problem problem;
-    std::vector<Eigen::Vector3d*> ps;
-    std::vector<Eigen::Quaterniond*> qs;
-    for (Pose& p : copy) ps.push_back(&p.p), qs.push_back(&p.q);
-    buildProblem(problem, ps, qs, edges_, active_, loop_loss_scale, priors_, up_priors_);
-    ceres::Covariance::Options options;
-    options.algorithm_type = ceres::SPARSE_QR;
-    ceres::Covariance cov(options);
-    std::vector<std::pair<const double*, const double*>> blocks;
-    for (std::size_t k = first; k < copy.size(); ++k) {
-        if (!problem.HasParameterBlock(ps[k]->data())) continue;
-        blocks.push_back({ps[k]->data(), ps[k]->data()});
-        blocks.push_back({ps[k]->data(), qs[k]->coeffs().data()});
-        blocks.push_back({qs[k]->coeffs().data(), qs[k]->coeffs().data()});
-    }
-    if (!cov.Compute(blocks, &problem)) return out;
-    out.assign(copy.size(), Matrix6d::Zero());
-    for (std::size_t k = first; k < copy.size(); ++k) {
-        if (!problem.HasParameterBlock(ps[k]->data())) continue;
-        Eigen::Matrix3d pp, pq, qq;
-        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> a, b, c;
-        cov.GetCovarianceBlockInTangentSpace(ps[k]->data(), ps[k]->data(), a.data());
-        cov.GetCovarianceBlockInTangentSpace(ps[k]->data(), qs[k]->coeffs().data(), b.data());
-        cov.GetCovarianceBlockInTangentSpace(qs[k]->coeffs().data(), qs[k]->coeffs().data(), c.data());
-        out[k].topLeftCorner<3, 3>() = a;
-        out[k].topRightCorner<3, 3>() = b;
-        out[k].bottomLeftCorner<3, 3>() = b.transpose();
-        out[k].bottomRightCorner<3, 3>() = c;
-    }
     return out;
 }
 

@@ -264,6 +264,8 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
                                                         config_.degenerate);
         s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
     }
+    s.T_world_sensor = orthonormalized(s.T_world_sensor);
+    s.T_prev_curr = orthonormalized(last_pose_.inverse() * s.T_world_sensor);
     velocity_ = s.T_prev_curr;
     last_pose_ = s.T_world_sensor;
 

@@ -25,6 +25,11 @@ Eigen::Isometry3d poseFromXYZRPY(double x, double y, double z, double roll, doub
 // Roll, pitch, yaw (rad) of R = Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2].
 Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R);
 
+// T with its rotation projected back onto SO(3) (through a unit quaternion). Poses chained
+// over thousands of scans must be kept orthonormal: an inverse taken as the transpose of a
+// slightly scaled rotation feeds the scale back into the next prediction.
+Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T);
+
 // Applies the local update [dt, domega] used by the NDT solver: R <- exp(domega) R, t <- t + dt.
 Eigen::Isometry3d applyUpdate(const Eigen::Isometry3d& T, const Vector6d& delta);
 

@@ -63,10 +63,11 @@ public:
     double time(int i) const { return times_[std::size_t(i)]; }
     // Marginal covariance of every node ([t, r] in the node frame); empty when Ceres cannot
     // compute it (rank-deficient graph).
-    std::vector<Matrix6d> marginalCovariances() const;
-    // The same through ceres::Covariance (SPARSE_QR): the reference in the tests; its cost
-    // grows with the square of the graph.
-    std::vector<Matrix6d> marginalCovariancesByCeres() const;
+    // SelectedInversion: Takahashi's recursion on the sparse LDL' factor (see pose_graph.cpp);
+    // Ceres: ceres::Covariance (SPARSE_QR), the reference in the tests, whose cost grows with
+    // the square of the graph (one back-substitution per pose).
+    enum class CovarianceMethod { SelectedInversion, Ceres };
+    std::vector<Matrix6d> marginalCovariances(CovarianceMethod method = CovarianceMethod::SelectedInversion) const;
 
     double loop_loss_scale = 1.0;  // Huber scale of robust edges and priors (in whitened units)
     // Consistency check: after a solve, the robust edge with the largest chi2 above this bound
