@@ -41,7 +41,9 @@ std::size_t CloudArchive::put(const PointCloud& cloud) {
         for (int a = 0; a < 3; ++a)
             q[3 * i + std::size_t(a)] =
                 std::int16_t(std::clamp(std::lround(cloud.points[i][a] * inv), -32767L, 32767L));
-    if (file_) {
+    if (q.empty()) {  // an empty cloud: nothing to store (and no null pointer to fwrite)
+        e.offset = file_ ? file_units_ : data_.size();
+    } else if (file_) {
         e.offset = file_units_;
         if (std::fseek(file_, 0, SEEK_END) != 0 ||
             std::fwrite(q.data(), sizeof(std::int16_t), q.size(), file_) != q.size())
@@ -59,6 +61,7 @@ PointCloud CloudArchive::get(std::size_t id) const {
     const Entry& e = entries_.at(id);
     std::vector<std::int16_t> file_q;
     const std::int16_t* q = nullptr;
+    if (e.count == 0) return PointCloud{};
     if (file_) {
         file_q.resize(3 * e.count);
         if (std::fflush(file_) != 0 ||
