@@ -42,11 +42,10 @@ Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T) {
 
 Eigen::Isometry3d applyUpdate(const Eigen::Isometry3d& T, const Vector6d& delta) {
     Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-    // Re-orthonormalise through a quaternion so that long runs of updates stay in SO(3).
-    out.linear() =
-        Eigen::Quaterniond(expSO3(delta.tail<3>()) * T.linear()).normalized().toRotationMatrix();
+    out.linear() = expSO3(delta.tail<3>()) * T.linear();
     out.translation() = T.translation() + delta.head<3>();
-    return out;
+    // Re-orthonormalised so that long runs of updates stay in SO(3).
+    return orthonormalized(out);
 }
 
 double translationError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {

@@ -272,9 +272,7 @@ bool blockDiagonalOfInverse(const Eigen::SparseMatrix<double>& H, std::vector<Ma
             for (int b = 0; b < 6; ++b) blocks[std::size_t(n)](a, b) = z(perm[6 * n + a], perm[6 * n + b]);
     return true;
 }
-}  // namespace
 
-namespace {
 // ceres::Covariance (SPARSE_QR) of every node's [p, q] blocks in the tangent space.
 std::vector<Matrix6d> ceresCovariances(ceres::Problem& problem, const std::vector<Eigen::Vector3d*>& ps,
                                        const std::vector<Eigen::Quaterniond*>& qs, std::size_t first) {

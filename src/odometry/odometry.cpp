@@ -221,7 +221,6 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         const Eigen::Isometry3d guess = ref_is_last ? velocity_ : ref.inverse() * last_pose_ * velocity_;
         s.registration = ndt::alignMultiResolution(*cloud, *keyframes_.back().cloud, guess, config_.ndt, res);
         s.T_world_sensor = ref * s.registration.T_target_source;
-        s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
         s.keyframe = true;
     } else {
         const Eigen::Isometry3d guess = last_pose_ * velocity_;
@@ -247,7 +246,6 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
             }
         }
         s.T_world_sensor = s.registration.T_target_source;
-        s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
     }
     const double m = s.registration.matched_fraction;
     matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
@@ -262,8 +260,8 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         // A tunnel: where the scan cannot tell, go on with constant velocity.
         s.T_world_sensor = uncertainty::remapDegenerate(s.T_world_sensor, last_pose_ * velocity_, s.plane_hessian,
                                                         config_.degenerate);
-        s.T_prev_curr = last_pose_.inverse() * s.T_world_sensor;
     }
+    // The relative motion (edge, next prediction) from the final pose, both kept in SO(3).
     s.T_world_sensor = orthonormalized(s.T_world_sensor);
     s.T_prev_curr = orthonormalized(last_pose_.inverse() * s.T_world_sensor);
     velocity_ = s.T_prev_curr;

@@ -28,7 +28,6 @@ public:
     // The cloud with that id, positions within scale/2 of the stored ones.
     PointCloud get(std::size_t id) const;
     std::size_t size() const { return entries_.size(); }
-    std::size_t points(std::size_t id) const { return entries_[id].count; }
     // Bytes held in memory (the entries' table, plus the data when not in a file).
     std::size_t memoryBytes() const;
     bool onDisk() const { return file_ != nullptr; }

@@ -120,7 +120,6 @@ public:
     PointCloud keyframeCloud(std::size_t k) const;  // empty when it has none
     // Call before the first scan: archive old keyframe scans in an anonymous file in `folder`.
     void setArchiveFolder(const std::string& folder);
-    std::size_t archiveMemoryBytes() const { return archive_->memoryBytes(); }
 
     // The moving-object filter: gets the raw scan, the predicted motion since the previous
     // scan and the time since it; returns the scan without moving objects, and how many
