@@ -5,8 +5,8 @@ option(NDTSLAM_NATIVE "Compile our code with -march=native (the benchmarks use i
 # (PCL is built for the generic x86-64 baseline; see below).
 function(ndtslam_target_options target)
   cmake_parse_arguments(ARG "NO_NATIVE" "" "" ${ARGN})
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-                                           -Wno-unused-parameter)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>)
   if(NDTSLAM_NATIVE AND NOT ARG_NO_NATIVE)
     # GCC 12 reports false maybe-uninitialized / array-bounds warnings inside Eigen's AVX-512
     # kernels; they are not in our code.

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "ndtslam/core/cloud_archive.hpp"
+#include "ndtslam/core/error.hpp"
 #include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/core/voxel_hash.hpp"
@@ -155,6 +156,42 @@ TEST(CloudArchive, RoundTripWithinHalfAQuantumInMemoryAndOnDisk) {
     // The anonymous file leaves nothing in the folder.
     for (const auto& e : std::filesystem::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().rfind(".keyframes.", 0), std::string::npos) << e.path();
+}
+
+TEST(VoxelCentroids, SlidingWindowEqualsDownsampleOfTheWindowThroughCompaction) {
+    // Twelve clouds marching along x, a window of three: after each step the centroids are
+    // those of voxelDownsample over the window's union (as a set; the order is first-seen over
+    // the history). Enough voxels leave the window to trigger compaction several times.
+    std::vector<PointCloud> clouds;
+    std::vector<Eigen::Isometry3d> poses;
+    for (int k = 0; k < 12; ++k) {
+        clouds.push_back(randomCloud(6000, 6.f, 40u + unsigned(k)));
+        poses.push_back(poseFromXYZRPY(2.5 * k, 0.3 * k, 0.0, 0.0, 0.0, 0.1 * k));
+    }
+    auto less = [](const Eigen::Vector3f& x, const Eigen::Vector3f& y) {
+        return std::lexicographical_compare(x.data(), x.data() + 3, y.data(), y.data() + 3);
+    };
+    VoxelCentroids win(0.5);
+    const std::size_t W = 3;
+    for (std::size_t k = 0; k < clouds.size(); ++k) {
+        win.add(clouds[k], poses[k]);
+        if (k >= W) win.remove(clouds[k - W], poses[k - W]);
+        PointCloud all;
+        for (std::size_t i = k >= W ? k - W + 1 : 0; i <= k; ++i) {
+            const PointCloud w = transformed(clouds[i], poses[i]);
+            all.points.insert(all.points.end(), w.points.begin(), w.points.end());
+        }
+        std::vector<Eigen::Vector3f> ref = voxelDownsample(all, 0.5).points, got = win.centroids();
+        ASSERT_EQ(got.size(), ref.size()) << k;
+        ASSERT_EQ(win.size(), ref.size()) << k;
+        std::sort(ref.begin(), ref.end(), less);
+        std::sort(got.begin(), got.end(), less);
+        float err = 0.f;
+        for (std::size_t i = 0; i < ref.size(); ++i) err = std::max(err, (got[i] - ref[i]).cwiseAbs().maxCoeff());
+        EXPECT_LT(err, 1e-5f) << k;
+    }
+    // A cloud that was never added cannot be taken back.
+    EXPECT_THROW(win.remove(randomCloud(100, 6.f, 99u), poseFromXYZRPY(500, 0, 0, 0, 0, 0)), Error);
 }
 
 TEST(VoxelCentroids, EqualsVoxelDownsampleOfTheConcatenationAndPartsSplitIt) {

@@ -1,5 +1,6 @@
 #include "ndtslam/core/point_cloud.hpp"
 
+#include "ndtslam/core/error.hpp"
 #include "ndtslam/core/voxel_hash.hpp"
 
 #include <algorithm>
@@ -107,16 +108,65 @@ void VoxelCentroids::add(const PointCloud& cloud, const Eigen::Isometry3d& T) {
         if (inserted) {
             sums_.push_back(p);
             counts_.push_back(1);
+            keys_.push_back(key);
         } else {
+            if (counts_[std::size_t(idx)] == 0) --empty_;
             sums_[std::size_t(idx)] += p;
             counts_[std::size_t(idx)] += 1;
         }
     }
 }
 
+void VoxelCentroids::remove(const PointCloud& cloud, const Eigen::Isometry3d& T) {
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    for (const auto& q : cloud.points) {
+        const Eigen::Vector3d p = R * q.cast<double>() + t;
+        Eigen::Array3i c;
+        if (!voxelCoords(p, inv_, c)) continue;
+        const VoxelKey key = packVoxel(c.x(), c.y(), c.z());
+        if (parts_ > 1 && ((key * 0x9E3779B97F4A7C15ull) >> 40) % parts_ != part_) continue;
+        const std::int32_t idx = index_->map.find(key);
+        if (idx < 0 || counts_[std::size_t(idx)] <= 0)
+            throw Error("VoxelCentroids::remove", "a point that was not added (different cloud or transform)");
+        sums_[std::size_t(idx)] -= p;
+        if (--counts_[std::size_t(idx)] == 0) {
+            sums_[std::size_t(idx)].setZero();  // no rounding residue if the voxel fills again
+            ++empty_;
+        }
+    }
+    if (empty_ > 1024 && 2 * empty_ > counts_.size()) compact();
+}
+
+void VoxelCentroids::compact() {
+    // Rebuilds the table with the occupied voxels in their first-seen order.
+    std::vector<Eigen::Vector3d> sums;
+    std::vector<int> counts;
+    std::vector<VoxelKey> keys;
+    sums.reserve(counts_.size() - empty_);
+    counts.reserve(counts_.size() - empty_);
+    keys.reserve(counts_.size() - empty_);
+    auto index = std::make_unique<Index>();
+    for (std::size_t k = 0; k < counts_.size(); ++k) {
+        if (counts_[k] <= 0) continue;
+        bool inserted = false;
+        index->map.findOrInsert(keys_[k], std::int32_t(sums.size()), inserted);
+        sums.push_back(sums_[k]);
+        counts.push_back(counts_[k]);
+        keys.push_back(keys_[k]);
+    }
+    sums_.swap(sums);
+    counts_.swap(counts);
+    keys_.swap(keys);
+    index_ = std::move(index);
+    empty_ = 0;
+}
+
 std::vector<Eigen::Vector3f> VoxelCentroids::centroids() const {
-    std::vector<Eigen::Vector3f> out(sums_.size());
-    for (std::size_t k = 0; k < sums_.size(); ++k) out[k] = (sums_[k] / counts_[k]).cast<float>();
+    std::vector<Eigen::Vector3f> out;
+    out.reserve(size());
+    for (std::size_t k = 0; k < sums_.size(); ++k)
+        if (counts_[k] > 0) out.push_back((sums_[k] / counts_[k]).cast<float>());
     return out;
 }
 

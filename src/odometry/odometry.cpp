@@ -114,6 +114,11 @@ PointCloud Odometry::keyframeCloud(std::size_t k) const {
 }
 
 void Odometry::addKeyframe(const Eigen::Isometry3d& pose, std::shared_ptr<const PointCloud> cloud) {
+    const bool windowed = config_.mode == Mode::Default && config_.map_voxel > 0.0;
+    if (windowed) {
+        if (!window_map_) window_map_ = std::make_unique<VoxelCentroids>(config_.map_voxel);
+        window_map_->add(*cloud, pose);
+    }
     keyframes_.push_back({pose, std::move(cloud), -1});
     // The local map (default mode) or the reference scan (paper mode) needs the last few in
     // full; the one that just left that window goes into the archive.
@@ -121,6 +126,7 @@ void Odometry::addKeyframe(const Eigen::Isometry3d& pose, std::shared_ptr<const 
     if (keyframes_.size() <= window) return;
     Keyframe& old = keyframes_[keyframes_.size() - window - 1];
     if (!old.cloud) return;
+    if (windowed) window_map_->remove(*old.cloud, old.pose);
     bool keep = true;
     if (config_.mode == Mode::Paper && archived_any_) {
         const Eigen::Isometry3d d = last_archived_pose_.inverse() * old.pose;
@@ -136,13 +142,17 @@ void Odometry::addKeyframe(const Eigen::Isometry3d& pose, std::shared_ptr<const 
 }
 
 void Odometry::rebuildLocalMap() {
-    PointCloud all;
-    const std::size_t n = keyframes_.size(), k = std::size_t(config_.local_map_keyframes);
-    for (std::size_t i = n > k ? n - k : 0; i < n; ++i) {
-        const PointCloud w = transformed(*keyframes_[i].cloud, keyframes_[i].pose);
-        all.points.insert(all.points.end(), w.points.begin(), w.points.end());
+    if (window_map_) {
+        local_map_.points = window_map_->centroids();
+    } else {  // map_voxel 0: the window's points as they are
+        PointCloud all;
+        const std::size_t n = keyframes_.size(), k = std::size_t(config_.local_map_keyframes);
+        for (std::size_t i = n > k ? n - k : 0; i < n; ++i) {
+            const PointCloud w = transformed(*keyframes_[i].cloud, keyframes_[i].pose);
+            all.points.insert(all.points.end(), w.points.begin(), w.points.end());
+        }
+        local_map_ = std::move(all);
     }
-    local_map_ = voxelDownsample(all, config_.map_voxel);
     levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.resolutions);
     first_levels_.clear();  // the wide schedule is built when needed
 }

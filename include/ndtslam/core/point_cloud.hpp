@@ -2,6 +2,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -55,17 +56,24 @@ public:
     explicit VoxelCentroids(double voxel, unsigned part = 0, unsigned parts = 1);
     ~VoxelCentroids();
     void add(const PointCloud& cloud, const Eigen::Isometry3d& T = Eigen::Isometry3d::Identity());
-    std::size_t size() const { return counts_.size(); }
+    // Takes back a cloud added before with the same T (a sliding window of clouds): voxels left
+    // empty are dropped, and the table is compacted once they are the majority.
+    void remove(const PointCloud& cloud, const Eigen::Isometry3d& T = Eigen::Isometry3d::Identity());
+    // Voxels holding at least one point.
+    std::size_t size() const { return counts_.size() - empty_; }
     // Centroids in the order their voxels were first seen.
     std::vector<Eigen::Vector3f> centroids() const;
 
 private:
+    void compact();
     double inv_;
+    std::size_t empty_ = 0;
     unsigned part_, parts_;
     struct Index;
     std::unique_ptr<Index> index_;
     std::vector<Eigen::Vector3d> sums_;
     std::vector<int> counts_;
+    std::vector<std::uint64_t> keys_;
 };
 
 }  // namespace ndtslam

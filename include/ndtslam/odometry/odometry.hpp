@@ -155,6 +155,10 @@ private:
     double matched_average_ = -1.0;  // moving average of matched_fraction (< 0: none yet)
     Eigen::Isometry3d last_keyframe_pose_ = Eigen::Isometry3d::Identity();
     PointCloud local_map_;
+    // Voxel centroids of the keyframes in the local map's window (default mode), kept up to
+    // date as keyframes enter and leave: the same as downsampling their union, without
+    // transforming and hashing the whole window again at every keyframe.
+    std::unique_ptr<VoxelCentroids> window_map_;
     std::size_t steps_ = 0;
 };
 
