@@ -119,8 +119,30 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     }
     EXPECT_EQ(s["findings"].size(), 4u);
     EXPECT_TRUE(s["real_sequence"].is_object());
+    // Paper mode vs default mode: one row a drive, the numbers those of the drive's evals.
+    ASSERT_EQ(s["paper_vs_default"].size(), 7u);
+    for (const auto& row : s["paper_vs_default"]) {
+        const std::string name = row["name"].get<std::string>();
+        const nlohmann::json* e = &s["real_sequence"];
+        for (const auto& sc : s["scenarios"])
+            if (sc["name"] == name) e = &sc;
+        ASSERT_EQ((*e)["name"], name);
+        const double p3 = (*e)["paper_mode"]["paper_3d"]["mean"].get<double>();
+        const double d3 = (*e)["default_mode"]["paper_3d"]["mean"].get<double>();
+        EXPECT_DOUBLE_EQ(row["paper_mode_paper_3d_m"].get<double>(), p3) << name;
+        EXPECT_DOUBLE_EQ(row["default_mode_paper_3d_m"].get<double>(), d3) << name;
+        EXPECT_DOUBLE_EQ(row["paper_over_default"].get<double>(), p3 / d3) << name;
+        EXPECT_DOUBLE_EQ(row["default_mode_error_3d_m"].get<double>(),
+                         (*e)["default_mode"]["error_3d"]["mean"].get<double>()) << name;
+        EXPECT_DOUBLE_EQ(row["coverage_default_mode"].get<double>(), (*e)["default_mode"]["coverage_95"].get<double>());
+        EXPECT_GT(row["ms_per_scan_default"].get<double>(), 0.0) << name;
+    }
+    // The paper's published means beside ours (Table 2: exp1 3D 9.69 m; none for KITTI).
+    EXPECT_DOUBLE_EQ(s["paper_vs_default"][0]["published_paper_3d_m"].get<double>(), 9.69);
+    EXPECT_TRUE(s["paper_vs_default"][6]["published_paper_3d_m"].is_null());
     const std::string html = readFile(d.file("demo/report.html"));
     EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+    EXPECT_NE(html.find("<h2 id='paper-vs-default'>Paper mode vs default mode</h2>"), std::string::npos);
     for (const char* name : {"exp1-sparse-normal", "exp4-dense-dense", "exp6-suburban-dense", "kitti00"})
         EXPECT_NE(html.find(std::string("<h2 id='") + name + "'>"), std::string::npos) << name;
     if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {

@@ -350,6 +350,49 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
     }
     summary["findings"] = findings;
 
+    // Paper mode against default mode, scenario by scenario, beside the paper's numbers.
+    std::ostringstream versus;
+    {
+        json rows = json::array();
+        versus << "<h2 id='paper-vs-default'>Paper mode vs default mode</h2>\n<p>The same drives through the "
+                  "paper's pipeline and through ndtslam's default pipeline. 3D errors in the paper's convention "
+                  "(lateral + longitudinal + altitude, means over the drive) for both modes, the Euclidean 3D "
+                  "error of default mode, how often each mode's own bound covers the Euclidean 3D error "
+                  "(C<sub>p</sub>&radic;U for paper mode, the graph's 95 % radius for default mode; the target "
+                  "is 90-97 %), and the run time per scan.</p>\n<table><tr><th>drive</th><th>published 3D (paper)</th>"
+                  "<th>paper mode 3D</th><th>default mode 3D</th><th>paper / default</th><th>default mode "
+                  "Euclidean 3D</th><th>coverage, paper mode</th><th>coverage, default mode</th><th>ms/scan paper / "
+                  "default</th></tr>\n";
+        auto pct = [](double v) { return std::isnan(v) ? std::string("n/a") : num(100.0 * v, 0) + " %"; };
+        auto val = [](double v, int prec) { return std::isnan(v) ? std::string("n/a") : num(v, prec); };
+        for (const json& e : list) {
+            const std::string name = e["name"].get<std::string>();
+            const std::string exp = name.substr(0, name.find('-'));
+            const double pub = published.count(exp) && published.at(exp).count("paper_3d_m")
+                                   ? published.at(exp).at("paper_3d_m") : NAN;
+            const double p3 = jsonNumber(e["paper_mode"], "paper_3d", "mean");
+            const double d3 = jsonNumber(e["default_mode"], "paper_3d", "mean");
+            const double de = jsonNumber(e["default_mode"], "error_3d", "mean");
+            const double cp = jsonNumber(e["paper_mode"], "coverage", "");
+            const double cd = jsonNumber(e["default_mode"], "coverage_95", "");
+            const double mp = jsonNumber(e["ms_per_scan"], "paper", ""), md = jsonNumber(e["ms_per_scan"], "default", "");
+            const double ratio = d3 > 0.0 ? p3 / d3 : NAN;
+            json row = {{"name", name}, {"published_paper_3d_m", pub}, {"paper_mode_paper_3d_m", p3},
+                        {"default_mode_paper_3d_m", d3}, {"paper_over_default", ratio},
+                        {"default_mode_error_3d_m", de}, {"coverage_paper_mode", cp},
+                        {"coverage_default_mode", cd}, {"ms_per_scan_paper", mp}, {"ms_per_scan_default", md}};
+            for (auto& [k, v] : row.items())
+                if (v.is_number_float() && std::isnan(v.get<double>())) v = nullptr;
+            rows.push_back(row);
+            versus << "<tr><td>" << esc(name) << "</td><td>" << val(pub, 2) << "</td><td>" << val(p3, 2) << "</td><td>"
+                   << val(d3, 2) << "</td><td>" << (std::isnan(ratio) ? "n/a" : num(ratio, 1) + "&times;") << "</td><td>"
+                   << val(de, 2) << "</td><td>" << pct(cp) << "</td><td>" << pct(cd) << "</td><td>" << val(mp, 1)
+                   << " / " << val(md, 1) << "</td></tr>\n";
+        }
+        versus << "</table>\n";
+        summary["paper_vs_default"] = rows;
+    }
+
     std::ostringstream html;
     html << "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>ndtslam: NDT graph SLAM in six typical "
             "driving scenarios</title>\n<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em;color:#222}"
@@ -371,7 +414,7 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
         html << "<tr><td>" << esc(f["finding"].get<std::string>()) << "</td><td class='"
              << (r == "yes" ? "yes" : "no") << "'>" << r << "</td><td>" << esc(f["evidence"].get<std::string>()) << "</td></tr>\n";
     }
-    html << "</table>\n" << cross.str() << body.str();
+    html << "</table>\n" << versus.str() << cross.str() << body.str();
     if (warnings && !warnings->empty()) {
         html << "<h2>Warnings</h2><ul>";
         for (const auto& w : *warnings) html << "<li>" << esc(w) << "</li>";
