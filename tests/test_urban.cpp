@@ -418,3 +418,33 @@ TEST(Traffic, MovingObjectFilterDropsOnlyTheMovingCar) {
     EXPECT_EQ(fb.size(), b.size() - removed);
     for (const auto& p : fb.points) EXPECT_FALSE(p.x() > 7.2 && p.x() < 11.3 && p.y() > 2.2 && p.y() < 3.6 && p.z() > -1.0);
 }
+
+
+TEST(Traffic, MovingObjectFilterOnDownsampledScans) {
+    // Odometry hands the filter its scans downsampled (0.4 m voxel centroids, a tenth of the
+    // points): with movingFilterConfig the moving car is still found and dropped, the bus,
+    // wall, pole and road stay.
+    const double voxel = 0.4;
+    urban::MovingObjectFilter filter(urban::movingFilterConfig(voxel));
+    std::size_t removed = 0;
+    const PointCloud a = voxelDownsample(street(6.0), voxel), b = voxelDownsample(street(7.0), voxel);
+    filter(a, Eigen::Isometry3d::Identity(), 0.1, removed);
+    EXPECT_EQ(removed, 0u);
+    const PointCloud fb = filter(b, Eigen::Isometry3d::Identity(), 0.1, removed);
+    std::size_t car = 0, kept_bus = 0, bus = 0;
+    for (const auto& p : b.points) {
+        car += p.x() >= 7.0 && p.x() <= 11.5 && p.y() >= 2.0 && p.y() <= 3.8 && p.z() > -1.5;
+        bus += p.x() >= -14.0 && p.x() <= -3.0 && p.y() >= -5.0 && p.y() <= -2.5 && p.z() > -1.5;
+    }
+    for (const auto& p : fb.points) {
+        EXPECT_FALSE(p.x() > 7.3 && p.x() < 11.2 && p.y() > 2.3 && p.y() < 3.5 && p.z() > -1.0) << p.transpose();
+        kept_bus += p.x() >= -14.0 && p.x() <= -3.0 && p.y() >= -5.0 && p.y() <= -2.5 && p.z() > -1.5;
+    }
+    EXPECT_GT(car, 50u);
+    EXPECT_GE(removed, car);
+    EXPECT_LT(removed, car + 100u);  // plus road centroids under the box and its margin (~80)
+    EXPECT_EQ(kept_bus, bus);
+    // The raw-scan defaults would split the sparse centroids: cluster voxel and point count.
+    EXPECT_NEAR(urban::movingFilterConfig(voxel).cluster_voxel, 0.6, 1e-12);
+    EXPECT_EQ(urban::movingFilterConfig(0.0).min_points, urban::TrafficConfig{}.min_points);
+}

@@ -185,10 +185,7 @@ int runRun(const RunOptions& o) {
         gnss_json["enu_origin"] = {used.lat, used.lon, used.h};
     }
     if (cfg.remove_moving) {
-        // Vehicles within 40 m: farther ones hold few points.
-        urban::TrafficConfig fc;
-        fc.radius = 40.0;
-        auto filter = std::make_shared<urban::MovingObjectFilter>(fc);
+        auto filter = std::make_shared<urban::MovingObjectFilter>(urban::movingFilterConfig(cfg.voxel));
         slam.setPointFilter([filter](const PointCloud& scan, const Eigen::Isometry3d& T, double dt, std::size_t& removed) {
             return (*filter)(scan, T, dt, removed);
         });

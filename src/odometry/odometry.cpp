@@ -174,11 +174,6 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     PointCloud pre;
     const double dt = steps_ > 0 ? t - last_t_ : 0.0;
     const PointCloud* raw = &scan;
-    PointCloud filtered;
-    if (config_.remove_moving && filter_) {
-        filtered = filter_(scan, velocity_, dt, s.moving_removed);
-        raw = &filtered;
-    }
     // Constant-velocity deskew once a velocity exists (after the second scan). Per-point times
     // (seconds from the stamp) move each point into the sensor frame at the stamp, so the pose
     // refers to the stamp; done before downsampling, where a voxel could mix both ends of a sweep.
@@ -195,6 +190,8 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
             s.deskewed = true;
         }
     }
+    // Moving vehicles out, on the downsampled (and deskewed) scan: a tenth of the raw points.
+    if (config_.remove_moving && filter_) pre = filter_(pre, velocity_, dt, s.moving_removed);
     last_t_ = t;
     auto cloud = std::make_shared<const PointCloud>(std::move(pre));
     s.points = cloud->size();

@@ -165,6 +165,16 @@ PointCloud MovingObjectFilter::operator()(const PointCloud& scan, const Eigen::I
     return out;
 }
 
+TrafficConfig movingFilterConfig(double voxel) {
+    TrafficConfig c;
+    c.radius = 40.0;
+    if (voxel > 0.0) {
+        c.cluster_voxel = std::max(c.cluster_voxel, 1.5 * voxel);
+        c.min_points = 8;
+    }
+    return c;
+}
+
 std::string trafficClass(double n, const TrafficConfig& c) {
     if (n < 2.0) return "light";
     if (n <= double(c.normal_max)) return "normal";

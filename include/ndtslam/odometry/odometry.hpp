@@ -39,7 +39,7 @@ struct OdometryConfig {
     // Motion-distortion correction from per-point times when a scan carries them (ROS bags
     // with a time field); takes precedence over the azimuth model for such scans.
     bool deskew_times = true;
-    // Moving-object removal (the paper's future work) before preprocessing: runs the filter
+    // Moving-object removal (the paper's future work) after preprocessing: runs the filter
     // installed with Odometry::setPointFilter (`ndtslam run` installs module urban's vehicle
     // detector: points of vehicles that moved since the previous scan are dropped). Nothing
     // happens without a filter.
@@ -121,7 +121,7 @@ public:
     // Call before the first scan: archive old keyframe scans in an anonymous file in `folder`.
     void setArchiveFolder(const std::string& folder);
 
-    // The moving-object filter: gets the raw scan, the predicted motion since the previous
+    // The moving-object filter: gets the preprocessed (downsampled, deskewed) scan, the motion since the previous
     // scan and the time since it; returns the scan without moving objects, and how many
     // points it dropped.
     using PointFilter = std::function<PointCloud(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr,

@@ -55,6 +55,11 @@ private:
     bool has_previous_ = false;
 };
 
+// The filter's settings for odometry, which hands it scans downsampled at `voxel`: vehicles
+// within 40 m (farther ones hold few points), clusters joined across voxel centroids (1.5
+// voxels) and fewer points to a vehicle (8) than in a raw scan.
+TrafficConfig movingFilterConfig(double voxel);
+
 // "light" (0-1), "normal" (2..normal_max), "intermediate" (between), "dense" (>= dense_min).
 std::string trafficClass(double vehicles, const TrafficConfig& config);
 
