@@ -203,7 +203,10 @@ void Registration::setTarget(const PointCloud& target) {
     if (config_.compute_residual) {
         impl_->target_points = target.points;
         impl_->adaptor.pts = &impl_->target_points;
-        impl_->kdtree.reset(new KdTree(3, impl_->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)));
+        // Leaves of 48 points: the tree is rebuilt at every keyframe and queried by at most
+        // residual_max_points points, so a shallower tree pays (KITTI 00 0-100, default mode:
+        // local map 3.2 -> 2.4 ms a scan, matching unchanged; 128 was slower to query).
+        impl_->kdtree.reset(new KdTree(3, impl_->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(48)));
         impl_->kdtree->buildIndex();
     }
 }
