@@ -93,16 +93,28 @@ VoxelCentroids::VoxelCentroids(double voxel, unsigned part, unsigned parts)
     : inv_(1.0 / voxel), part_(part), parts_(std::max(1u, parts)), index_(std::make_unique<Index>()) {}
 VoxelCentroids::~VoxelCentroids() = default;
 
-void VoxelCentroids::add(const PointCloud& cloud, const Eigen::Isometry3d& T) {
+namespace {
+// Calls f(key, p) for each point p of cloud moved by T, with its voxel key; skips points
+// outside the packable range and, with parts > 1, the voxels of the other parts.
+template <class F>
+void forEachVoxelPoint(const PointCloud& cloud, const Eigen::Isometry3d& T, double inv, unsigned part,
+                       unsigned parts, F&& f) {
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d t = T.translation();
     for (const auto& q : cloud.points) {
         const Eigen::Vector3d p = R * q.cast<double>() + t;
         Eigen::Array3i c;
-        if (!voxelCoords(p, inv_, c)) continue;
+        if (!voxelCoords(p, inv, c)) continue;
         const VoxelKey key = packVoxel(c.x(), c.y(), c.z());
         // A multiplicative hash spreads neighbouring voxels over the parts evenly.
-        if (parts_ > 1 && ((key * 0x9E3779B97F4A7C15ull) >> 40) % parts_ != part_) continue;
+        if (parts > 1 && ((key * 0x9E3779B97F4A7C15ull) >> 40) % parts != part) continue;
+        f(key, p);
+    }
+}
+}  // namespace
+
+void VoxelCentroids::add(const PointCloud& cloud, const Eigen::Isometry3d& T) {
+    forEachVoxelPoint(cloud, T, inv_, part_, parts_, [&](VoxelKey key, const Eigen::Vector3d& p) {
         bool inserted = false;
         const std::int32_t idx = index_->map.findOrInsert(key, std::int32_t(sums_.size()), inserted);
         if (inserted) {
@@ -114,18 +126,11 @@ void VoxelCentroids::add(const PointCloud& cloud, const Eigen::Isometry3d& T) {
             sums_[std::size_t(idx)] += p;
             counts_[std::size_t(idx)] += 1;
         }
-    }
+    });
 }
 
 void VoxelCentroids::remove(const PointCloud& cloud, const Eigen::Isometry3d& T) {
-    const Eigen::Matrix3d R = T.linear();
-    const Eigen::Vector3d t = T.translation();
-    for (const auto& q : cloud.points) {
-        const Eigen::Vector3d p = R * q.cast<double>() + t;
-        Eigen::Array3i c;
-        if (!voxelCoords(p, inv_, c)) continue;
-        const VoxelKey key = packVoxel(c.x(), c.y(), c.z());
-        if (parts_ > 1 && ((key * 0x9E3779B97F4A7C15ull) >> 40) % parts_ != part_) continue;
+    forEachVoxelPoint(cloud, T, inv_, part_, parts_, [&](VoxelKey key, const Eigen::Vector3d& p) {
         const std::int32_t idx = index_->map.find(key);
         if (idx < 0 || counts_[std::size_t(idx)] <= 0)
             throw Error("VoxelCentroids::remove", "a point that was not added (different cloud or transform)");
@@ -134,7 +139,7 @@ void VoxelCentroids::remove(const PointCloud& cloud, const Eigen::Isometry3d& T)
             sums_[std::size_t(idx)].setZero();  // no rounding residue if the voxel fills again
             ++empty_;
         }
-    }
+    });
     if (empty_ > 1024 && 2 * empty_ > counts_.size()) compact();
 }
 
