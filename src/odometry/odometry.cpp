@@ -173,18 +173,17 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     auto t0 = Clock::now();
     PointCloud pre;
     const double dt = steps_ > 0 ? t - last_t_ : 0.0;
-    const PointCloud* raw = &scan;
     // Constant-velocity deskew once a velocity exists (after the second scan). Per-point times
     // (seconds from the stamp) move each point into the sensor frame at the stamp, so the pose
     // refers to the stamp; done before downsampling, where a voxel could mix both ends of a sweep.
-    const bool by_time = config_.deskew_times && raw->hasTime() && steps_ >= 2 && dt > 0.0;
+    const bool by_time = config_.deskew_times && scan.hasTime() && steps_ >= 2 && dt > 0.0;
     if (by_time) {
-        std::vector<float> s_frac(raw->size());
-        for (std::size_t i = 0; i < raw->size(); ++i) s_frac[i] = float(0.5 + raw->time[i] / dt);
-        pre = preprocess(deskew(*raw, velocity_, 0, s_frac), config_);
+        std::vector<float> s_frac(scan.size());
+        for (std::size_t i = 0; i < scan.size(); ++i) s_frac[i] = float(0.5 + scan.time[i] / dt);
+        pre = preprocess(deskew(scan, velocity_, 0, s_frac), config_);
         s.deskewed = true;
     } else {
-        pre = preprocess(*raw, config_);
+        pre = preprocess(scan, config_);
         if (config_.deskew_azimuth != 0 && steps_ >= 2) {
             pre = deskew(pre, velocity_, config_.deskew_azimuth);
             s.deskewed = true;
@@ -258,7 +257,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
     s.register_ms = msSince(t0);
     s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
-    s.plane_hessian = uncertainty::planeHessian(*raw);
+    s.plane_hessian = uncertainty::planeHessian(scan);
     const uncertainty::Degeneracy dg = uncertainty::degeneracy(s.plane_hessian, config_.degenerate);
     s.ratio_t = dg.ratio_t;
     s.ratio_r = dg.ratio_r;
