@@ -10,6 +10,8 @@
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/odometry/ground.hpp"
 #include "ndtslam/odometry/odometry.hpp"
 #include "ndtslam/uncertainty/paper_model.hpp"
 #include "test_util.hpp"
@@ -231,4 +233,82 @@ TEST(Odometry, OldKeyframesAreArchivedCompactAndPaperModeKeepsEveryTwoMetres) {
             EXPECT_EQ(kept, pre.size());
         }
     }
+}
+
+namespace {
+// A road z = 0.05 x - 0.02 y + 1 sampled every 0.25 m over [-30, 30]^2, plus a 3 m wall along
+// x = 12 and a 0.15 m kerb step at y > 7 (the pavement), in the world frame.
+std::vector<Eigen::Vector3f> slopedRoad() {
+    std::vector<Eigen::Vector3f> pts;
+    auto road = [](double x, double y) { return 0.05 * x - 0.02 * y + 1.0 + (y > 7.0 ? 0.15 : 0.0); };
+    for (double x = -30; x <= 30; x += 0.25)
+        for (double y = -30; y <= 30; y += 0.25) pts.emplace_back(float(x), float(y), float(road(x, y)));
+    for (double y = -30; y <= 30; y += 0.25)
+        for (double z = 0; z <= 3; z += 0.25) pts.emplace_back(12.1f, float(y), float(road(12.1, y) + z));
+    return pts;
+}
+}  // namespace
+
+TEST(Ground, ColumnPlanesOfASlopedRoadNotOfTheKerbOrWall) {
+    odometry::GroundConfig cfg;
+    const odometry::GroundMap g(slopedRoad(), cfg);
+    const Eigen::Vector3d n_true = Eigen::Vector3d(-0.05, 0.02, 1.0).normalized();
+    Eigen::Vector3d n;
+    double d = 0.0;
+    int checked = 0;
+    for (double x : {-21.0, -5.0, 3.0, 25.0})
+        for (double y : {-20.0, -3.0, 13.0}) {
+            ASSERT_TRUE(g.plane(x, y, n, d)) << x << " " << y;
+            const double z = 0.05 * x - 0.02 * y + 1.0 + (y > 7.0 ? 0.15 : 0.0);
+            EXPECT_LT((n - n_true).norm(), 1e-4);
+            EXPECT_NEAR(n.dot(Eigen::Vector3d(x, y, z)), d, 1e-4);
+            ++checked;
+        }
+    EXPECT_EQ(checked, 12);
+    // The column holding the kerb (y in [6, 8)) mixes road and pavement (3 rows in 8 raised): no plane.
+    EXPECT_FALSE(g.plane(3.0, 7.0, n, d));
+    // The wall's foot is in its columns' lowest band: no plane there either.
+    EXPECT_FALSE(g.plane(12.5, -3.0, n, d));
+    EXPECT_FALSE(g.plane(40.0, 0.0, n, d));  // outside the map
+}
+
+TEST(Ground, RefineRecoversHeightRollPitchAndKeepsXYYaw) {
+    odometry::GroundConfig cfg;
+    const odometry::GroundMap g(slopedRoad(), cfg);
+    // A sensor 1.8 m above the road at (2, -4), tilted with the road, sees the road points of a
+    // 25 m disc (sensor frame).
+    const Eigen::Isometry3d truth = poseFromXYZRPY(2.0, -4.0, 0.05 * 2 + 0.02 * 4 + 1.0 + 1.8, deg2rad(-1.1),
+                                                   deg2rad(-2.9), deg2rad(30.0));
+    PointCloud scan;
+    for (const Eigen::Vector3f& p : slopedRoad())
+        if ((p.head<2>() - Eigen::Vector2f(2, -4)).norm() < 25.0 && std::abs(p.x() - 12.1f) > 0.01f)
+            scan.points.push_back((truth.inverse() * p.cast<double>()).cast<float>());
+    // Start 20 cm high with 1.5 deg of roll and 0.9 deg of pitch wrong.
+    const Eigen::Isometry3d start = poseFromXYZRPY(2.0, -4.0, truth.translation().z() + 0.2, deg2rad(0.4),
+                                                   deg2rad(-2.0), deg2rad(30.0));
+    const odometry::GroundFit f = odometry::refineOnGround(g, scan, start, cfg);
+    ASSERT_TRUE(f.applied);
+    EXPECT_GT(f.matches, 1000);
+    EXPECT_LT(f.rms, 1e-3);
+    // Roll and pitch are updated about the sensor's own axes, so the truth is reached to second
+    // order only (yaw moves by their product, ~0.02 deg here).
+    EXPECT_LT(std::abs(f.T_world_sensor.translation().z() - truth.translation().z()), 1e-3);
+    EXPECT_LT(rad2deg(rotationError(f.T_world_sensor, truth)), 0.03);
+    EXPECT_DOUBLE_EQ(f.T_world_sensor.translation().x(), 2.0);
+    EXPECT_DOUBLE_EQ(f.T_world_sensor.translation().y(), -4.0);
+    // x, y and yaw are NDT's: off by 3 cm / 0.2 deg they stay so, and the road under the
+    // shifted points sets z and the tilt (here 1.1 mm higher: 0.05 * 0.03 - 0.02 * 0.02).
+    const Eigen::Isometry3d off = poseFromXYZRPY(2.03, -3.98, truth.translation().z(), deg2rad(-1.1),
+                                                 deg2rad(-2.9), deg2rad(30.2));
+    const odometry::GroundFit fo = odometry::refineOnGround(g, scan, off, cfg);
+    ASSERT_TRUE(fo.applied);
+    EXPECT_DOUBLE_EQ(fo.T_world_sensor.translation().x(), 2.03);
+    EXPECT_DOUBLE_EQ(fo.T_world_sensor.translation().y(), -3.98);
+    EXPECT_NEAR(rad2deg(rpyFromRotation(fo.T_world_sensor.linear()).z()), 30.2, 0.01);
+    EXPECT_NEAR(fo.T_world_sensor.translation().z() - truth.translation().z(), 0.05 * 0.03 - 0.02 * 0.02, 5e-4);
+    // Without ground under the scan (a map elsewhere) nothing changes.
+    const odometry::GroundMap far(std::vector<Eigen::Vector3f>{{100, 100, 0}, {101, 100, 0}}, cfg);
+    const odometry::GroundFit none = odometry::refineOnGround(far, scan, start, cfg);
+    EXPECT_FALSE(none.applied);
+    EXPECT_TRUE(none.T_world_sensor.isApprox(start));
 }

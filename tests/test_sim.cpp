@@ -10,6 +10,7 @@
 #include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/odometry/odometry.hpp"
 #include "ndtslam/sim/lidar.hpp"
 #include "ndtslam/sim/simulate.hpp"
 #include "ndtslam/urban/buildings_io.hpp"
@@ -217,4 +218,36 @@ TEST(Sim, TrafficDetectorAgainstTrueCounts) {
     EXPECT_GT(share[1], 0.35);  // measured 0.44: a jam hides most vehicles behind others
     EXPECT_LT(share[1], 1.1);
     EXPECT_GT(detected_mean[1], detected_mean[0]);
+}
+
+// The odometry's altitude on a simulated drive (exp6, suburban hills, dense traffic, 20 s):
+// NDT alone drifts nose-down and climbs; with the ground term (odometry/ground.hpp) z, roll and
+// pitch follow the road. Errors at the last scan against the exact simulated pose.
+TEST(Sim, GroundTermHoldsTheOdometrysAltitude) {
+    TempDir d;
+    const sim::Scenario sc = sim::makeScenario(shortPreset("exp6-suburban-dense", 20.0));
+    sim::writeSimulation(sc, d.file("drive"), false);
+    const auto seq = sim::openReplay(d.file("drive"));
+    std::vector<PointCloud> scans;
+    for (std::size_t k = 0; k < seq->size(); ++k) scans.push_back(seq->load(k));
+    const Eigen::Isometry3d first = sc.lidarPose(sc.scanTime(0));
+    auto run = [&](bool ground, double& dz, double& pitch_deg) {
+        odometry::OdometryConfig c = odometry::OdometryConfig::forMode(odometry::Mode::Default);
+        c.deskew_azimuth = -1;  // the simulated sensor spins clockwise
+        c.ground.enabled = ground;
+        odometry::Odometry odo(c);
+        Eigen::Isometry3d last;
+        for (std::size_t k = 0; k < scans.size(); ++k) last = odo.process(sc.scanTime(int(k)), scans[k]).T_world_sensor;
+        const Eigen::Isometry3d truth = first.inverse() * sc.lidarPose(sc.scanTime(int(scans.size()) - 1));
+        dz = last.translation().z() - truth.translation().z();
+        pitch_deg = rad2deg(logSO3(truth.linear().transpose() * last.linear()).y());
+    };
+    double dz0, p0, dz1, p1;
+    run(false, dz0, p0);
+    run(true, dz1, p1);
+    std::printf("altitude error after 20 s: NDT alone %+.3f m (pitch %+.3f deg), with ground %+.3f m (%+.3f deg)\n",
+                dz0, p0, dz1, p1);
+    EXPECT_GT(dz0, 0.2);  // the known drift, so that this test keeps measuring something
+    EXPECT_LT(std::abs(dz1), 0.06);  // measured -0.016 m
+    EXPECT_LT(std::abs(p1), 0.1);    // measured -0.021 deg
 }

@@ -45,7 +45,7 @@ struct RunOptions {
     double vertical_correction = 0.0;
     std::string deskew = "off";
     std::string edge_model = "paper";
-    bool no_loops = false, remove_moving = false;
+    bool no_loops = false, remove_moving = false, no_ground = false;
     bool traffic = false;
     double traffic_radius = urban::TrafficConfig{}.radius;
 };
@@ -114,6 +114,7 @@ int runRun(const RunOptions& o) {
     if (given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
     if (o.no_loops) scfg.loop.enabled = false;
     if (o.remove_moving) scfg.odometry.remove_moving = true;
+    if (o.no_ground) scfg.odometry.ground.enabled = false;
     validateConfig(scfg, o.config);
     if (o.print_config) {
         std::cout << configToYaml(scfg);
@@ -191,6 +192,7 @@ int runRun(const RunOptions& o) {
         });
     }
     double moving_removed = 0.0;
+    std::size_t ground_scans = 0;
     std::ostringstream odo_tum, traffic_csv;
     std::vector<odometry::OdometryStep> steps;
     if (!(o.traffic_radius > 0.0)) throw Error("--traffic-radius", "must be positive metres");
@@ -214,6 +216,7 @@ int runRun(const RunOptions& o) {
         }
         pre_ms += s.preprocess_ms;
         moving_removed += double(s.moving_removed);
+        ground_scans += s.ground_matches > 0 ? 1 : 0;
         reg_ms += s.register_ms;
         map_ms += s.map_ms;
         keyframes += s.keyframe ? 1 : 0;
@@ -294,6 +297,7 @@ int runRun(const RunOptions& o) {
     j["world_frame"] = slam.priorsUsed() > 0 ? "enu" : "first scan";
     if (!gnss_json.is_null()) j["gnss"] = gnss_json;
     if (cfg.remove_moving) j["moving_points_removed_per_scan"] = moving_removed / double(scans);
+    if (cfg.ground.enabled && cfg.mode == odometry::Mode::Default) j["ground_scans"] = ground_scans;
     j["map_points"] = map.points;
     j["map_passes"] = map.parts;
     j["peak_rss_mb"] = peakRssMb();
@@ -359,6 +363,8 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--edge-model", o->edge_model,
                     "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed");
     sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
+    sub->add_flag("--no-ground", o->no_ground,
+                  "default mode: keep NDT's height, roll and pitch (no ground term from the road)");
     sub->add_flag("--remove-moving", o->remove_moving,
                   "drop points of vehicles that moved since the previous scan (within 40 m)");
     sub->add_flag("--traffic", o->traffic,

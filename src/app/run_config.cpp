@@ -90,6 +90,12 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"keyframe_angle_deg", scalar(o.keyframe_angle_deg)});
     f.push_back({"local_map_keyframes", scalar(o.local_map_keyframes)});
     f.push_back({"map_voxel", scalar(o.map_voxel)});
+    f.push_back({"ground", scalar(o.ground.enabled)});
+    f.push_back({"ground_cell", scalar(o.ground.cell)});
+    f.push_back({"ground_band", scalar(o.ground.band)});
+    f.push_back({"ground_max_rms", scalar(o.ground.max_rms)});
+    f.push_back({"ground_gate", scalar(o.ground.gate)});
+    f.push_back({"ground_min_matches", scalar(o.ground.min_matches)});
     f.push_back({"C_t", scalar(o.paper.C_t)});
     f.push_back({"C_N", scalar(o.paper.C_N)});
     f.push_back({"C_p", scalar(o.paper.C_p)});

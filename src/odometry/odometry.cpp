@@ -32,6 +32,7 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
         c.ndt.step_size = 0.1;
         c.resolutions = {2.0};
         c.first_resolutions = {2.0};
+        c.ground.enabled = false;
     } else {
         c.ndt.transformation_epsilon = 1e-3;
         c.voxel = 0.4;
@@ -154,6 +155,7 @@ void Odometry::rebuildLocalMap() {
         local_map_ = std::move(all);
     }
     levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.resolutions);
+    if (config_.ground.enabled) ground_ = GroundMap(local_map_.points, config_.ground);
     first_levels_.clear();  // the wide schedule is built when needed
 }
 
@@ -252,6 +254,13 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
             }
         }
         s.T_world_sensor = s.registration.T_target_source;
+        if (config_.ground.enabled) {
+            const GroundFit g = refineOnGround(ground_, *cloud, s.T_world_sensor, config_.ground);
+            if (g.applied) {
+                s.T_world_sensor = g.T_world_sensor;
+                s.ground_matches = g.matches;
+            }
+        }
     }
     const double m = s.registration.matched_fraction;
     matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps

@@ -9,6 +9,7 @@
 #include "ndtslam/core/cloud_archive.hpp"
 #include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/ndt/registration.hpp"
+#include "ndtslam/odometry/ground.hpp"
 #include "ndtslam/uncertainty/degeneracy.hpp"
 #include "ndtslam/uncertainty/paper_model.hpp"
 
@@ -68,6 +69,8 @@ struct OdometryConfig {
     double keyframe_angle_deg = 10.0;
     int local_map_keyframes = 10;
     double map_voxel = 0.4;  // local map downsampling (m)
+    // z, roll and pitch from the road after each match (default mode; odometry/ground.hpp).
+    GroundConfig ground;
     uncertainty::PaperModelConfig paper;
     // The preset of each mode (the paper's: PCL-equivalent radius search, resolution 2 m,
     // PCL's default epsilon and step).
@@ -89,6 +92,7 @@ struct OdometryStep {
     Matrix6d plane_hessian = Matrix6d::Zero();  // uncertainty::planeHessian of the scan (sensor frame)
     std::size_t points = 0;  // after preprocessing
     std::size_t moving_removed = 0;  // points dropped by the moving-object filter
+    int ground_matches = 0;          // scan points matched to the map's ground (0: not applied)
     double preprocess_ms = 0.0, register_ms = 0.0, map_ms = 0.0;
 };
 
@@ -159,6 +163,7 @@ private:
     // date as keyframes enter and leave: the same as downsampling their union, without
     // transforming and hashing the whole window again at every keyframe.
     std::unique_ptr<VoxelCentroids> window_map_;
+    GroundMap ground_;  // the local map's ground planes (default mode, ground.enabled)
     std::size_t steps_ = 0;
 };
 

@@ -1,0 +1,62 @@
+#pragma once
+// Ground constraint for the odometry's height, roll and pitch (beyond the paper).
+//
+// NDT on voxel-downsampled city scans drifts in pitch: the estimate noses down and climbs a few
+// decimetres a minute (the paper's altitude problem; README "The pitch drift"). The road is the
+// one surface every scan sees around the vehicle, so z, roll and pitch are taken from it: the
+// local map's ground is fitted per column as a plane, and the scan's ground points are matched
+// point-to-plane (LeGO-LOAM takes the same three from the ground). x, y and yaw stay NDT's.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "ndtslam/core/point_cloud.hpp"
+#include "ndtslam/core/voxel_hash.hpp"
+
+namespace ndtslam::odometry {
+
+struct GroundConfig {
+    bool enabled = true;     // default mode only; paper mode is the paper's NDT alone
+    double cell = 2.0;       // m: column edge of the map's ground grid
+    double band = 0.3;       // m: a column's ground = its points up to this above its lowest
+    int min_points = 6;      // map points a column's plane needs
+    double max_rms = 0.03;   // m: plane fit residual above which a column is not ground
+    double max_slope_deg = 15.0;
+    double gate = 0.10;      // m: scan points farther from their column's plane are not ground
+    double huber = 0.05;     // m: robust loss of the point-to-plane residual
+    int iterations = 6;
+    int min_matches = 100;   // fewer scan ground points: the NDT pose is kept
+};
+
+// Ground planes z = a (x - cx) + b (y - cy) + c per column of a world-frame cloud.
+class GroundMap {
+public:
+    GroundMap() = default;
+    GroundMap(const std::vector<Eigen::Vector3f>& world_points, const GroundConfig& config);
+    // Unit normal n (n.z() > 0) and offset d of the plane n.p = d of the column holding (x, y).
+    bool plane(double x, double y, Eigen::Vector3d& n, double& d) const;
+    std::size_t columns() const { return planes_.size(); }
+
+private:
+    struct Plane {
+        Eigen::Vector3d n;
+        double d;
+    };
+    double inv_cell_ = 0.5;
+    VoxelIndexMap index_{16};
+    std::vector<Plane> planes_;
+};
+
+struct GroundFit {
+    Eigen::Isometry3d T_world_sensor = Eigen::Isometry3d::Identity();
+    int matches = 0;          // scan points used (last iteration)
+    double rms = 0.0;         // m: point-to-plane residual of those
+    bool applied = false;     // false: too few matches or ill-conditioned; pose unchanged
+};
+
+// Refines z (world), roll and pitch (sensor axes) of `T_world_sensor` so that the scan's ground
+// points lie on the map's ground planes (Gauss-Newton, Huber weights); x, y and yaw unchanged.
+GroundFit refineOnGround(const GroundMap& ground, const PointCloud& scan, const Eigen::Isometry3d& T_world_sensor,
+                         const GroundConfig& config);
+
+}  // namespace ndtslam::odometry

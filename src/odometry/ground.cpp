@@ -1,0 +1,186 @@
+// Ground planes of the local map and the point-to-plane refinement of z, roll and pitch.
+#include "ndtslam/odometry/ground.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "ndtslam/core/se3.hpp"
+
+namespace ndtslam::odometry {
+
+namespace {
+bool columnOf(double x, double y, double inv_cell, std::int64_t& ix, std::int64_t& iy) {
+    const double fx = std::floor(x * inv_cell), fy = std::floor(y * inv_cell);
+    const double lim = double(kVoxelAxisLimit);
+    if (!(std::abs(fx) < lim && std::abs(fy) < lim)) return false;  // NaN too
+    ix = std::int64_t(fx);
+    iy = std::int64_t(fy);
+    return true;
+}
+}  // namespace
+
+GroundMap::GroundMap(const std::vector<Eigen::Vector3f>& pts, const GroundConfig& cfg)
+    : inv_cell_(1.0 / cfg.cell), index_(pts.size() / 8 + 16) {
+    // Pass 1: the lowest point of every column.
+    std::vector<std::int32_t> col(pts.size(), -1);
+    std::vector<double> zmin;
+    std::vector<std::int64_t> cx, cy;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        std::int64_t ix, iy;
+        if (!columnOf(pts[i].x(), pts[i].y(), inv_cell_, ix, iy) || !std::isfinite(pts[i].z())) continue;
+        bool inserted = false;
+        const std::int32_t c = index_.findOrInsert(packVoxel(ix, iy, 0), std::int32_t(zmin.size()), inserted);
+        if (inserted) {
+            zmin.push_back(pts[i].z());
+            cx.push_back(ix);
+            cy.push_back(iy);
+        } else {
+            zmin[c] = std::min<double>(zmin[c], pts[i].z());
+        }
+        col[i] = c;
+    }
+    // Pass 2: least-squares plane z = a x + b y + c of each column's lowest band, in
+    // coordinates relative to the column centre and its lowest point (well conditioned).
+    // A column whose band took in a kerb's step or a wall's foot fits worse than max_rms and
+    // is left out: there are hundreds of clean road columns around the vehicle.
+    struct Sums {
+        double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
+    };
+    struct Fit {
+        double a = 0, b = 0, k = 0, rms = 0;
+        bool ok = false;
+    };
+    const std::size_t ncol = zmin.size();
+    auto local = [&](std::size_t i, std::int32_t c) {
+        return Eigen::Vector3d(pts[i].x() - (double(cx[c]) + 0.5) * cfg.cell,
+                               pts[i].y() - (double(cy[c]) + 0.5) * cfg.cell, pts[i].z() - zmin[c]);
+    };
+    const double max_slope = std::tan(deg2rad(cfg.max_slope_deg));
+    // The points must spread over the column, not lie along a line (a kerb, a bus's lower
+    // edge): smallest xy variance at least that of a strip a quarter of the column wide.
+    const double min_spread = (cfg.cell * cfg.cell) / 192.0;
+    auto fitAll = [&]() {
+        std::vector<Sums> s(ncol);
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const std::int32_t c = col[i];
+            if (c < 0) continue;
+            const Eigen::Vector3d q = local(i, c);
+            if (q.z() > cfg.band) continue;
+            Sums& m = s[c];
+            m.n += 1;
+            m.x += q.x();
+            m.y += q.y();
+            m.z += q.z();
+            m.xx += q.x() * q.x();
+            m.xy += q.x() * q.y();
+            m.yy += q.y() * q.y();
+            m.xz += q.x() * q.z();
+            m.yz += q.y() * q.z();
+            m.zz += q.z() * q.z();
+        }
+        std::vector<Fit> fits(ncol);
+        for (std::size_t c = 0; c < ncol; ++c) {
+            const Sums& q = s[c];
+            if (q.n < cfg.min_points) continue;
+            const double mx = q.x / q.n, my = q.y / q.n;
+            Eigen::Matrix2d cov;
+            cov << q.xx / q.n - mx * mx, q.xy / q.n - mx * my, q.xy / q.n - mx * my, q.yy / q.n - my * my;
+            if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov, Eigen::EigenvaluesOnly).eigenvalues()(0) <
+                min_spread)
+                continue;
+            Eigen::Matrix3d A;
+            A << q.xx, q.xy, q.x, q.xy, q.yy, q.y, q.x, q.y, q.n;
+            const Eigen::Vector3d abc = A.ldlt().solve(Eigen::Vector3d(q.xz, q.yz, q.z));
+            Fit& f = fits[c];
+            f.a = abc(0);
+            f.b = abc(1);
+            f.k = abc(2);
+            if (!abc.allFinite() || std::hypot(f.a, f.b) > max_slope) continue;
+            const double sse = q.zz - 2 * (f.a * q.xz + f.b * q.yz + f.k * q.z) + f.a * f.a * q.xx +
+                               2 * f.a * f.b * q.xy + 2 * f.a * f.k * q.x + f.b * f.b * q.yy + 2 * f.b * f.k * q.y +
+                               f.k * f.k * q.n;
+            f.rms = std::sqrt(std::max(0.0, sse) / q.n);
+            f.ok = true;
+        }
+        return fits;
+    };
+    const std::vector<Fit> fits = fitAll();
+    planes_.assign(ncol, {Eigen::Vector3d::Zero(), 0.0});
+    for (std::size_t c = 0; c < ncol; ++c) {
+        const Fit& f = fits[c];
+        if (!f.ok || f.rms > cfg.max_rms) continue;
+        // z - a (X - X0) - b (Y - Y0) = k + zmin  ->  n.p = d with n = (-a, -b, 1) / norm.
+        const double X0 = (double(cx[c]) + 0.5) * cfg.cell, Y0 = (double(cy[c]) + 0.5) * cfg.cell;
+        const double norm = std::sqrt(1.0 + f.a * f.a + f.b * f.b);
+        planes_[c].n = Eigen::Vector3d(-f.a, -f.b, 1.0) / norm;
+        planes_[c].d = (f.k + zmin[c] - f.a * X0 - f.b * Y0) / norm;
+    }
+}
+
+bool GroundMap::plane(double x, double y, Eigen::Vector3d& n, double& d) const {
+    std::int64_t ix, iy;
+    if (planes_.empty() || !columnOf(x, y, inv_cell_, ix, iy)) return false;
+    const std::int32_t c = index_.find(packVoxel(ix, iy, 0));
+    if (c < 0 || planes_[c].n.z() == 0.0) return false;
+    n = planes_[c].n;
+    d = planes_[c].d;
+    return true;
+}
+
+GroundFit refineOnGround(const GroundMap& ground, const PointCloud& scan, const Eigen::Isometry3d& T0,
+                         const GroundConfig& cfg) {
+    GroundFit fit;
+    fit.T_world_sensor = T0;
+    if (ground.columns() == 0) return fit;
+    // Candidates: points within twice the gate of a ground plane at the starting pose.
+    std::vector<std::size_t> cand;
+    Eigen::Vector3d n;
+    double d = 0.0;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+        const Eigen::Vector3d p = T0 * scan.points[i].cast<double>();
+        if (ground.plane(p.x(), p.y(), n, d) && std::abs(n.dot(p) - d) < 2.0 * cfg.gate) cand.push_back(i);
+    }
+    if (cand.size() < std::size_t(cfg.min_matches)) return fit;
+    Eigen::Isometry3d T = T0;
+    for (int it = 0; it < cfg.iterations; ++it) {
+        Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d g = Eigen::Vector3d::Zero();
+        int count = 0;
+        double sse = 0.0;
+        const Eigen::Matrix3d R = T.linear();
+        for (std::size_t i : cand) {
+            const Eigen::Vector3d ps = scan.points[i].cast<double>();
+            const Eigen::Vector3d p = R * ps + T.translation();
+            if (!ground.plane(p.x(), p.y(), n, d)) continue;
+            const double r = n.dot(p) - d;
+            if (std::abs(r) > cfg.gate) continue;
+            // p(dz, wx, wy) = R exp([wx, wy, 0]) ps + t + dz e_z.
+            const Eigen::Vector3d Rn = R.transpose() * n;
+            const Eigen::Vector3d J(n.z(), Rn.dot(Eigen::Vector3d::UnitX().cross(ps)),
+                                    Rn.dot(Eigen::Vector3d::UnitY().cross(ps)));
+            const double w = std::abs(r) <= cfg.huber ? 1.0 : cfg.huber / std::abs(r);
+            H += w * J * J.transpose();
+            g += w * r * J;
+            sse += r * r;
+            ++count;
+        }
+        if (count < cfg.min_matches) return fit;
+        // Roll and pitch need ground on both sides and ahead/behind: reject thin support (a
+        // single lane seen through traffic) by the smallest eigenvalue per point.
+        const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(H, Eigen::EigenvaluesOnly).eigenvalues();
+        if (!(ev(0) > 0.05 * count)) return fit;
+        const Eigen::Vector3d delta = -H.ldlt().solve(g);
+        if (!delta.allFinite()) return fit;
+        T.linear() = R * expSO3(Eigen::Vector3d(delta(1), delta(2), 0.0));
+        T.translation().z() += delta(0);
+        fit.matches = count;
+        fit.rms = std::sqrt(sse / count);
+        fit.applied = true;
+        if (std::abs(delta(0)) < 1e-5 && delta.tail<2>().norm() < 1e-6) break;
+    }
+    fit.T_world_sensor = orthonormalized(T);
+    return fit;
+}
+
+}  // namespace ndtslam::odometry
