@@ -177,33 +177,44 @@ TEST(Demo, MissingDataFolderExitsTwo) {
     EXPECT_FALSE(std::filesystem::exists(d.file("demo/report.html")));
 }
 
-// The fit against hand-made files: 100 epochs with U = 1, radius 2 m and errors 0.00 .. 0.99 m:
-// the 95 % quantile of error / sqrt(U) is 0.9405 (linear interpolation), of error / radius 0.47025.
+// The fit against hand-made files: 100 epochs with U = 1, radius 2 m, 4 m travelled and errors
+// 0.00 .. 0.99 m: the 95 % quantile of error / sqrt(U) is 0.9405 (linear interpolation), of
+// error / radius 0.47025, of (error - 0.05 m floor) / distance (0.9405 - 0.05) / 4 = 0.222625.
 TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     TempDir d;
     std::filesystem::create_directories(d.file("run"));
     std::filesystem::create_directories(d.file("eval"));
     std::ostringstream rel, err;
-    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction\n";
+    rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction,distance_m\n";
     err << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m\n";
     for (int i = 0; i < 100; ++i) {
-        rel << 0.1 * i << ",0,0,0,1,1,2,1,1,0,1\n";
+        rel << 0.1 * i << ",0,0,0,1,1,2,1,1,0,1,4\n";
         err << 0.1 * i << ",0,0,0,0," << 0.01 * ((i * 37) % 100) << "\n";  // shuffled order
     }
     writeFile(d.file("run/reliability.csv"), rel.str());
     writeFile(d.file("eval/errors.csv"), err.str());
     const std::string pair = d.file("run") + "," + d.file("eval");
-    const CommandResult r = runCommand("calibrate --pair " + pair + " --holdout " + pair + " --out " + d.file("m.yaml"));
+    const CommandResult r = runCommand("calibrate --pair " + pair + " --holdout " + pair + " --holdout " + pair +
+                                       " --out " + d.file("m.yaml"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string yaml = readFile(d.file("m.yaml"));
     EXPECT_NE(yaml.find("C_p: 0.9405\n"), std::string::npos) << yaml;
     EXPECT_NE(yaml.find("radius95_scale: 0.47025\n"), std::string::npos) << yaml;
-    // Covered after the fit: errors <= 0.9405, i.e. 95 of 100 epochs, for both (held out = same).
-    EXPECT_EQ(count(r.out, "0.950 | 1.000 -> 0.950"), 2u) << r.out;
+    EXPECT_NE(yaml.find("radius95_per_m: 0.222625\n"), std::string::npos) << yaml;
+    EXPECT_NE(yaml.find("radius95_floor_m: 0.05\n"), std::string::npos) << yaml;
+    // Covered after the fit: errors <= 0.9405, i.e. 95 of 100 epochs, for all three models and
+    // each run (held out = the same file twice, and pooled).
+    EXPECT_EQ(count(r.out, "0.950 | 1.000 -> 0.950 | 0.950 |"), 4u) << r.out;
+    EXPECT_NE(r.out.find("| all held-out runs | held out, pooled | 200 |"), std::string::npos) << r.out;
+    // --model graph keeps the graph's radius in the written model.
+    const CommandResult g = runCommand("calibrate --pair " + pair + " --model graph --out " + d.file("g.yaml"));
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    EXPECT_NE(readFile(d.file("g.yaml")).find("radius95_per_m: 0\n"), std::string::npos);
     // The fitted model is a config `run` accepts.
     const CommandResult cfg = runCommand("run x --config " + d.file("m.yaml") + " --print-config");
     ASSERT_EQ(cfg.exit_code, 0) << cfg.err;
     EXPECT_NE(cfg.out.find("radius95_scale: 0.47025"), std::string::npos) << cfg.out;
+    EXPECT_NE(cfg.out.find("radius95_per_m: 0.222625"), std::string::npos) << cfg.out;
     // A file without the needed column: exit 2 naming it.
     writeFile(d.file("eval/errors.csv"), "t,lateral_m\n0,1\n");
     const CommandResult bad = runCommand("calibrate --pair " + pair + " --out " + d.file("m2.yaml"));

@@ -294,6 +294,30 @@ TEST(Degenerate, TunnelIsFlaggedAndItsCovarianceGrowsAlongTheTunnel) {
     EXPECT_GT(on.last_radius, 1.0);  // metres after 19 m without a constraint along x
 }
 
+// The drift model of the 95 % radius: floor + per metre along the optimised trajectory.
+TEST(Slam, DriftRadiusGrowsWithTheDistanceTravelled) {
+    SlamConfig cfg;
+    cfg.odometry = odometry::OdometryConfig::forMode(odometry::Mode::Default);
+    cfg.loop.enabled = false;
+    cfg.radius95_per_m = 0.01;
+    cfg.radius95_floor_m = 0.05;
+    Slam slam(cfg);
+    std::mt19937 rng(4);
+    // A box of walls 5 m / 40 m around and a floor: observable in every direction.
+    const std::vector<Plane> room = {{Eigen::Vector3d::UnitY(), 5.0}, {Eigen::Vector3d::UnitY(), -5.0},
+                                     {Eigen::Vector3d::UnitX(), 40.0}, {Eigen::Vector3d::UnitX(), -20.0},
+                                     {Eigen::Vector3d::UnitZ(), -1.9}};
+    for (int k = 0; k < 12; ++k) slam.process(0.1 * k, castPlanes(room, poseFromXYZRPY(0.5 * k, 0, 0, 0, 0, 0), rng));
+    slam.finish();
+    ASSERT_EQ(slam.distance().size(), 12u);
+    EXPECT_EQ(slam.distance().front(), 0.0);
+    EXPECT_NEAR(slam.distance().back(), 5.5, 0.1);  // 11 steps of 0.5 m
+    for (std::size_t k = 0; k < 12; ++k) {
+        if (k > 0) EXPECT_GE(slam.distance()[k], slam.distance()[k - 1]);
+        EXPECT_DOUBLE_EQ(slam.radius95()[k], 0.05 + 0.01 * slam.distance()[k]);
+    }
+}
+
 TEST(Degenerate, OpenFieldAndSparseScansAreFlaggedAndSurvived) {
     const std::vector<Plane> field = {{Eigen::Vector3d::UnitZ(), -1.9}};
     const DegenerateRun f = driveThrough(field, 0.02, 16);

@@ -1,5 +1,6 @@
 // `ndtslam calibrate`: fits the reliability coefficients against ground truth (the paper's C_p,
-// and a scale of the graph's 95 % radius) on some runs, and checks them on held-out runs.
+// a scale of the graph's 95 % radius, and the drift model's radius per metre travelled) on some
+// runs, and checks them on held-out runs, each and pooled.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -51,14 +52,14 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
 // One run joined with its evaluation at common epochs: error, sqrt(U), radius95.
 struct Joined {
     std::string name;
-    std::vector<double> err, sqrt_u, r95;
+    std::vector<double> err, sqrt_u, r95, dist;
 };
 
 Joined join(const std::string& pair) {
     const std::size_t comma = pair.find(',');
     if (comma == std::string::npos) throw Error("--pair", "expected RUN_DIR,EVAL_DIR, got '" + pair + "'");
     const std::string run = pair.substr(0, comma), ev = pair.substr(comma + 1);
-    auto rel = readColumns(run + "/reliability.csv", {"t", "U", "radius95_m"});
+    auto rel = readColumns(run + "/reliability.csv", {"t", "U", "radius95_m", "distance_m"});
     auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"});
     Joined j;
     j.name = run;
@@ -71,6 +72,7 @@ Joined join(const std::string& pair) {
         j.err.push_back(err["error_3d_m"][i]);
         j.sqrt_u.push_back(std::sqrt(rel["U"][k]));
         j.r95.push_back(rel["radius95_m"][k]);
+        j.dist.push_back(rel["distance_m"][k]);
     }
     if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 and a radius (run and eval of the same drive?)");
     return j;
@@ -87,6 +89,8 @@ double quantile(std::vector<double> v, double q) {
 struct CalibrateOptions {
     std::vector<std::string> pairs, holdout;
     double target = 0.95;
+    double floor = 0.05;
+    std::string model = "drift";
     std::string out;
 };
 
@@ -94,37 +98,64 @@ int runCalibrate(const CalibrateOptions& o) {
     if (o.pairs.empty()) throw Error("--pair", "at least one RUN_DIR,EVAL_DIR is required");
     if (o.out.empty()) throw Error("--out", "is required");
     if (!(o.target > 0.0 && o.target < 1.0)) throw Error("--target", "must be a share in (0, 1)");
+    if (!(o.floor >= 0.0)) throw Error("--floor", "must be >= 0 metres");
+    if (o.model != "drift" && o.model != "graph") throw Error("--model", "expected drift or graph, got '" + o.model + "'");
     std::vector<Joined> train, test;
     for (const auto& p : o.pairs) train.push_back(join(p));
     for (const auto& p : o.holdout) test.push_back(join(p));
     // The coefficient each epoch would need for its radius to just cover its error; the
     // target quantile of those over all training epochs is the fit.
-    std::vector<double> need_cp, need_scale;
+    std::vector<double> need_cp, need_scale, need_per_m;
     for (const Joined& j : train)
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             need_cp.push_back(j.err[i] / j.sqrt_u[i]);
             need_scale.push_back(j.err[i] / j.r95[i]);
+            // An epoch within the floor needs nothing per metre.
+            if (j.dist[i] > 0.0) need_per_m.push_back(std::max(0.0, j.err[i] - o.floor) / j.dist[i]);
         }
     const double cp = quantile(need_cp, o.target), scale = quantile(need_scale, o.target);
+    const double per_m = need_per_m.empty() ? 0.0 : quantile(need_per_m, o.target);
     std::ostringstream yaml, table;
     table << std::fixed << std::setprecision(3);
-    table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | radius95 coverage: as is -> scaled |\n|---|---|---:|---:|---:|\n";
-    auto row = [&](const Joined& j, const char* set) {
-        std::size_t c1 = 0, c2 = 0, r1 = 0, r2 = 0;
-        for (std::size_t i = 0; i < j.err.size(); ++i) {
-            c1 += j.sqrt_u[i] >= j.err[i], c2 += cp * j.sqrt_u[i] >= j.err[i];
-            r1 += j.r95[i] >= j.err[i], r2 += scale * j.r95[i] >= j.err[i];
-        }
-        const double n = double(j.err.size());
-        table << "| " << j.name << " | " << set << " | " << j.err.size() << " | " << c1 / n << " -> " << c2 / n
-              << " | " << r1 / n << " -> " << r2 / n << " |\n";
+    table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | graph radius95 coverage: as is -> scaled "
+             "| drift radius coverage |\n|---|---|---:|---:|---:|---:|\n";
+    struct Count {
+        std::size_t n = 0, c1 = 0, c2 = 0, r1 = 0, r2 = 0, d = 0;
     };
-    for (const auto& j : train) row(j, "fit");
-    for (const auto& j : test) row(j, "held out");
+    auto count = [&](const Joined& j) {
+        Count c;
+        for (std::size_t i = 0; i < j.err.size(); ++i) {
+            ++c.n;
+            c.c1 += j.sqrt_u[i] >= j.err[i], c.c2 += cp * j.sqrt_u[i] >= j.err[i];
+            c.r1 += j.r95[i] >= j.err[i], c.r2 += scale * j.r95[i] >= j.err[i];
+            c.d += o.floor + per_m * j.dist[i] >= j.err[i];
+        }
+        return c;
+    };
+    auto row = [&](const std::string& name, const char* set, const Count& c) {
+        const double n = double(c.n);
+        table << "| " << name << " | " << set << " | " << c.n << " | " << c.c1 / n << " -> " << c.c2 / n << " | "
+              << c.r1 / n << " -> " << c.r2 / n << " | " << c.d / n << " |\n";
+    };
+    auto pooled = [&](const std::vector<Joined>& runs) {
+        Count t;
+        for (const auto& j : runs) {
+            const Count c = count(j);
+            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.r1 += c.r1, t.r2 += c.r2, t.d += c.d;
+        }
+        return t;
+    };
+    for (const auto& j : train) row(j.name, "fit", count(j));
+    for (const auto& j : test) row(j.name, "held out", count(j));
+    if (train.size() > 1) row("all fitted runs", "fit, pooled", pooled(train));
+    if (test.size() > 1) row("all held-out runs", "held out, pooled", pooled(test));
     yaml << "# ndtslam calibrate: fitted so that the radius covers the 3D error in " << o.target * 100
          << " % of the training epochs\n# (" << need_cp.size() << " epochs from " << train.size()
          << " runs). Use with `ndtslam run --config`.\n"
-         << std::setprecision(6) << "C_p: " << cp << "\nradius95_scale: " << scale << "\n";
+         << std::setprecision(6) << "C_p: " << cp << "\nradius95_scale: " << scale << "\n"
+         << "# The drift model (radius95_m = radius95_floor_m + radius95_per_m x distance travelled);\n"
+         << "# radius95_per_m 0 keeps the graph's scaled radius.\n"
+         << "radius95_per_m: " << (o.model == "drift" ? per_m : 0.0) << "\nradius95_floor_m: " << o.floor << "\n";
     const std::filesystem::path out(o.out);
     writeAll(out.has_parent_path() ? out.parent_path().string() : ".", {{out.filename().string(), yaml.str()}});
     std::cout << yaml.str() << "\n" << table.str();
@@ -139,7 +170,11 @@ Action addCalibrateCommand(CLI::App& app) {
     sub->add_option("--pair", o->pairs, "RUN_DIR,EVAL_DIR of a run and its `eval` (repeatable): fitted on");
     sub->add_option("--holdout", o->holdout, "RUN_DIR,EVAL_DIR (repeatable): only checked");
     sub->add_option("--target", o->target, "coverage to fit (default 0.95)");
-    sub->add_option("--out", o->out, "model.yaml (C_p, radius95_scale)");
+    sub->add_option("--floor", o->floor, "m: the drift model's radius at zero distance (default 0.05)");
+    sub->add_option("--model", o->model,
+                    "drift | graph: the 95 % radius the written model selects (default drift: "
+                    "floor + per metre travelled; graph: the pose graph's, scaled)");
+    sub->add_option("--out", o->out, "model.yaml (C_p, radius95_scale, radius95_per_m, radius95_floor_m)");
     return [o] { return runCalibrate(*o); };
 }
 

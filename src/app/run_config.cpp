@@ -108,6 +108,8 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"fixed_sigma_r_deg", scalar(c.fixed_sigma_r_deg)});
     f.push_back({"optimize_every", scalar(c.optimize_every)});
     f.push_back({"radius95_scale", scalar(c.radius95_scale)});
+    f.push_back({"radius95_per_m", scalar(c.radius95_per_m)});
+    f.push_back({"radius95_floor_m", scalar(c.radius95_floor_m)});
     f.push_back({"loops", scalar(c.loop.enabled)});
     f.push_back({"loop_min_travel", scalar(c.loop.min_travel)});
     f.push_back({"loop_max_distance", scalar(c.loop.max_distance)});
@@ -228,6 +230,7 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
     need(o.paper.C_p > 0.0 && o.paper.C_r > 0.0 && o.paper.C_t >= 0.0 && o.paper.C_N >= 0.0, "C_p/C_r/C_t/C_N",
          "C_p and C_r must be positive, C_t and C_N >= 0");
     need(c.radius95_scale > 0.0, "radius95_scale", "must be positive");
+    need(c.radius95_per_m >= 0.0 && c.radius95_floor_m >= 0.0, "radius95_per_m/radius95_floor_m", "must be >= 0");
     need(o.degenerate.t >= 0.0 && o.degenerate.t < 1.0 && o.degenerate.r >= 0.0 && o.degenerate.r < 1.0,
          "degenerate_ratio_t/degenerate_ratio_r", "must be in [0, 1)");
     need(o.min_points >= 0, "min_points", "must be >= 0");

@@ -290,6 +290,12 @@ void Slam::finish() {
         optimized_[i] = graph_.pose(k) * odom_[ks].inverse() * odom_[i];
         if (!cov.empty()) radius95_[i] = config_.radius95_scale * graph::radius95(cov[std::size_t(k)].topLeftCorner<3, 3>());
     }
+    distance_.assign(odom_.size(), 0.0);
+    for (std::size_t i = 1; i < odom_.size(); ++i)
+        distance_[i] = distance_[i - 1] + (optimized_[i].translation() - optimized_[i - 1].translation()).norm();
+    if (config_.radius95_per_m > 0.0)
+        for (std::size_t i = 0; i < odom_.size(); ++i)
+            radius95_[i] = config_.radius95_floor_m + config_.radius95_per_m * distance_[i];
     graph_ms += msSince(t0);
 }
 

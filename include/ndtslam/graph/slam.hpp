@@ -54,6 +54,11 @@ struct SlamConfig {
     // Scale of the 95 % radius from the marginal covariance (1 = as the graph says; fitted
     // against ground truth by `ndtslam calibrate`).
     double radius95_scale = 1.0;
+    // The drift model of the 95 % radius (radius95_per_m > 0 selects it): floor + per_m x the
+    // distance travelled along the optimised trajectory. Odometry errors grow with distance
+    // (a drift), not as the graph's random walk; fitted by `ndtslam calibrate`.
+    double radius95_per_m = 0.0;
+    double radius95_floor_m = 0.05;
     GnssConfig gnss;
 };
 
@@ -92,6 +97,8 @@ public:
     const std::string& priorNote() const { return prior_note_; }
     const std::vector<Eigen::Isometry3d>& optimized() const { return optimized_; }
     const std::vector<double>& radius95() const { return radius95_; }
+    // Path length (m) along the optimised trajectory up to each scan, after finish().
+    const std::vector<double>& distance() const { return distance_; }
     const std::vector<LoopRecord>& loops() const { return loops_; }
     const PoseGraph& graph() const { return graph_; }
     const odometry::Odometry& odometry() const { return odo_; }
@@ -113,6 +120,7 @@ private:
     double last_loop_attempt_ = -1e300;     // travel at the last loop attempt
     std::vector<Eigen::Isometry3d> optimized_;
     std::vector<double> radius95_;
+    std::vector<double> distance_;
     std::vector<LoopRecord> loops_;
     bool loops_pending_ = false;  // loop edges added since the last incremental optimisation
     int last_optimized_ = 0;      // keyframe of the last incremental optimisation
