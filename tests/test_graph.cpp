@@ -252,9 +252,6 @@ struct DegenerateRun {
 DegenerateRun driveThrough(const std::vector<Plane>& planes, double ratio, int scans = 25, int lead = 6) {
     SlamConfig cfg;
     cfg.odometry = odometry::OdometryConfig::forMode(odometry::Mode::Default);
-    // 2 m then 1 m cells: the 2 m cells fake a constraint along the walls (below), which the
-    // degeneracy check must overrule.
-    cfg.odometry.resolutions = {2.0, 1.0};
     cfg.odometry.degenerate.t = ratio;
     cfg.odometry.degenerate.r = ratio / 10.0;
     cfg.loop.enabled = false;
@@ -349,8 +346,6 @@ TEST(Degenerate, OpenFieldAndSparseScansAreFlaggedAndSurvived) {
     EXPECT_TRUE(steps[7].degenerate);
     EXPECT_TRUE(steps[7].skipped);
     EXPECT_FALSE(steps[8].skipped);
-    // Predicted from step 6's match of 50 points: 17 cm off with 1 m cells alone (measured;
-    // within 10 cm with 2 m then 1 m cells).
-    EXPECT_NEAR(steps[7].T_world_sensor.translation().x(), 3.5, 0.2);
+    EXPECT_NEAR(steps[7].T_world_sensor.translation().x(), 3.5, 0.1);  // predicted
     EXPECT_NEAR(slam.optimized().back().translation().x(), 5.5, 0.1);  // and back on track
 }

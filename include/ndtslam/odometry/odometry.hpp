@@ -47,10 +47,7 @@ struct OdometryConfig {
     bool remove_moving = false;
     // Registration.
     ndt::NdtConfig ndt;
-    // Every step (default mode). 1 m alone: against {2, 1} the same accuracy on KITTI 00 0-100
-    // (ATE 1.54 m) and the six simulated drives, register 20-30 % faster; a poor match falls
-    // back to first_resolutions.
-    std::vector<double> resolutions = {1.0};
+    std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
     std::vector<double> first_resolutions = {8.0, 4.0, 2.0, 1.0};  // first step: no motion estimate
     // A step whose share of source points in cells falls below this fraction of the recent
     // typical share (moving average) is re-tried with first_resolutions. Relative, because the
