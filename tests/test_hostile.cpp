@@ -66,6 +66,7 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
     writeFile(F("unknown.yaml"), "voxels: 0.2\n");
     writeFile(F("type.yaml"), "voxel: abc\n");
     writeFile(F("neg.yaml"), "voxel: -1\n");
+    writeFile(F("ground.yaml"), "ground_cell: 0\n");
     // Buildings.
     writeFile(F("junk.geojson"), "{ not json");
     writeFile(F("noheight.geojson"), R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},)"
@@ -134,6 +135,7 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         {"run " + dataPath("kitti00/seq") + " --config " + F("unknown.yaml") + " --out OUT", "voxels"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("type.yaml") + " --out OUT", "voxel"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("neg.yaml") + " --out OUT", "voxel"},
+        {"run " + dataPath("kitti00/seq") + " --config " + F("ground.yaml") + " --out OUT", "ground_cell"},
         {"run " + dataPath("kitti00/seq") + " --count 0 --out OUT", "--count"},
         {"run " + dataPath("kitti00/seq") + " --threads 0 --out OUT", "--threads"},
         {"run " + dataPath("kitti00/seq") + " --traffic-radius -5 --out OUT", "--traffic-radius"},

@@ -230,6 +230,9 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
     need(o.paper.C_p > 0.0 && o.paper.C_r > 0.0 && o.paper.C_t >= 0.0 && o.paper.C_N >= 0.0, "C_p/C_r/C_t/C_N",
          "C_p and C_r must be positive, C_t and C_N >= 0");
     need(c.radius95_scale > 0.0, "radius95_scale", "must be positive");
+    need(o.ground.cell > 0.0 && o.ground.band > 0.0 && o.ground.max_rms > 0.0 && o.ground.gate > 0.0,
+         "ground_cell/ground_band/ground_max_rms/ground_gate", "must be positive metres");
+    need(o.ground.min_matches >= 3, "ground_min_matches", "must be at least 3");
     need(c.radius95_per_m >= 0.0 && c.radius95_floor_m >= 0.0, "radius95_per_m/radius95_floor_m", "must be >= 0");
     need(o.degenerate.t >= 0.0 && o.degenerate.t < 1.0 && o.degenerate.r >= 0.0 && o.degenerate.r < 1.0,
          "degenerate_ratio_t/degenerate_ratio_r", "must be in [0, 1)");
