@@ -132,6 +132,7 @@ GroundFit refineOnGround(const GroundMap& ground, const PointCloud& scan, const 
                          const GroundConfig& cfg) {
     GroundFit fit;
     fit.T_world_sensor = T0;
+    const GroundFit unchanged = fit;  // any failed iteration leaves the pose as given
     if (ground.columns() == 0) return fit;
     // Candidates: points within twice the gate of a ground plane at the starting pose.
     std::vector<std::size_t> cand;
@@ -141,7 +142,7 @@ GroundFit refineOnGround(const GroundMap& ground, const PointCloud& scan, const 
         const Eigen::Vector3d p = T0 * scan.points[i].cast<double>();
         if (ground.plane(p.x(), p.y(), n, d) && std::abs(n.dot(p) - d) < 2.0 * cfg.gate) cand.push_back(i);
     }
-    if (cand.size() < std::size_t(cfg.min_matches)) return fit;
+    if (cand.size() < std::size_t(cfg.min_matches)) return unchanged;
     Eigen::Isometry3d T = T0;
     for (int it = 0; it < cfg.iterations; ++it) {
         Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
@@ -165,13 +166,13 @@ GroundFit refineOnGround(const GroundMap& ground, const PointCloud& scan, const 
             sse += r * r;
             ++count;
         }
-        if (count < cfg.min_matches) return fit;
+        if (count < cfg.min_matches) return unchanged;
         // Roll and pitch need ground on both sides and ahead/behind: reject thin support (a
         // single lane seen through traffic) by the smallest eigenvalue per point.
         const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(H, Eigen::EigenvaluesOnly).eigenvalues();
-        if (!(ev(0) > 0.05 * count)) return fit;
+        if (!(ev(0) > 0.05 * count)) return unchanged;
         const Eigen::Vector3d delta = -H.ldlt().solve(g);
-        if (!delta.allFinite()) return fit;
+        if (!delta.allFinite()) return unchanged;
         T.linear() = R * expSO3(Eigen::Vector3d(delta(1), delta(2), 0.0));
         T.translation().z() += delta(0);
         fit.matches = count;
