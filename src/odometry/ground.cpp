@@ -9,17 +9,6 @@
 
 namespace ndtslam::odometry {
 
-namespace {
-bool columnOf(double x, double y, double inv_cell, std::int64_t& ix, std::int64_t& iy) {
-    const double fx = std::floor(x * inv_cell), fy = std::floor(y * inv_cell);
-    const double lim = double(kVoxelAxisLimit);
-    if (!(std::abs(fx) < lim && std::abs(fy) < lim)) return false;  // NaN too
-    ix = std::int64_t(fx);
-    iy = std::int64_t(fy);
-    return true;
-}
-}  // namespace
-
 GroundMap::GroundMap(const std::vector<Eigen::Vector3f>& pts, const GroundConfig& cfg)
     : inv_cell_(1.0 / cfg.cell), index_(pts.size() / 8 + 16) {
     // Pass 1: the lowest point of every column.
@@ -27,14 +16,15 @@ GroundMap::GroundMap(const std::vector<Eigen::Vector3f>& pts, const GroundConfig
     std::vector<double> zmin;
     std::vector<std::int64_t> cx, cy;
     for (std::size_t i = 0; i < pts.size(); ++i) {
-        std::int64_t ix, iy;
-        if (!columnOf(pts[i].x(), pts[i].y(), inv_cell_, ix, iy) || !std::isfinite(pts[i].z())) continue;
+        Eigen::Array3i v;
+        if (!voxelCoords(Eigen::Vector3d(pts[i].x(), pts[i].y(), 0.0), inv_cell_, v) || !std::isfinite(pts[i].z()))
+            continue;
         bool inserted = false;
-        const std::int32_t c = index_.findOrInsert(packVoxel(ix, iy, 0), std::int32_t(zmin.size()), inserted);
+        const std::int32_t c = index_.findOrInsert(packVoxel(v.x(), v.y(), 0), std::int32_t(zmin.size()), inserted);
         if (inserted) {
             zmin.push_back(pts[i].z());
-            cx.push_back(ix);
-            cy.push_back(iy);
+            cx.push_back(v.x());
+            cy.push_back(v.y());
         } else {
             zmin[c] = std::min<double>(zmin[c], pts[i].z());
         }
@@ -47,81 +37,62 @@ GroundMap::GroundMap(const std::vector<Eigen::Vector3f>& pts, const GroundConfig
     struct Sums {
         double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
     };
-    struct Fit {
-        double a = 0, b = 0, k = 0, rms = 0;
-        bool ok = false;
-    };
     const std::size_t ncol = zmin.size();
     auto local = [&](std::size_t i, std::int32_t c) {
         return Eigen::Vector3d(pts[i].x() - (double(cx[c]) + 0.5) * cfg.cell,
                                pts[i].y() - (double(cy[c]) + 0.5) * cfg.cell, pts[i].z() - zmin[c]);
     };
+    std::vector<Sums> s(ncol);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        const std::int32_t c = col[i];
+        if (c < 0) continue;
+        const Eigen::Vector3d q = local(i, c);
+        if (q.z() > cfg.band) continue;
+        Sums& m = s[c];
+        m.n += 1;
+        m.x += q.x();
+        m.y += q.y();
+        m.z += q.z();
+        m.xx += q.x() * q.x();
+        m.xy += q.x() * q.y();
+        m.yy += q.y() * q.y();
+        m.xz += q.x() * q.z();
+        m.yz += q.y() * q.z();
+        m.zz += q.z() * q.z();
+    }
     const double max_slope = std::tan(deg2rad(cfg.max_slope_deg));
     // The points must spread over the column, not lie along a line (a kerb, a bus's lower
     // edge): smallest xy variance at least that of a strip a quarter of the column wide.
     const double min_spread = (cfg.cell * cfg.cell) / 192.0;
-    auto fitAll = [&]() {
-        std::vector<Sums> s(ncol);
-        for (std::size_t i = 0; i < pts.size(); ++i) {
-            const std::int32_t c = col[i];
-            if (c < 0) continue;
-            const Eigen::Vector3d q = local(i, c);
-            if (q.z() > cfg.band) continue;
-            Sums& m = s[c];
-            m.n += 1;
-            m.x += q.x();
-            m.y += q.y();
-            m.z += q.z();
-            m.xx += q.x() * q.x();
-            m.xy += q.x() * q.y();
-            m.yy += q.y() * q.y();
-            m.xz += q.x() * q.z();
-            m.yz += q.y() * q.z();
-            m.zz += q.z() * q.z();
-        }
-        std::vector<Fit> fits(ncol);
-        for (std::size_t c = 0; c < ncol; ++c) {
-            const Sums& q = s[c];
-            if (q.n < cfg.min_points) continue;
-            const double mx = q.x / q.n, my = q.y / q.n;
-            Eigen::Matrix2d cov;
-            cov << q.xx / q.n - mx * mx, q.xy / q.n - mx * my, q.xy / q.n - mx * my, q.yy / q.n - my * my;
-            if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov, Eigen::EigenvaluesOnly).eigenvalues()(0) <
-                min_spread)
-                continue;
-            Eigen::Matrix3d A;
-            A << q.xx, q.xy, q.x, q.xy, q.yy, q.y, q.x, q.y, q.n;
-            const Eigen::Vector3d abc = A.ldlt().solve(Eigen::Vector3d(q.xz, q.yz, q.z));
-            Fit& f = fits[c];
-            f.a = abc(0);
-            f.b = abc(1);
-            f.k = abc(2);
-            if (!abc.allFinite() || std::hypot(f.a, f.b) > max_slope) continue;
-            const double sse = q.zz - 2 * (f.a * q.xz + f.b * q.yz + f.k * q.z) + f.a * f.a * q.xx +
-                               2 * f.a * f.b * q.xy + 2 * f.a * f.k * q.x + f.b * f.b * q.yy + 2 * f.b * f.k * q.y +
-                               f.k * f.k * q.n;
-            f.rms = std::sqrt(std::max(0.0, sse) / q.n);
-            f.ok = true;
-        }
-        return fits;
-    };
-    const std::vector<Fit> fits = fitAll();
     planes_.assign(ncol, {Eigen::Vector3d::Zero(), 0.0});
     for (std::size_t c = 0; c < ncol; ++c) {
-        const Fit& f = fits[c];
-        if (!f.ok || f.rms > cfg.max_rms) continue;
+        const Sums& q = s[c];
+        if (q.n < cfg.min_points) continue;
+        const double mx = q.x / q.n, my = q.y / q.n;
+        Eigen::Matrix2d cov;
+        cov << q.xx / q.n - mx * mx, q.xy / q.n - mx * my, q.xy / q.n - mx * my, q.yy / q.n - my * my;
+        if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov, Eigen::EigenvaluesOnly).eigenvalues()(0) < min_spread)
+            continue;
+        Eigen::Matrix3d A;
+        A << q.xx, q.xy, q.x, q.xy, q.yy, q.y, q.x, q.y, q.n;
+        const Eigen::Vector3d abc = A.ldlt().solve(Eigen::Vector3d(q.xz, q.yz, q.z));
+        const double a = abc(0), b = abc(1), k = abc(2);
+        if (!abc.allFinite() || std::hypot(a, b) > max_slope) continue;
+        const double sse = q.zz - 2 * (a * q.xz + b * q.yz + k * q.z) + a * a * q.xx + 2 * a * b * q.xy +
+                           2 * a * k * q.x + b * b * q.yy + 2 * b * k * q.y + k * k * q.n;
+        if (std::sqrt(std::max(0.0, sse) / q.n) > cfg.max_rms) continue;
         // z - a (X - X0) - b (Y - Y0) = k + zmin  ->  n.p = d with n = (-a, -b, 1) / norm.
         const double X0 = (double(cx[c]) + 0.5) * cfg.cell, Y0 = (double(cy[c]) + 0.5) * cfg.cell;
-        const double norm = std::sqrt(1.0 + f.a * f.a + f.b * f.b);
-        planes_[c].n = Eigen::Vector3d(-f.a, -f.b, 1.0) / norm;
-        planes_[c].d = (f.k + zmin[c] - f.a * X0 - f.b * Y0) / norm;
+        const double norm = std::sqrt(1.0 + a * a + b * b);
+        planes_[c].n = Eigen::Vector3d(-a, -b, 1.0) / norm;
+        planes_[c].d = (k + zmin[c] - a * X0 - b * Y0) / norm;
     }
 }
 
 bool GroundMap::plane(double x, double y, Eigen::Vector3d& n, double& d) const {
-    std::int64_t ix, iy;
-    if (planes_.empty() || !columnOf(x, y, inv_cell_, ix, iy)) return false;
-    const std::int32_t c = index_.find(packVoxel(ix, iy, 0));
+    Eigen::Array3i v;
+    if (planes_.empty() || !voxelCoords(Eigen::Vector3d(x, y, 0.0), inv_cell_, v)) return false;
+    const std::int32_t c = index_.find(packVoxel(v.x(), v.y(), 0));
     if (c < 0 || planes_[c].n.z() == 0.0) return false;
     n = planes_[c].n;
     d = planes_[c].d;
