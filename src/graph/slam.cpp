@@ -279,7 +279,9 @@ void Slam::finish() {
             if (graph_.edges()[e].robust && graph_.edges()[e].i == l.to && graph_.edges()[e].j == l.from)
                 l.accepted = graph_.edgeActive(e);
     }
-    const std::vector<Matrix6d> cov = graph_.marginalCovariances();
+    // The drift model replaces the graph's radius: no marginal covariances needed then.
+    const bool drift = config_.radius95_per_m > 0.0;
+    const std::vector<Matrix6d> cov = drift ? std::vector<Matrix6d>{} : graph_.marginalCovariances();
     optimized_.resize(odom_.size());
     radius95_.assign(odom_.size(), 0.0);
     for (std::size_t i = 0; i < odom_.size(); ++i) {
@@ -293,7 +295,7 @@ void Slam::finish() {
     distance_.assign(odom_.size(), 0.0);
     for (std::size_t i = 1; i < odom_.size(); ++i)
         distance_[i] = distance_[i - 1] + (optimized_[i].translation() - optimized_[i - 1].translation()).norm();
-    if (config_.radius95_per_m > 0.0)
+    if (drift)
         for (std::size_t i = 0; i < odom_.size(); ++i)
             radius95_[i] = config_.radius95_floor_m + config_.radius95_per_m * distance_[i];
     graph_ms += msSince(t0);
