@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <string>
 
 #include "ndtslam/eval/metrics.hpp"
@@ -52,8 +53,14 @@ int main(int argc, char** argv) {
             graph::Slam slam(cfg);
             double pre = 0, reg = 0, map = 0;
             const auto t0 = std::chrono::steady_clock::now();
+            // As `ndtslam run`: with 2+ threads the next scan is prepared while this one is matched.
+            const std::launch policy = threads > 1 ? std::launch::async : std::launch::deferred;
+            auto prepare = [&slam, &scans](std::size_t i) { return slam.odometry().prepare(scans[i]); };
+            std::future<odometry::PreparedScan> next = std::async(policy, prepare, std::size_t(0));
             for (std::size_t i = 0; i < scans.size(); ++i) {
-                const auto s = slam.process(seq->time(i), scans[i]);
+                const odometry::PreparedScan p = next.get();
+                if (i + 1 < scans.size()) next = std::async(policy, prepare, i + 1);
+                const auto s = slam.process(seq->time(i), scans[i], &p);
                 pre += s.preprocess_ms, reg += s.register_ms, map += s.map_ms;
             }
             slam.finish();

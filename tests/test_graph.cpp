@@ -313,7 +313,9 @@ TEST(Slam, DriftRadiusGrowsWithTheDistanceTravelled) {
     EXPECT_EQ(slam.distance().front(), 0.0);
     EXPECT_NEAR(slam.distance().back(), 5.5, 0.1);  // 11 steps of 0.5 m
     for (std::size_t k = 0; k < 12; ++k) {
-        if (k > 0) EXPECT_GE(slam.distance()[k], slam.distance()[k - 1]);
+        if (k > 0) {
+            EXPECT_GE(slam.distance()[k], slam.distance()[k - 1]);
+        }
         EXPECT_DOUBLE_EQ(slam.radius95()[k], 0.05 + 0.01 * slam.distance()[k]);
     }
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <future>
 #include <random>
 
 #include "ndtslam/core/error.hpp"
@@ -179,6 +180,29 @@ TEST(Odometry, KeyframeRateStepsOfUpToTwelveMetres) {
         const Eigen::Isometry3d d_est = est[std::size_t(i - 1)].inverse() * est[std::size_t(i)];
         EXPECT_LT(translationError(d_est, d_ref), 0.05) << i;
         EXPECT_LT(rad2deg(rotationError(d_est, d_ref)), 0.3) << i;
+    }
+}
+
+TEST(Odometry, ScansPreparedAheadOnAnotherThreadGiveTheSamePoses) {
+    // `ndtslam run` with 2+ threads reads and preprocesses the next scan while this one is
+    // matched: the poses must be those of the plain in-order run, bit for bit.
+    auto seq = io::openSequence(dataPath("kitti00/seq"));
+    auto cfg = odometry::OdometryConfig::forMode(odometry::Mode::Default);
+    cfg.deskew_azimuth = -1;  // deskew needs the motion estimate: it must stay in process()
+    odometry::Odometry plain(cfg), ahead(cfg);
+    std::future<odometry::PreparedScan> next =
+        std::async(std::launch::async, [&] { return ahead.prepare(seq->load(0)); });
+    for (std::size_t i = 0; i < seq->size(); ++i) {
+        const PointCloud scan = seq->load(i);
+        const odometry::PreparedScan p = next.get();
+        if (i + 1 < seq->size())
+            next = std::async(std::launch::async, [&, i] { return ahead.prepare(seq->load(i + 1)); });
+        const auto a = plain.process(seq->time(i), scan);
+        const auto b = ahead.process(seq->time(i), scan, &p);
+        ASSERT_TRUE(p.preprocessed);
+        EXPECT_EQ(a.points, b.points) << i;
+        EXPECT_TRUE(a.T_world_sensor.matrix() == b.T_world_sensor.matrix()) << i;
+        EXPECT_TRUE(a.plane_hessian == b.plane_hessian) << i;
     }
 }
 

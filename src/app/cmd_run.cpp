@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 #include <filesystem>
+#include <future>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -204,13 +205,31 @@ int runRun(const RunOptions& o) {
     Progress progress(last - first, o.quiet);
     double load_ms = 0, pre_ms = 0, reg_ms = 0, map_ms = 0;
     std::size_t keyframes = 0, degenerate_scans = 0, skipped_scans = 0;
-    for (std::size_t i = first; i < last; ++i) {
+    // Loading and preparing a scan need no state: with 2+ threads the next scan is read and
+    // preprocessed on another thread while this one is matched (same result as in order).
+    struct Loaded {
+        PointCloud scan;
+        odometry::PreparedScan prepared;
+        double load_ms = 0.0;
+    };
+    auto fetch = [&seq, &slam](std::size_t i) {
+        Loaded l;
         const auto t0 = std::chrono::steady_clock::now();
-        const PointCloud scan = seq->load(i);
-        load_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        l.scan = seq->load(i);
+        l.load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        l.prepared = slam.odometry().prepare(l.scan);
+        return l;
+    };
+    const std::launch policy = cfg.ndt.num_threads > 1 ? std::launch::async : std::launch::deferred;
+    std::future<Loaded> next = std::async(policy, fetch, first);
+    for (std::size_t i = first; i < last; ++i) {
+        Loaded cur = next.get();
+        if (i + 1 < last) next = std::async(policy, fetch, i + 1);
+        const PointCloud& scan = cur.scan;
+        load_ms += cur.load_ms;
         odometry::OdometryStep s;
         try {
-            s = slam.process(seq->time(i), scan);
+            s = slam.process(seq->time(i), scan, &cur.prepared);
         } catch (const Error& e) {
             throw Error(seq->name(i), e.problem());
         }

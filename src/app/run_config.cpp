@@ -71,6 +71,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"deskew_times", scalar(o.deskew_times)});
     f.push_back({"resolutions", doubles(o.resolutions)});
     f.push_back({"first_resolutions", doubles(o.first_resolutions)});
+    f.push_back({"coarse_stride", scalar(o.coarse_stride)});
     f.push_back({"reinit_min_matched", scalar(o.reinit_min_matched)});
     f.push_back({"remove_moving", scalar(o.remove_moving)});
     f.push_back({"degenerate_ratio_t", scalar(o.degenerate.t)});
@@ -222,6 +223,7 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
     need(o.local_map_keyframes >= 1, "local_map_keyframes", "must be at least 1");
     need(o.reinit_min_matched >= 0.0 && o.reinit_min_matched <= 1.0, "reinit_min_matched", "must be in [0, 1]");
     need(!o.resolutions.empty() && !o.first_resolutions.empty(), "resolutions", "must not be empty");
+    need(o.coarse_stride >= 1, "coarse_stride", "must be at least 1");
     for (double r : o.resolutions) need(r > 0.0, "resolutions", "values must be positive metres");
     for (double r : o.first_resolutions) need(r > 0.0, "first_resolutions", "values must be positive metres");
     need(o.ndt.transformation_epsilon > 0.0, "transformation_epsilon", "must be positive");

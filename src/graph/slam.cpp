@@ -75,8 +75,8 @@ LoopCheck verifyLoop(const PointCloud& source, const PointCloud& target,
 Slam::Slam(const SlamConfig& config) : config_(config), odo_(config.odometry) {}
 Slam::~Slam() = default;
 
-odometry::OdometryStep Slam::process(double t, const PointCloud& scan) {
-    odometry::OdometryStep s = odo_.process(t, scan);
+odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odometry::PreparedScan* prepared) {
+    odometry::OdometryStep s = odo_.process(t, scan, prepared);
     odom_.push_back(s.T_world_sensor);
     scan_t_.push_back(t);
     if (s.keyframe) {

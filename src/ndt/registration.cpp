@@ -363,6 +363,15 @@ RegistrationResult Registration::align(const PointCloud& source,
             r.converged = true;
             break;
         }
+        // A Newton step shorter than epsilon: take it whole without a line search and stop.
+        // Near the optimum the full step is what the line search would accept, and the
+        // evaluation it saves is a fifth of a typical match (score, Hessian and matched share
+        // are then those of the pose one tiny step before).
+        if (norm < eps) {
+            T = applyUpdate(T, delta);
+            r.converged = true;
+            break;
+        }
         const Vector6d dir = delta / norm;
         const double dphi0 = cur.gradient.dot(dir);
         if (!(dphi0 < 0.0)) {
@@ -430,14 +439,24 @@ Levels makeLevels(const PointCloud& target, const NdtConfig& config,
 }
 
 RegistrationResult alignLevels(const Levels& levels, const PointCloud& source,
-                               const Eigen::Isometry3d& guess) {
+                               const Eigen::Isometry3d& guess, int coarse_stride) {
     if (levels.empty()) throw Error("--resolution", "needs at least one value");
+    if (coarse_stride < 1) throw Error("coarse_stride", "must be at least 1");
+    // The coarse levels only have to bring the pose into the finest level's basin: every
+    // coarse_stride-th source point is enough for that (an even stride, deterministic).
+    PointCloud coarse;
+    if (coarse_stride > 1 && levels.size() > 1) {
+        coarse.points.reserve(source.size() / std::size_t(coarse_stride) + 1);
+        for (std::size_t i = 0; i < source.size(); i += std::size_t(coarse_stride))
+            coarse.points.push_back(source.points[i]);
+    }
     RegistrationResult total;
     Eigen::Isometry3d T = guess;
     int iterations = 0, evaluations = 0;
     double time = 0.0, target_time = 0.0;
-    for (const auto& reg : levels) {
-        total = reg->align(source, T);
+    for (std::size_t k = 0; k < levels.size(); ++k) {
+        const bool sub = k + 1 < levels.size() && !coarse.empty();
+        total = levels[k]->align(sub ? coarse : source, T);
         T = total.T_target_source;
         iterations += total.iterations;
         evaluations += total.evaluations;

@@ -36,6 +36,10 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
     } else {
         c.ndt.transformation_epsilon = 1e-3;
         c.voxel = 0.4;
+        // Eq 4's mean over 1000 points instead of 4000: the mean moves by a few mm, and the
+        // queries cost 0.7 ms a scan on KITTI (the trajectory does not depend on it).
+        c.ndt.residual_max_points = 1000;
+        c.coarse_stride = 4;
     }
     return c;
 }
@@ -96,6 +100,7 @@ Odometry::Odometry(const OdometryConfig& config) : config_(config), archive_(std
         throw Error("resolutions", "need at least one NDT resolution");
     if (!(config.max_range > config.min_range)) throw Error("max_range", "must exceed min_range");
     if (config.local_map_keyframes < 1) throw Error("local_map_keyframes", "must be at least 1");
+    if (config.coarse_stride < 1) throw Error("coarse_stride", "must be at least 1");
 }
 Odometry::~Odometry() = default;
 
@@ -162,17 +167,35 @@ void Odometry::rebuildLocalMap() {
 namespace {
 // The local map is shared across scans: report the alignment time only.
 ndt::RegistrationResult alignShared(const ndt::Levels& levels, const PointCloud& source,
-                                    const Eigen::Isometry3d& guess) {
-    ndt::RegistrationResult r = ndt::alignLevels(levels, source, guess);
+                                    const Eigen::Isometry3d& guess, int coarse_stride) {
+    ndt::RegistrationResult r = ndt::alignLevels(levels, source, guess, coarse_stride);
     r.time_s -= r.target_time_s;
     return r;
 }
 }  // namespace
 
-OdometryStep Odometry::process(double t, const PointCloud& scan) {
+PreparedScan Odometry::prepare(const PointCloud& scan) const {
+    const auto t0 = Clock::now();
+    PreparedScan p;
+    // Scans with per-point times are deskewed before downsampling (see process()).
+    if (!(config_.deskew_times && scan.hasTime())) {
+        p.cloud = preprocess(scan, config_);
+        p.preprocessed = true;
+    }
+    p.plane_hessian = uncertainty::planeHessian(scan);
+    p.ms = msSince(t0);
+    return p;
+}
+
+OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedScan* prepared) {
     OdometryStep s;
     s.t = t;
     auto t0 = Clock::now();
+    PreparedScan own;
+    if (!prepared) {
+        own = prepare(scan);
+        prepared = &own;
+    }
     PointCloud pre;
     const double dt = steps_ > 0 ? t - last_t_ : 0.0;
     // Constant-velocity deskew once a velocity exists (after the second scan). Per-point times
@@ -185,7 +208,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
         pre = preprocess(deskew(scan, velocity_, 0, s_frac), config_);
         s.deskewed = true;
     } else {
-        pre = preprocess(scan, config_);
+        pre = prepared->preprocessed ? prepared->cloud : preprocess(scan, config_);
         if (config_.deskew_azimuth != 0 && steps_ >= 2) {
             pre = deskew(pre, velocity_, config_.deskew_azimuth);
             s.deskewed = true;
@@ -196,7 +219,9 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     last_t_ = t;
     auto cloud = std::make_shared<const PointCloud>(std::move(pre));
     s.points = cloud->size();
-    s.preprocess_ms = msSince(t0);
+    // Work done in prepare() counts as preprocessing wherever it ran.
+    s.preprocess_ms = msSince(t0) + (prepared == &own ? 0.0 : prepared->ms);
+    s.plane_hessian = prepared->plane_hessian;
     if (cloud->size() < std::size_t(std::max(10, config_.min_points))) s.degenerate = true;
     if (cloud->size() < 10) {
         if (steps_ == 0) throw Error("scan at t=" + std::to_string(t), "fewer than 10 points after preprocessing");
@@ -238,16 +263,16 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
             return first_levels_;
         };
         if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
-            s.registration = alignShared(wide(), *cloud, guess);
+            s.registration = alignShared(wide(), *cloud, guess, 1);
         } else {
-            s.registration = alignShared(levels_, *cloud, guess);
+            s.registration = alignShared(levels_, *cloud, guess, config_.coarse_stride);
             // A poor match (few points in cells, or no convergence) means the prediction was
             // off (a turn at keyframe rate, a stop): retry with the wide schedule from the
             // prediction and from no motion, keep the most likely (NVTL at the finest level).
             if (s.registration.matched_fraction < config_.reinit_min_matched * matched_average_ ||
                 !s.registration.converged) {
                 for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
-                    const ndt::RegistrationResult r = alignShared(wide(), *cloud, g);
+                    const ndt::RegistrationResult r = alignShared(wide(), *cloud, g, 1);
                     if (r.nvtl > s.registration.nvtl) s.registration = r;
                 }
                 s.reinitialized = true;
@@ -266,7 +291,6 @@ OdometryStep Odometry::process(double t, const PointCloud& scan) {
     matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
     s.register_ms = msSince(t0);
     s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
-    s.plane_hessian = uncertainty::planeHessian(scan);
     const uncertainty::Degeneracy dg = uncertainty::degeneracy(s.plane_hessian, config_.degenerate);
     s.ratio_t = dg.ratio_t;
     s.ratio_r = dg.ratio_r;

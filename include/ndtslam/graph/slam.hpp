@@ -84,7 +84,9 @@ class Slam {
 public:
     explicit Slam(const SlamConfig& config);
     ~Slam();
-    odometry::OdometryStep process(double t, const PointCloud& scan);
+    // `prepared`: odometry().prepare(scan), made ahead (e.g. on another thread), or null.
+    odometry::OdometryStep process(double t, const PointCloud& scan,
+                                   const odometry::PreparedScan* prepared = nullptr);
     // A GNSS position (local ENU, m) at time t with its covariance; used by finish().
     void addPositionPrior(double t, const Eigen::Vector3d& position, const Eigen::Matrix3d& covariance);
     // Optimises the graph; fills optimised poses for every processed scan and a 95 % position

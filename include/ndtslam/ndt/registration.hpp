@@ -107,8 +107,9 @@ Levels makeLevels(const PointCloud& target, const NdtConfig& config,
 
 // Aligns at each level in turn, each from the previous result; iterations, evaluations,
 // time_s and target_time_s are summed, the other fields are those of the finest level.
+// Levels coarser than the finest see every coarse_stride-th source point only.
 RegistrationResult alignLevels(const Levels& levels, const PointCloud& source,
-                               const Eigen::Isometry3d& guess);
+                               const Eigen::Isometry3d& guess, int coarse_stride = 1);
 
 // makeLevels + alignLevels for a one-off match.
 RegistrationResult alignMultiResolution(const PointCloud& source, const PointCloud& target,

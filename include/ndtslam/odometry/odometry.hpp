@@ -49,6 +49,13 @@ struct OdometryConfig {
     ndt::NdtConfig ndt;
     std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
     std::vector<double> first_resolutions = {8.0, 4.0, 2.0, 1.0};  // first step: no motion estimate
+    // In the every-step schedule (`resolutions`), levels coarser than the finest match every
+    // coarse_stride-th scan point only: they just bring the pose into the finest level's basin.
+    // Default mode uses 4: on KITTI 00 0-100 register 9.0 -> 6.1 ms a scan at the same ATE
+    // (1.54 m), and 18 simulated drives agree within 0.065 m (README). The finest level sees
+    // every point (a stride of 2 there lost one of the 18), and so does the wide schedule: with
+    // 4 its 8 m level missed two of the KITTI 07 keyframe steps (8 and 15 m off).
+    int coarse_stride = 1;
     // A step whose share of source points in cells falls below this fraction of the recent
     // typical share (moving average) is re-tried with first_resolutions. Relative, because the
     // typical share depends on the sensor and the scene (KITTI HDL-64: ~0.85, HDL-32E in a
@@ -106,11 +113,25 @@ PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int a
 // Drops NaN, crops range, removes the ego-vehicle box and voxel-downsamples (sensor frame).
 PointCloud preprocess(const PointCloud& scan, const OdometryConfig& config);
 
+// What process() computes from a scan alone, before it needs any state: the preprocessed
+// cloud and the plane Hessian of the raw scan. A scan with per-point times is deskewed before
+// preprocessing, which needs the motion estimate: its cloud is left to process().
+struct PreparedScan {
+    bool preprocessed = false;  // cloud holds preprocess(scan)
+    PointCloud cloud;
+    Matrix6d plane_hessian = Matrix6d::Zero();
+    double ms = 0.0;  // time taken
+};
+
 class Odometry {
 public:
     explicit Odometry(const OdometryConfig& config);
     ~Odometry();
-    OdometryStep process(double t, const PointCloud& scan);
+    // prepare() touches no state (safe on another thread while process() runs: `ndtslam run`
+    // prepares the next scan while this one is matched). process() with the scan's PreparedScan
+    // gives the same result as without, bit for bit.
+    PreparedScan prepare(const PointCloud& scan) const;
+    OdometryStep process(double t, const PointCloud& scan, const PreparedScan* prepared = nullptr);
     const OdometryConfig& config() const { return config_; }
     // Keyframes: pose (odometry) and preprocessed scan (sensor frame, positions), for loops and
     // the map. Only the last few keyframes' scans are held in full (the local map's); older
