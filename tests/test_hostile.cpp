@@ -139,7 +139,7 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         {"run " + dataPath("kitti00/seq") + " --config " + F("ground.yaml") + " --out OUT", "ground_cell"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("coarse.yaml") + " --out OUT", "coarse_stride"},
         {"run " + dataPath("kitti00/seq") + " --count 0 --out OUT", "--count"},
-        {"run " + dataPath("kitti00/seq") + " --threads 0 --out OUT", "--threads"},
+        {"run " + dataPath("kitti00/seq") + " --threads -1 --out OUT", "--threads"},
         {"run " + dataPath("kitti00/seq") + " --traffic-radius -5 --out OUT", "--traffic-radius"},
         {"run " + dataPath("kitti00/seq") + " --edge-model magic --out OUT", "magic"},
         {"run " + dataPath("kitti00/seq") + " --count 3 --out " + F("afile"), "afile"},

@@ -249,6 +249,15 @@ TEST(Registration, OneAndTwoThreadsAreBitIdentical) {
         EXPECT_TRUE(a.hessian == b.hessian);
         EXPECT_EQ(a.score, b.score);
         EXPECT_EQ(a.nvtl, b.nvtl);
+        // With 2 threads eq 4's k-d tree is built in the background: same residual, and a new
+        // target set while a build may still run gives the same match again.
+        EXPECT_GT(a.mean_residual_m, 0.0);
+        EXPECT_EQ(a.mean_residual_m, b.mean_residual_m);
+        r2.setTarget(p.target);
+        r2.setTarget(p.target);
+        const RegistrationResult c = r2.align(p.source, guess);
+        EXPECT_TRUE(c.T_target_source.matrix() == a.T_target_source.matrix());
+        EXPECT_EQ(c.mean_residual_m, a.mean_residual_m);
     }
 }
 

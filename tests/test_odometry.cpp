@@ -185,11 +185,15 @@ TEST(Odometry, KeyframeRateStepsOfUpToTwelveMetres) {
 
 TEST(Odometry, ScansPreparedAheadOnAnotherThreadGiveTheSamePoses) {
     // `ndtslam run` with 2+ threads reads and preprocesses the next scan while this one is
-    // matched: the poses must be those of the plain in-order run, bit for bit.
+    // matched: the poses must be those of the plain in-order run, bit for bit, as with 2 NDT
+    // threads.
     auto seq = io::openSequence(dataPath("kitti00/seq"));
     auto cfg = odometry::OdometryConfig::forMode(odometry::Mode::Default);
     cfg.deskew_azimuth = -1;  // deskew needs the motion estimate: it must stay in process()
     odometry::Odometry plain(cfg), ahead(cfg);
+    auto cfg2 = cfg;
+    cfg2.ndt.num_threads = 2;  // and the local map's k-d tree built in the background
+    odometry::Odometry two(cfg2);
     std::future<odometry::PreparedScan> next =
         std::async(std::launch::async, [&] { return ahead.prepare(seq->load(0)); });
     for (std::size_t i = 0; i < seq->size(); ++i) {
@@ -203,6 +207,9 @@ TEST(Odometry, ScansPreparedAheadOnAnotherThreadGiveTheSamePoses) {
         EXPECT_EQ(a.points, b.points) << i;
         EXPECT_TRUE(a.T_world_sensor.matrix() == b.T_world_sensor.matrix()) << i;
         EXPECT_TRUE(a.plane_hessian == b.plane_hessian) << i;
+        const auto c = two.process(seq->time(i), scan);
+        EXPECT_TRUE(a.T_world_sensor.matrix() == c.T_world_sensor.matrix()) << i;
+        EXPECT_EQ(a.uncertainty.U, c.uncertainty.U) << i;
     }
 }
 

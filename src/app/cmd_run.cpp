@@ -1,9 +1,11 @@
 // `ndtslam run INPUT --out DIR`: LiDAR odometry over a sequence (the graph comes next).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
 #include <filesystem>
 #include <future>
+#include <thread>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -39,7 +41,7 @@ struct RunOptions {
     std::string topic, gnss_topic, origin;
     std::vector<std::string> meta;
     double start_time = 0.0, duration = -1.0;
-    int threads = 1;
+    int threads = 0;  // 0: all cores
     bool quiet = false;
     double map_voxel = 0.2;
     std::size_t map_max_voxels = 4000000;
@@ -91,16 +93,24 @@ int runRun(const RunOptions& o) {
     auto given = [&](const char* flag) { return o.cli->count(flag) > 0; };
     graph::SlamConfig scfg;
     scfg.odometry = odometry::OdometryConfig::forMode(odometry::modeFromString(o.mode));
+    scfg.odometry.ndt.num_threads = 0;  // all cores unless the YAML file or --threads says
     if (!o.config.empty()) applyYamlConfig(o.config, scfg);
     if (given("--mode")) {
         const odometry::Mode m = odometry::modeFromString(o.mode);
-        if (m != scfg.odometry.mode) scfg.odometry = odometry::OdometryConfig::forMode(m);
+        if (m != scfg.odometry.mode) {
+            const int threads = scfg.odometry.ndt.num_threads;  // not part of a mode's preset
+            scfg.odometry = odometry::OdometryConfig::forMode(m);
+            scfg.odometry.ndt.num_threads = threads;
+        }
     }
     odometry::OdometryConfig& cfg = scfg.odometry;
     if (given("--threads")) {
-        if (o.threads < 1) throw Error("--threads", "must be at least 1");
+        if (o.threads < 0) throw Error("--threads", "must be at least 1 (or 0 for all cores)");
         cfg.ndt.num_threads = o.threads;
     }
+    if (cfg.ndt.num_threads < 0) throw Error(o.config.empty() ? "num_threads" : o.config + ": num_threads", "must be at least 1 (or 0 for all cores)");
+    // The result is bit-identical for any number of threads, so all cores by default.
+    if (cfg.ndt.num_threads == 0) cfg.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     if (given("--vertical-correction")) {
         if (!(std::abs(o.vertical_correction) < 5.0)) throw Error("--vertical-correction", "must be within +-5 deg");
         cfg.vertical_correction_deg = o.vertical_correction;
@@ -221,6 +231,7 @@ int runRun(const RunOptions& o) {
         return l;
     };
     const std::launch policy = cfg.ndt.num_threads > 1 ? std::launch::async : std::launch::deferred;
+    const auto t_loop = std::chrono::steady_clock::now();
     std::future<Loaded> next = std::async(policy, fetch, first);
     for (std::size_t i = first; i < last; ++i) {
         Loaded cur = next.get();
@@ -258,6 +269,7 @@ int runRun(const RunOptions& o) {
         progress.update(i - first + 1);
     }
     progress.finish();
+    const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
     slam.finish();
     // With GNSS priors the world is ENU: the chained odometry is moved there too.
     for (const auto& s : steps) odo_tum << io::tumLine(s.t, slam.T_world_odom() * s.T_world_sensor);
@@ -322,6 +334,8 @@ int runRun(const RunOptions& o) {
     j["peak_rss_mb"] = peakRssMb();
     j["time_s"] = time_s;
     j["scans_per_s"] = double(scans) / time_s;
+    // The scans alone (reading, matching, local map), without start-up, graph and outputs.
+    j["loop_ms_per_scan"] = 1000.0 * loop_s / double(scans);
     j["stage_ms"] = {{"load", load_ms / scans}, {"preprocess", pre_ms / scans},
                      {"register", reg_ms / scans}, {"local_map", map_ms / scans},
                      {"graph", slam.graph_ms / scans}, {"loops", slam.loop_ms / scans}};
@@ -368,7 +382,7 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--mode", o->mode, "paper (scan-to-scan, as the paper) | default (scan-to-map)");
     sub->add_option("--start", o->start, "first scan index (default 0)");
     sub->add_option("--count", o->count, "number of scans (default all)");
-    sub->add_option("--threads", o->threads, "worker threads for NDT");
+    sub->add_option("--threads", o->threads, "threads (default 0: all cores; the result is the same for any number)");
     sub->add_option("--map-voxel", o->map_voxel, "voxel of the saved map.pcd in m (default 0.2)");
     sub->add_option("--map-max-voxels", o->map_max_voxels,
                     "voxels of map.pcd held at once; a larger map is built in several passes (default 4000000)");

@@ -42,6 +42,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
                                   const odometry::OdometryConfig keep = o;
                                   o = odometry::OdometryConfig::forMode(m);
                                   o.paper = keep.paper;
+                                  o.ndt.num_threads = keep.ndt.num_threads;  // not a mode's
                               }
                           },
                           [&o](YAML::Emitter& e) { e << odometry::toString(o.mode); }}});

@@ -3,6 +3,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 #include <tbb/task_arena.h>
 
 #include <Eigen/Eigenvalues>
@@ -101,13 +102,34 @@ struct Registration::Impl {
     VoxelIndexMap table_index{16};
     std::vector<std::int32_t> table_begin;  // per table slot, offset into table_cells
     std::vector<std::int32_t> table_cells;  // indices into gauss
+    bool identity = false;  // slot j holds cell j alone: the inner loop skips the table
     struct Gauss {
         Eigen::Vector3d mean;
         Eigen::Matrix3d inv_cov;
     };
     std::vector<Gauss> gauss;  // compact copy of the cells for the inner loop
+    // With 2+ threads the k-d tree (needed only for eq 4, after the match) is built in the
+    // background while the caller goes on, e.g. matching at a coarser level of the same map.
+    tbb::task_group tree_build;
+    bool tree_pending = false;
 
     void buildTable(const VoxelMap& map);
+    void buildTree() {
+        kdtree.reset(new KdTree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(48)));
+        kdtree->buildIndex();
+    }
+    void waitTree() {
+        if (!tree_pending) return;
+        tree_pending = false;
+        arena->execute([this] { tree_build.wait(); });  // rethrows what the build threw
+    }
+    ~Impl() {
+        if (!tree_pending) return;
+        try {
+            waitTree();
+        } catch (...) {  // nothing to report to at destruction
+        }
+    }
 };
 
 void Registration::Impl::buildTable(const VoxelMap& map) {
@@ -161,6 +183,11 @@ void Registration::Impl::buildTable(const VoxelMap& map) {
             table_cells[std::size_t(fill[std::size_t(slot)]++)] = std::int32_t(i);
         }
     }
+    // Direct1 gives each cell its own slot, in cell order, unless two means fell into one voxel
+    // (a mean on a voxel face, by rounding): then the table is needed.
+    identity = table_cells.size() == cells.size();
+    for (std::size_t j = 0; identity && j < table_cells.size(); ++j)
+        identity = table_cells[j] == std::int32_t(j) && table_begin[j] == std::int32_t(j);
 }
 
 Registration::Registration(const NdtConfig& config) : config_(config), impl_(new Impl) {
@@ -190,6 +217,7 @@ Registration::Registration(Registration&&) noexcept = default;
 Registration& Registration::operator=(Registration&&) noexcept = default;
 
 void Registration::setTarget(const PointCloud& target) {
+    impl_->waitTree();  // a build still running reads the old target
     const auto t0 = Clock::now();
     map_ = VoxelMap(target, VoxelMapConfig{config_.resolution, config_.min_points_per_cell,
                                            config_.min_eigen_ratio});
@@ -206,8 +234,13 @@ void Registration::setTarget(const PointCloud& target) {
         // Leaves of 48 points: the tree is rebuilt at every keyframe and queried by at most
         // residual_max_points points, so a shallower tree pays (KITTI 00 0-100, default mode:
         // local map 3.2 -> 2.4 ms a scan, matching unchanged; 128 was slower to query).
-        impl_->kdtree.reset(new KdTree(3, impl_->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(48)));
-        impl_->kdtree->buildIndex();
+        if (impl_->arena) {
+            Impl* im = impl_.get();
+            im->tree_pending = true;
+            im->arena->execute([im] { im->tree_build.run([im] { im->buildTree(); }); });
+        } else {
+            impl_->buildTree();
+        }
     }
 }
 
@@ -219,6 +252,7 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
     const double res2 = config_.resolution * config_.resolution;
     const bool radius = config_.neighbors == NeighborSearch::Radius;
     const Impl& im = *impl_;
+    const bool identity = im.identity;
     const double a = -d1_ * d2_;  // > 0
     const double half_d2 = 0.5 * d2_;
 
@@ -230,7 +264,7 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
         Partial& P = partial[c];
         // Upper blocks of the Hessian accumulated per chunk, assembled at the end.
         Eigen::Matrix3d Htt = Eigen::Matrix3d::Zero(), Htr = Eigen::Matrix3d::Zero(),
-                        Hrr = Eigen::Matrix3d::Zero();
+                        Hrr = Eigen::Matrix3d::Zero(), Gy = Eigen::Matrix3d::Zero();
         Eigen::Vector3d gt = Eigen::Vector3d::Zero(), gr = Eigen::Vector3d::Zero();
         const std::size_t end = std::min(n, (c + 1) * kChunk);
         for (std::size_t i = c * kChunk; i < end; ++i) {
@@ -244,10 +278,10 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
             bool found = false, contributed = false;
             const std::int32_t slot = im.table_index.find(packVoxel(v.x(), v.y(), v.z()));
             if (slot < 0) continue;
-            const std::int32_t kb = im.table_begin[std::size_t(slot)];
-            const std::int32_t ke = im.table_begin[std::size_t(slot) + 1];
+            const std::int32_t kb = identity ? slot : im.table_begin[std::size_t(slot)];
+            const std::int32_t ke = identity ? slot + 1 : im.table_begin[std::size_t(slot) + 1];
             for (std::int32_t k = kb; k < ke; ++k) {
-                const Impl::Gauss& cell = im.gauss[std::size_t(im.table_cells[std::size_t(k)])];
+                const Impl::Gauss& cell = im.gauss[std::size_t(identity ? k : im.table_cells[std::size_t(k)])];
                 const Eigen::Vector3d q = x - cell.mean;
                 if (radius && q.squaredNorm() > res2) continue;
                 found = true;
@@ -273,19 +307,28 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
             gt += gq;
             gr += y.cross(gq);
             if (want_hessian) {
-                const Eigen::Matrix3d Y = skew(y);
-                const Eigen::Matrix3d HY = Hq * Y;
+                // HY = Hq [y]x and [y]x HY through the columns / rows of [y]x (a third of the
+                // multiplications of the dense products).
+                const double y0 = y.x(), y1 = y.y(), y2 = y.z();
+                Eigen::Matrix3d HY;
+                HY.col(0) = y2 * Hq.col(1) - y1 * Hq.col(2);
+                HY.col(1) = y0 * Hq.col(2) - y2 * Hq.col(0);
+                HY.col(2) = y1 * Hq.col(0) - y0 * Hq.col(1);
                 Htt += Hq;
                 Htr -= HY;
-                Hrr.noalias() -= Y * HY;  // [y]x' Hq [y]x with [y]x' = -[y]x
-                // Second derivative of the rotation: 1/2 (gq y' + y gq') - (gq . y) I.
-                const Eigen::Matrix3d S = 0.5 * (gq * y.transpose() + y * gq.transpose());
-                Hrr += S;
-                Hrr.diagonal().array() -= gq.dot(y);
+                // -= [y]x HY = [y]x' Hq [y]x with [y]x' = -[y]x
+                Hrr.row(0) -= y1 * HY.row(2) - y2 * HY.row(1);
+                Hrr.row(1) -= y2 * HY.row(0) - y0 * HY.row(2);
+                Hrr.row(2) -= y0 * HY.row(1) - y1 * HY.row(0);
+                Gy.noalias() += gq * y.transpose();  // the second-derivative term, see below
             }
         }
         P.g << gt, gr;
         if (want_hessian) {
+            // Second derivative of the rotation, summed over the points:
+            // sum 1/2 (gq y' + y gq') - (gq . y) I = 1/2 (Gy + Gy') - trace(Gy) I.
+            Hrr += 0.5 * (Gy + Gy.transpose());
+            Hrr.diagonal().array() -= Gy.trace();
             P.H.topLeftCorner<3, 3>() = Htt;
             P.H.topRightCorner<3, 3>() = Htr;
             P.H.bottomLeftCorner<3, 3>() = Htr.transpose();
@@ -317,6 +360,7 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
 }
 
 double Registration::meanResidual(const PointCloud& source, const Eigen::Isometry3d& T) const {
+    impl_->waitTree();
     if (!impl_->kdtree || source.empty()) return 0.0;
     double sum = 0.0;
     const Eigen::Matrix3d R = T.linear();

@@ -40,6 +40,8 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
         // queries cost 0.7 ms a scan on KITTI (the trajectory does not depend on it).
         c.ndt.residual_max_points = 1000;
         c.coarse_stride = 4;
+        c.keyframe_distance = 3.0;
+        c.local_map_keyframes = 7;
     }
     return c;
 }

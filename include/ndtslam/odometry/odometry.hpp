@@ -69,9 +69,11 @@ struct OdometryConfig {
     // Scans with fewer points than this (after preprocessing) are flagged; below 10 they are
     // not matched at all: the pose is the constant-velocity prediction.
     int min_points = 100;
-    // Keyframes and local map (default mode).
-    // Chosen on KITTI 00 frames 0-100 (see README): against 1 m / 20 keyframes / 0.2 m voxels
-    // these give the same ATE (1.52 vs 1.55 m) at a third of the time (17.7 vs 50.6 ms/scan).
+    // Keyframes and local map. Default mode sets 3 m / 7 keyframes (forMode): on KITTI 00 frames
+    // 0-100 2 m / 10 had the same ATE as 1 m / 20 / 0.2 m voxels (1.52 vs 1.55 m) at a third of
+    // the time; 3 m / 7 keeps the window's ~20 m, lowers the median mean 3D error of 18
+    // simulated drives from 0.140 to 0.115 m (fewer keyframes chained) and the local map's
+    // cost by a third (README). Paper mode archives a scan every keyframe_distance.
     double keyframe_distance = 2.0;   // m
     double keyframe_angle_deg = 10.0;
     int local_map_keyframes = 10;
