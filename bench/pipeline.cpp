@@ -42,8 +42,7 @@ int main(int argc, char** argv) {
         std::printf("%-8s %9s %9s %8s %9s %9s %8s %8s %9s %9s\n", "mode", "scans/s", "ms/scan",
                     "x10Hz", "pre ms", "ndt ms", "map ms", "graph ms", "ATE m", "final %");
         for (auto mode : {odometry::Mode::Paper, odometry::Mode::Default}) {
-            graph::SlamConfig cfg;
-            cfg.odometry = odometry::OdometryConfig::forMode(mode);
+            graph::SlamConfig cfg = graph::SlamConfig::forMode(mode);
             cfg.odometry.ndt.num_threads = threads;
             if (kitti) {
                 cfg.odometry.vertical_correction_deg = 0.22;

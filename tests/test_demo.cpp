@@ -215,6 +215,15 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     ASSERT_EQ(cfg.exit_code, 0) << cfg.err;
     EXPECT_NE(cfg.out.find("radius95_scale: 0.47025"), std::string::npos) << cfg.out;
     EXPECT_NE(cfg.out.find("radius95_per_m: 0.222625"), std::string::npos) << cfg.out;
+    // Without a model, default mode's radius carries the shipped calibration and paper mode's
+    // is the graph's as it is, also when a YAML file switches the mode.
+    const CommandResult def = runCommand("run x --print-config");
+    EXPECT_NE(def.out.find("radius95_scale: 0.00626\n"), std::string::npos) << def.out;
+    writeFile(d.file("p.yaml"), "mode: paper\n");
+    const CommandResult pap = runCommand("run x --config " + d.file("p.yaml") + " --print-config");
+    EXPECT_NE(pap.out.find("radius95_scale: 1\n"), std::string::npos) << pap.out;
+    const CommandResult pap2 = runCommand("run x --mode paper --print-config");
+    EXPECT_NE(pap2.out.find("radius95_scale: 1\n"), std::string::npos) << pap2.out;
     // A file without the needed column: exit 2 naming it.
     writeFile(d.file("eval/errors.csv"), "t,lateral_m\n0,1\n");
     const CommandResult bad = runCommand("calibrate --pair " + pair + " --out " + d.file("m2.yaml"));

@@ -91,8 +91,7 @@ int runRun(const RunOptions& o) {
     const auto t_start = std::chrono::steady_clock::now();
     // Defaults of the mode, then the YAML file, then the flags given on the command line.
     auto given = [&](const char* flag) { return o.cli->count(flag) > 0; };
-    graph::SlamConfig scfg;
-    scfg.odometry = odometry::OdometryConfig::forMode(odometry::modeFromString(o.mode));
+    graph::SlamConfig scfg = graph::SlamConfig::forMode(odometry::modeFromString(o.mode));
     scfg.odometry.ndt.num_threads = 0;  // all cores unless the YAML file or --threads says
     if (!o.config.empty()) applyYamlConfig(o.config, scfg);
     if (given("--mode")) {
@@ -101,6 +100,7 @@ int runRun(const RunOptions& o) {
             const int threads = scfg.odometry.ndt.num_threads;  // not part of a mode's preset
             scfg.odometry = odometry::OdometryConfig::forMode(m);
             scfg.odometry.ndt.num_threads = threads;
+            scfg.radius95_scale = graph::SlamConfig::forMode(m).radius95_scale;
         }
     }
     odometry::OdometryConfig& cfg = scfg.odometry;

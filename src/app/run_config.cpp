@@ -36,13 +36,14 @@ Field doubles(std::vector<double>& ref) {
 std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     odometry::OdometryConfig& o = c.odometry;
     std::vector<std::pair<std::string, Field>> f;
-    f.push_back({"mode", {[&o](const YAML::Node& n) {
+    f.push_back({"mode", {[&o, &c](const YAML::Node& n) {
                               const odometry::Mode m = odometry::modeFromString(n.as<std::string>());
                               if (m != o.mode) {  // a mode brings its preset; later keys refine it
                                   const odometry::OdometryConfig keep = o;
                                   o = odometry::OdometryConfig::forMode(m);
                                   o.paper = keep.paper;
                                   o.ndt.num_threads = keep.ndt.num_threads;  // not a mode's
+                                  c.radius95_scale = graph::SlamConfig::forMode(m).radius95_scale;
                               }
                           },
                           [&o](YAML::Emitter& e) { e << odometry::toString(o.mode); }}});

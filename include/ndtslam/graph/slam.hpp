@@ -60,6 +60,9 @@ struct SlamConfig {
     double radius95_per_m = 0.0;
     double radius95_floor_m = 0.05;
     GnssConfig gnss;
+    // The preset of each mode: the odometry's (OdometryConfig::forMode), and in default mode
+    // the 95 % radius scaled by what `calibrate` fitted on simulated drives (below).
+    static SlamConfig forMode(odometry::Mode m);
 };
 
 struct LoopRecord {
