@@ -96,19 +96,13 @@ int runRun(const RunOptions& o) {
     if (!o.config.empty()) applyYamlConfig(o.config, scfg);
     if (given("--mode")) {
         const odometry::Mode m = odometry::modeFromString(o.mode);
-        if (m != scfg.odometry.mode) {
-            const int threads = scfg.odometry.ndt.num_threads;  // not part of a mode's preset
-            scfg.odometry = odometry::OdometryConfig::forMode(m);
-            scfg.odometry.ndt.num_threads = threads;
-            scfg.radius95_scale = graph::SlamConfig::forMode(m).radius95_scale;
-        }
+        if (m != scfg.odometry.mode) switchMode(scfg, m);
     }
     odometry::OdometryConfig& cfg = scfg.odometry;
     if (given("--threads")) {
         if (o.threads < 0) throw Error("--threads", "must be at least 1 (or 0 for all cores)");
         cfg.ndt.num_threads = o.threads;
     }
-    if (cfg.ndt.num_threads < 0) throw Error(o.config.empty() ? "num_threads" : o.config + ": num_threads", "must be at least 1 (or 0 for all cores)");
     // The result is bit-identical for any number of threads, so all cores by default.
     if (cfg.ndt.num_threads == 0) cfg.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     if (given("--vertical-correction")) {

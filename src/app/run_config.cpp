@@ -39,11 +39,9 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"mode", {[&o, &c](const YAML::Node& n) {
                               const odometry::Mode m = odometry::modeFromString(n.as<std::string>());
                               if (m != o.mode) {  // a mode brings its preset; later keys refine it
-                                  const odometry::OdometryConfig keep = o;
-                                  o = odometry::OdometryConfig::forMode(m);
-                                  o.paper = keep.paper;
-                                  o.ndt.num_threads = keep.ndt.num_threads;  // not a mode's
-                                  c.radius95_scale = graph::SlamConfig::forMode(m).radius95_scale;
+                                  const uncertainty::PaperModelConfig paper = o.paper;
+                                  switchMode(c, m);
+                                  o.paper = paper;
                               }
                           },
                           [&o](YAML::Emitter& e) { e << odometry::toString(o.mode); }}});
@@ -129,6 +127,14 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
 }
 
 }  // namespace
+
+void switchMode(graph::SlamConfig& c, odometry::Mode m) {
+    const int threads = c.odometry.ndt.num_threads;
+    const graph::SlamConfig preset = graph::SlamConfig::forMode(m);
+    c.odometry = preset.odometry;
+    c.odometry.ndt.num_threads = threads;
+    c.radius95_scale = preset.radius95_scale;
+}
 
 std::string configToYaml(const graph::SlamConfig& config) {
     graph::SlamConfig c = config;
@@ -226,6 +232,7 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
     need(o.reinit_min_matched >= 0.0 && o.reinit_min_matched <= 1.0, "reinit_min_matched", "must be in [0, 1]");
     need(!o.resolutions.empty() && !o.first_resolutions.empty(), "resolutions", "must not be empty");
     need(o.coarse_stride >= 1, "coarse_stride", "must be at least 1");
+    need(o.ndt.num_threads >= 0, "num_threads", "must be at least 1 (or 0 for all cores)");
     for (double r : o.resolutions) need(r > 0.0, "resolutions", "values must be positive metres");
     for (double r : o.first_resolutions) need(r > 0.0, "first_resolutions", "values must be positive metres");
     need(o.ndt.transformation_epsilon > 0.0, "transformation_epsilon", "must be positive");

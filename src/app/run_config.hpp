@@ -5,6 +5,10 @@
 
 namespace ndtslam::app {
 
+// Switches to mode m's preset (graph::SlamConfig::forMode: odometry and 95 % radius scale),
+// keeping the thread count, which is not part of a mode. Later settings refine it.
+void switchMode(graph::SlamConfig& config, odometry::Mode m);
+
 // The effective `ndtslam run` configuration as YAML (what --print-config shows and what
 // --config reads back: one source of truth for every default).
 std::string configToYaml(const graph::SlamConfig& config);
