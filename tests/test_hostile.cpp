@@ -68,6 +68,7 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
     writeFile(F("neg.yaml"), "voxel: -1\n");
     writeFile(F("ground.yaml"), "ground_cell: 0\n");
     writeFile(F("coarse.yaml"), "coarse_stride: 0\n");
+    writeFile(F("ndtground.yaml"), "ndt_ground_band: -0.1\n");
     // Buildings.
     writeFile(F("junk.geojson"), "{ not json");
     writeFile(F("noheight.geojson"), R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},)"
@@ -138,6 +139,7 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         {"run " + dataPath("kitti00/seq") + " --config " + F("neg.yaml") + " --out OUT", "voxel"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("ground.yaml") + " --out OUT", "ground_cell"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("coarse.yaml") + " --out OUT", "coarse_stride"},
+        {"run " + dataPath("kitti00/seq") + " --config " + F("ndtground.yaml") + " --out OUT", "ndt_ground_band"},
         {"run " + dataPath("kitti00/seq") + " --count 0 --out OUT", "--count"},
         {"run " + dataPath("kitti00/seq") + " --threads -1 --out OUT", "--threads"},
         {"run " + dataPath("kitti00/seq") + " --traffic-radius -5 --out OUT", "--traffic-radius"},

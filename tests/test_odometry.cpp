@@ -303,6 +303,34 @@ TEST(Ground, ColumnPlanesOfASlopedRoadNotOfTheKerbOrWall) {
     EXPECT_FALSE(g.plane(40.0, 0.0, n, d));  // outside the map
 }
 
+TEST(Ground, WithoutGroundDropsTheRoadKeepsTheWallAndTheCar) {
+    std::vector<Eigen::Vector3f> pts = slopedRoad();
+    // A car body (0.3-1.5 m above the road, 4.5 x 1.8 m) standing on it.
+    std::size_t car = 0;
+    for (double x = -10.0; x <= -5.5; x += 0.25)
+        for (double z = 0.3; z <= 1.5; z += 0.2, car += 2) {
+            const float road = float(0.05 * x - 0.02 * 2.0 + 1.0);
+            pts.emplace_back(float(x), 2.0f, road + float(z));
+            pts.emplace_back(float(x), 3.8f, road + float(z));
+        }
+    PointCloud scan;
+    for (const auto& p : pts) scan.points.push_back(p);
+    const PointCloud out = odometry::withoutGround(scan, 2.0, 0.25);
+    // Kept: the wall from 0.25 m up (12 of its 13 rows: its column's lowest point is road
+    // 5-45 mm below the wall's foot) and the whole car.
+    // A 2 m column of this road spans 0.14 m (slope 0.05 and 0.02), the kerb 0.15 m: all road.
+    std::size_t wall = 0, body = 0, other = 0;
+    for (const auto& p : out.points) {
+        if (std::abs(p.x() - 12.1f) < 1e-4f) ++wall;
+        else if (p.x() <= -5.5f + 1e-4f && p.x() >= -10.0f - 1e-4f && (std::abs(p.y() - 2.0f) < 1e-4f || std::abs(p.y() - 3.8f) < 1e-4f) &&
+                 p.z() > float(0.05 * p.x() - 0.04 + 1.0) + 0.29f) ++body;
+        else ++other;
+    }
+    EXPECT_EQ(other, 0u);
+    EXPECT_EQ(body, car);
+    EXPECT_EQ(wall, 241u * 12u);
+}
+
 TEST(Ground, RefineRecoversHeightRollPitchAndKeepsXYYaw) {
     odometry::GroundConfig cfg;
     const odometry::GroundMap g(slopedRoad(), cfg);

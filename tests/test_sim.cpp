@@ -251,3 +251,34 @@ TEST(Sim, GroundTermHoldsTheOdometrysAltitude) {
     EXPECT_LT(std::abs(dz1), 0.06);  // measured -0.016 m
     EXPECT_LT(std::abs(p1), 0.1);    // measured -0.021 deg
 }
+
+// The creeping start (README): exp1 with seed 2 sets off at 0.5 m/s. Between scans of a flat
+// road the laser rings lie at the same ranges, and with the map still the first scan alone,
+// NDT holds the car at zero motion for good. Matched without the ground points while the map
+// is one scan (GroundConfig::ndt_ground_band), the odometry follows. Position error after 6 s
+// against the exact simulated pose.
+TEST(Sim, CreepingStartFollowedWithoutTheGroundInNdt) {
+    TempDir d;
+    sim::ScenarioConfig cfg = shortPreset("exp1-sparse-normal", 6.0);
+    cfg.seed = 2;
+    const sim::Scenario sc = sim::makeScenario(cfg);
+    sim::writeSimulation(sc, d.file("drive"), false);
+    const auto seq = sim::openReplay(d.file("drive"));
+    const Eigen::Isometry3d first = sc.lidarPose(sc.scanTime(0));
+    const Eigen::Isometry3d truth = first.inverse() * sc.lidarPose(sc.scanTime(int(seq->size()) - 1));
+    auto error = [&](double band) {
+        odometry::OdometryConfig c = odometry::OdometryConfig::forMode(odometry::Mode::Default);
+        c.deskew_azimuth = -1;
+        c.ground.ndt_ground_band = band;
+        odometry::Odometry odo(c);
+        Eigen::Isometry3d last = Eigen::Isometry3d::Identity();
+        for (std::size_t k = 0; k < seq->size(); ++k) last = odo.process(seq->time(k), seq->load(k)).T_world_sensor;
+        return (last.translation() - truth.translation()).norm();
+    };
+    const double with_ground = error(0.0), without = error(0.25);
+    std::printf("after 6 s (%.1f m driven): error %.3f m with the ground in NDT, %.3f m without it at the start\n",
+                truth.translation().norm(), with_ground, without);
+    EXPECT_GT(truth.translation().norm(), 10.0);
+    EXPECT_GT(with_ground, 0.8 * truth.translation().norm());  // the stall, so that this keeps measuring something
+    EXPECT_LT(without, 0.3);
+}

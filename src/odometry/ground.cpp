@@ -9,6 +9,31 @@
 
 namespace ndtslam::odometry {
 
+PointCloud withoutGround(const PointCloud& scan, double cell, double band) {
+    // The lowest point of each column. (A column under a car roof holds the roof only, which
+    // then counts as ground: a few points less to match. A 3x3 neighbourhood would take the
+    // road beside it instead, but on a 5 % slope it spans 0.3 m more than a column.)
+    const double inv = 1.0 / cell;
+    VoxelIndexMap index(scan.size() / 8 + 16);
+    std::vector<float> low;
+    std::vector<std::int32_t> col(scan.size(), -1);
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+        const Eigen::Vector3f& p = scan.points[i];
+        Eigen::Array3i v;
+        if (!voxelCoords(Eigen::Vector3d(p.x(), p.y(), 0.0), inv, v)) continue;
+        bool inserted = false;
+        const std::int32_t c = index.findOrInsert(packVoxel(v.x(), v.y(), 0), std::int32_t(low.size()), inserted);
+        if (inserted) low.push_back(p.z());
+        else low[std::size_t(c)] = std::min(low[std::size_t(c)], p.z());
+        col[i] = c;
+    }
+    PointCloud out;
+    out.reserve(scan.size(), scan.hasIntensity());
+    for (std::size_t i = 0; i < scan.size(); ++i)
+        if (col[i] < 0 || scan.points[i].z() > low[std::size_t(col[i])] + float(band)) out.pushFrom(scan, i);
+    return out;
+}
+
 GroundMap::GroundMap(const std::vector<Eigen::Vector3f>& pts, const GroundConfig& cfg)
     : inv_cell_(1.0 / cfg.cell), index_(pts.size() / 8 + 16) {
     // Pass 1: the lowest point of every column.

@@ -264,23 +264,36 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
                 first_levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.first_resolutions);
             return first_levels_;
         };
+        // While the map is the first scan alone, its laser rings on the road coincide with the
+        // scan's at zero motion (GroundConfig::ndt_ground_band): match without the ground then.
+        PointCloud above;
+        const bool no_ground = config_.ground.enabled && config_.ground.ndt_ground_band > 0.0 && keyframes_.size() < 2;
+        if (no_ground) above = withoutGround(*cloud, config_.ground.cell, config_.ground.ndt_ground_band);
+        const PointCloud& source = no_ground && above.size() >= std::size_t(std::max(10, config_.min_points)) ? above : *cloud;
         if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
-            s.registration = alignShared(wide(), *cloud, guess, 1);
+            s.registration = alignShared(wide(), source, guess, 1);
         } else {
-            s.registration = alignShared(levels_, *cloud, guess, config_.coarse_stride);
+            s.registration = alignShared(levels_, source, guess, config_.coarse_stride);
             // A poor match (few points in cells, or no convergence) means the prediction was
             // off (a turn at keyframe rate, a stop): retry with the wide schedule from the
             // prediction and from no motion, keep the most likely (NVTL at the finest level).
             if (s.registration.matched_fraction < config_.reinit_min_matched * matched_average_ ||
                 !s.registration.converged) {
                 for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
-                    const ndt::RegistrationResult r = alignShared(wide(), *cloud, g, 1);
+                    const ndt::RegistrationResult r = alignShared(wide(), source, g, 1);
                     if (r.nvtl > s.registration.nvtl) s.registration = r;
                 }
                 s.reinitialized = true;
             }
         }
         s.T_world_sensor = s.registration.T_target_source;
+        if (no_ground && &source == &above) {
+            // Walls and objects alone leave z, roll and pitch weak: those come from the
+            // prediction, and the road sets them below.
+            const Eigen::Vector3d a = rpyFromRotation(s.T_world_sensor.linear()), b = rpyFromRotation(guess.linear());
+            const Eigen::Vector3d p = s.T_world_sensor.translation();
+            s.T_world_sensor = poseFromXYZRPY(p.x(), p.y(), guess.translation().z(), b.x(), b.y(), a.z());
+        }
         if (config_.ground.enabled) {
             const GroundFit g = refineOnGround(ground_, *cloud, s.T_world_sensor, config_.ground);
             if (g.applied) {
