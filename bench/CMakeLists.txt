@@ -17,7 +17,7 @@ ndtslam_target_options(bench_registration)
 set_target_properties(bench_registration PROPERTIES OUTPUT_NAME registration)
 
 add_executable(bench_pipeline pipeline.cpp)
-target_link_libraries(bench_pipeline PRIVATE ndtslam_graph ndtslam_eval ndtslam_sim ndtslam_io)
+target_link_libraries(bench_pipeline PRIVATE ndtslam_graph ndtslam_eval ndtslam_sim ndtslam_io ndtslam_urban)
 ndtslam_target_options(bench_pipeline)
 set_target_properties(bench_pipeline PROPERTIES OUTPUT_NAME pipeline)
 

@@ -283,10 +283,11 @@ TEST(Degenerate, TunnelIsFlaggedAndItsCovarianceGrowsAlongTheTunnel) {
     EXPECT_EQ(on.flagged, 19u);  // every scan in the tunnel
     EXPECT_EQ(off.flagged, 0u);
     // Inside, the scans cannot tell x: NDT alone falls behind (its cells fake a constraint along
-    // the walls; measured 16.8 m of the true 24 with the ground term holding z, roll and pitch,
-    // under 12 m without), constant velocity along the weak direction carries on.
+    // the walls; measured 20.5 m of the true 24 with the ground term holding z, roll and pitch
+    // and half the floor's points in NDT, 16.8 m with all of them, under 12 m without the
+    // ground term), constant velocity along the weak direction carries on.
     EXPECT_NEAR(on.end_x, 24.0, 2.0);
-    EXPECT_LT(off.end_x, 20.0);
+    EXPECT_LT(off.end_x, 22.0);
     // The covariance's main axis is the tunnel's (x), far larger than across it.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(on.last_cov);
     EXPECT_GT(std::abs(es.eigenvectors().col(2).x()), 0.95);

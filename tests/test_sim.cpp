@@ -248,8 +248,10 @@ TEST(Sim, GroundTermHoldsTheOdometrysAltitude) {
     std::printf("altitude error after 20 s: NDT alone %+.3f m (pitch %+.3f deg), with ground %+.3f m (%+.3f deg)\n",
                 dz0, p0, dz1, p1);
     EXPECT_GT(dz0, 0.2);  // the known drift, so that this test keeps measuring something
-    EXPECT_LT(std::abs(dz1), 0.06);  // measured -0.016 m
-    EXPECT_LT(std::abs(p1), 0.1);    // measured -0.021 deg
+    // Measured -0.071 m, -0.057 deg (with every ground point in NDT -0.016 m, -0.021 deg; default
+    // mode now matches half of them, GroundConfig::ndt_ground_stride).
+    EXPECT_LT(std::abs(dz1), 0.1);
+    EXPECT_LT(std::abs(p1), 0.1);
 }
 
 // The creeping start (README): exp1 with seed 2 sets off at 0.5 m/s. Between scans of a flat

@@ -402,7 +402,8 @@ TEST(Skyplot, OverlappingFootprintsAreSeparateBuildings) {
 }
 
 TEST(Traffic, MovingObjectFilterDropsOnlyTheMovingCar) {
-    urban::MovingObjectFilter filter;
+    // The ego stands still (identity motion); without all_when_slow only the car that moved goes.
+    urban::MovingObjectFilter filter({}, 0.3, false);
     std::size_t removed = 0;
     const PointCloud a = street(6.0), b = street(7.0);
     const PointCloud fa = filter(a, Eigen::Isometry3d::Identity(), 0.1, removed);
@@ -425,7 +426,7 @@ TEST(Traffic, MovingObjectFilterOnDownsampledScans) {
     // points): with movingFilterConfig the moving car is still found and dropped, the bus,
     // wall, pole and road stay.
     const double voxel = 0.4;
-    urban::MovingObjectFilter filter(urban::movingFilterConfig(voxel));
+    urban::MovingObjectFilter filter(urban::movingFilterConfig(voxel), 0.3, false);
     std::size_t removed = 0;
     const PointCloud a = voxelDownsample(street(6.0), voxel), b = voxelDownsample(street(7.0), voxel);
     filter(a, Eigen::Isometry3d::Identity(), 0.1, removed);
@@ -447,4 +448,33 @@ TEST(Traffic, MovingObjectFilterOnDownsampledScans) {
     // The raw-scan defaults would split the sparse centroids: cluster voxel and point count.
     EXPECT_NEAR(urban::movingFilterConfig(voxel).cluster_voxel, 0.6, 1e-12);
     EXPECT_EQ(urban::movingFilterConfig(0.0).min_points, urban::TrafficConfig{}.min_points);
+}
+
+TEST(Traffic, MovingObjectFilterDropsEveryVehicleWhileTheEgoBarelyMoves) {
+    // A vehicle driving along with the ego looks parked while the predicted ego motion is
+    // (near) zero: by default every vehicle goes then, the bus too; wall, pole and road stay.
+    // Once the ego moves by the prediction, the parked bus stays again.
+    const double voxel = 0.4;
+    const PointCloud a = voxelDownsample(street(6.0), voxel), b = voxelDownsample(street(7.0), voxel);
+    auto inBus = [](const Eigen::Vector3f& p) {
+        return p.x() >= -14.0 && p.x() <= -3.0 && p.y() >= -5.0 && p.y() <= -2.5 && p.z() > -1.5;
+    };
+    std::size_t bus = 0;
+    for (const auto& p : b.points) bus += inBus(p);
+    ASSERT_GT(bus, 50u);
+    std::size_t removed = 0;
+    urban::MovingObjectFilter slow(urban::movingFilterConfig(voxel));
+    slow(a, Eigen::Isometry3d::Identity(), 0.1, removed);
+    const PointCloud fs = slow(b, Eigen::Isometry3d::Identity(), 0.1, removed);
+    for (const auto& p : fs.points) EXPECT_FALSE(inBus(p)) << p.transpose();
+    EXPECT_LT(fs.size(), b.size() - bus);  // the car went too
+    // The ego 0.2 m further by the prediction (2 m/s) and by the scan, nothing else moved:
+    // nothing goes.
+    urban::MovingObjectFilter moving(urban::movingFilterConfig(voxel));
+    const Eigen::Isometry3d step(Eigen::Translation3d(0.2, 0.0, 0.0));
+    moving(a, Eigen::Isometry3d::Identity(), 0.1, removed);
+    const PointCloud a2 = transformed(a, step.inverse());
+    const PointCloud fm = moving(a2, step, 0.1, removed);
+    EXPECT_EQ(removed, 0u);
+    EXPECT_EQ(fm.size(), a2.size());
 }

@@ -48,7 +48,7 @@ struct RunOptions {
     double vertical_correction = 0.0;
     std::string deskew = "off";
     std::string edge_model = "paper";
-    bool no_loops = false, remove_moving = false, no_ground = false;
+    bool no_loops = false, remove_moving = false, keep_moving = false, no_ground = false;
     bool traffic = false;
     double traffic_radius = urban::TrafficConfig{}.radius;
 };
@@ -118,7 +118,9 @@ int runRun(const RunOptions& o) {
     }
     if (given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
     if (o.no_loops) scfg.loop.enabled = false;
+    if (o.remove_moving && o.keep_moving) throw Error("--remove-moving", "cannot be combined with --keep-moving");
     if (o.remove_moving) scfg.odometry.remove_moving = true;
+    if (o.keep_moving) scfg.odometry.remove_moving = false;
     if (o.no_ground) scfg.odometry.ground.enabled = false;
     validateConfig(scfg, o.config);
     if (o.print_config) {
@@ -190,12 +192,7 @@ int runRun(const RunOptions& o) {
         gnss_json["fixes"] = fixes.size();
         gnss_json["enu_origin"] = {used.lat, used.lon, used.h};
     }
-    if (cfg.remove_moving) {
-        auto filter = std::make_shared<urban::MovingObjectFilter>(urban::movingFilterConfig(cfg.voxel));
-        slam.setPointFilter([filter](const PointCloud& scan, const Eigen::Isometry3d& T, double dt, std::size_t& removed) {
-            return (*filter)(scan, T, dt, removed);
-        });
-    }
+    if (cfg.remove_moving) slam.setPointFilter(urban::movingObjectFilter(cfg.voxel));
     double moving_removed = 0.0;
     std::size_t ground_scans = 0;
     std::ostringstream odo_tum, traffic_csv;
@@ -393,7 +390,9 @@ Action addRunCommand(CLI::App& app) {
     sub->add_flag("--no-ground", o->no_ground,
                   "default mode: keep NDT's height, roll and pitch (no ground term from the road)");
     sub->add_flag("--remove-moving", o->remove_moving,
-                  "drop points of vehicles that moved since the previous scan (within 40 m)");
+                  "drop points of vehicles that moved since the previous scan (within 40 m; all of them while the "
+                  "ego barely moves); on in default mode, this turns it on in paper mode");
+    sub->add_flag("--keep-moving", o->keep_moving, "default mode: match moving vehicles too (no moving-object filter)");
     sub->add_flag("--traffic", o->traffic,
                   "count vehicles around the ego per scan (moving / parked) into traffic.csv");
     sub->add_option("--traffic-radius", o->traffic_radius, "m around the ego for --traffic (default 20)");

@@ -98,6 +98,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"ground_gate", scalar(o.ground.gate)});
     f.push_back({"ground_min_matches", scalar(o.ground.min_matches)});
     f.push_back({"ndt_ground_band", scalar(o.ground.ndt_ground_band)});
+    f.push_back({"ndt_ground_stride", scalar(o.ground.ndt_ground_stride)});
     f.push_back({"C_t", scalar(o.paper.C_t)});
     f.push_back({"C_N", scalar(o.paper.C_N)});
     f.push_back({"C_p", scalar(o.paper.C_p)});
@@ -246,6 +247,7 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
          "ground_cell/ground_band/ground_max_rms/ground_gate", "must be positive metres");
     need(o.ground.min_matches >= 3, "ground_min_matches", "must be at least 3");
     need(o.ground.ndt_ground_band >= 0.0, "ndt_ground_band", "must be metres >= 0 (0 = the ground stays in NDT)");
+    need(o.ground.ndt_ground_stride >= 1, "ndt_ground_stride", "must be at least 1 (1 = every ground point)");
     need(c.radius95_per_m >= 0.0 && c.radius95_floor_m >= 0.0, "radius95_per_m/radius95_floor_m", "must be >= 0");
     need(o.degenerate.t >= 0.0 && o.degenerate.t < 1.0 && o.degenerate.r >= 0.0 && o.degenerate.r < 1.0,
          "degenerate_ratio_t/degenerate_ratio_r", "must be in [0, 1)");

@@ -9,7 +9,7 @@
 
 namespace ndtslam::odometry {
 
-PointCloud withoutGround(const PointCloud& scan, double cell, double band) {
+PointCloud withoutGround(const PointCloud& scan, double cell, double band, int keep_every) {
     // The lowest point of each column. (A column under a car roof holds the roof only, which
     // then counts as ground: a few points less to match. A 3x3 neighbourhood would take the
     // road beside it instead, but on a 5 % slope it spans 0.3 m more than a column.)
@@ -29,8 +29,11 @@ PointCloud withoutGround(const PointCloud& scan, double cell, double band) {
     }
     PointCloud out;
     out.reserve(scan.size(), scan.hasIntensity());
+    std::size_t ground = 0;
     for (std::size_t i = 0; i < scan.size(); ++i)
-        if (col[i] < 0 || scan.points[i].z() > low[std::size_t(col[i])] + float(band)) out.pushFrom(scan, i);
+        if (col[i] < 0 || scan.points[i].z() > low[std::size_t(col[i])] + float(band) ||
+            (keep_every > 0 && ground++ % std::size_t(keep_every) == 0))
+            out.pushFrom(scan, i);
     return out;
 }
 

@@ -42,6 +42,11 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
         c.coarse_stride = 4;
         c.keyframe_distance = 3.0;
         c.local_map_keyframes = 7;
+        // The road's rings and vehicles driving along with the ego held three of 36 simulated
+        // 60 s drives at zero motion (58-120 m lost); with these none (README).
+        c.ground.ndt_ground_band = 0.25;
+        c.ground.ndt_ground_stride = 2;
+        c.remove_moving = true;
     }
     return c;
 }
@@ -264,11 +269,16 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
                 first_levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.first_resolutions);
             return first_levels_;
         };
-        // While the map is the first scan alone, its laser rings on the road coincide with the
-        // scan's at zero motion (GroundConfig::ndt_ground_band): match without the ground then.
+        // Laser rings on the road pull NDT towards the pose of the scan that made the map's
+        // rings (GroundConfig::ndt_ground_band): none of the ground while the map is the first
+        // scan alone, every ndt_ground_stride-th ground point afterwards.
         PointCloud above;
-        const bool no_ground = config_.ground.enabled && config_.ground.ndt_ground_band > 0.0 && keyframes_.size() < 2;
-        if (no_ground) above = withoutGround(*cloud, config_.ground.cell, config_.ground.ndt_ground_band);
+        const bool first_map = keyframes_.size() < 2;
+        const bool no_ground = config_.ground.enabled && config_.ground.ndt_ground_band > 0.0 &&
+                               (first_map || config_.ground.ndt_ground_stride > 1);
+        if (no_ground)
+            above = withoutGround(*cloud, config_.ground.cell, config_.ground.ndt_ground_band,
+                                  first_map ? 0 : config_.ground.ndt_ground_stride);
         const PointCloud& source = no_ground && above.size() >= std::size_t(std::max(10, config_.min_points)) ? above : *cloud;
         if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
             s.registration = alignShared(wide(), source, guess, 1);
@@ -287,7 +297,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
             }
         }
         s.T_world_sensor = s.registration.T_target_source;
-        if (no_ground && &source == &above) {
+        if (no_ground && &source == &above && first_map) {
             // Walls and objects alone leave z, roll and pitch weak: those come from the
             // prediction, and the road sets them below.
             const Eigen::Vector3d a = rpyFromRotation(s.T_world_sensor.linear()), b = rpyFromRotation(guess.linear());

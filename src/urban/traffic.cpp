@@ -138,8 +138,12 @@ PointCloud MovingObjectFilter::operator()(const PointCloud& scan, const Eigen::I
     has_previous_ = true;
     removed = 0;
     std::vector<const Vehicle*> moving;
+    // While the ego barely moves by the prediction (a start, a stop, or a match that stalled),
+    // vehicles driving along with it look parked, and they hold the match at zero motion:
+    // every vehicle goes then.
+    const bool slow = all_when_slow_ && T_prev_curr.translation().norm() < config_.moving_speed * dt;
     for (const Vehicle& x : v)
-        if (x.moving) moving.push_back(&x);
+        if (x.moving || slow) moving.push_back(&x);
     if (moving.empty()) return scan;
     PointCloud out;
     out.reserve(scan.size(), scan.hasIntensity());
@@ -173,6 +177,13 @@ TrafficConfig movingFilterConfig(double voxel) {
         c.min_points = 8;
     }
     return c;
+}
+
+std::function<PointCloud(const PointCloud&, const Eigen::Isometry3d&, double, std::size_t&)> movingObjectFilter(double voxel) {
+    auto filter = std::make_shared<MovingObjectFilter>(movingFilterConfig(voxel));
+    return [filter](const PointCloud& scan, const Eigen::Isometry3d& T, double dt, std::size_t& removed) {
+        return (*filter)(scan, T, dt, removed);
+    };
 }
 
 std::string trafficClass(double n, const TrafficConfig& c) {

@@ -26,20 +26,22 @@ struct GroundConfig {
     double huber = 0.05;     // m: robust loss of the point-to-plane residual
     int iterations = 6;
     int min_matches = 100;   // fewer scan ground points: the NDT pose is kept
-    // While the local map is the first scan alone, NDT matches the scan without its ground
-    // points, takes x, y and yaw from that match and z, roll and pitch from the prediction
-    // (the road sets them next). The laser rings on a flat road lie at the same ranges in
-    // every scan, so with them in, NDT's optimum sits at zero motion when the car starts
-    // slowly (exp1 seed 2: 120 m lost -> 0.11 m; README, creeping start). Once the map holds
-    // keyframes metres apart their rings no longer coincide with the scan's, and the ground
-    // goes back in: matched without it all the way, 18 simulated drives had a median error
-    // of 0.20 m instead of 0.12. Ground = within ndt_ground_band above the lowest point of
-    // its column (sensor frame, `cell` columns). 0 = off, the default (README: one of 18
-    // drives got worse with it).
+    // Laser rings on the road lie at the same ranges in every scan: matched with all of them,
+    // NDT is pulled towards the pose of the scan that made the map's rings. While the local map
+    // is the first scan alone that is zero motion, and a car that sets off slowly is held there
+    // for good (exp1 seed 2: 120 m mean error). So NDT matches the scan without its ground
+    // points then (x, y and yaw from that match, z, roll and pitch from the prediction; the road
+    // sets them next), and afterwards with every ndt_ground_stride-th ground point only (the
+    // ground still steadies z, roll and pitch; matched without any, the horizontal error of 18
+    // simulated drives grew 2-3x). Ground = within ndt_ground_band above the lowest point of
+    // its column (sensor frame, `cell` columns). Default mode: 0.25 m and 2 (README); 0 = off,
+    // every point matched (the paper's way).
     double ndt_ground_band = 0.0;  // m
+    int ndt_ground_stride = 1;      // 1 = all ground points once the map holds 2+ keyframes
 };
-// The scan without its ground points (see GroundConfig::ndt_ground_band), in input order.
-PointCloud withoutGround(const PointCloud& scan, double cell, double band);
+// The scan without its ground points (see GroundConfig::ndt_ground_band), in input order;
+// keep_every > 0 keeps every keep_every-th ground point too.
+PointCloud withoutGround(const PointCloud& scan, double cell, double band, int keep_every = 0);
 
 // Ground planes z = a (x - cx) + b (y - cy) + c per column of a world-frame cloud.
 class GroundMap {

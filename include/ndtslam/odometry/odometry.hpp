@@ -43,7 +43,7 @@ struct OdometryConfig {
     // Moving-object removal (the paper's future work) after preprocessing: runs the filter
     // installed with Odometry::setPointFilter (`ndtslam run` installs module urban's vehicle
     // detector: points of vehicles that moved since the previous scan are dropped). Nothing
-    // happens without a filter.
+    // happens without a filter. On in default mode (forMode).
     bool remove_moving = false;
     // Registration.
     ndt::NdtConfig ndt;

@@ -1,5 +1,7 @@
 #pragma once
 #include <Eigen/Geometry>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,17 +42,21 @@ void markMoving(std::vector<Vehicle>& current, const std::vector<Vehicle>& previ
 
 // Moving-object removal for odometry: per scan, detects vehicles, marks those that moved since
 // the previous scan (after the given ego motion) and drops the points inside their boxes
-// (grown by `margin`). Keeps the previous scan's vehicles between calls.
+// (grown by `margin`). While the given ego motion is slower than moving_speed (a start, a
+// stop, a stalled match), every vehicle is dropped (all_when_slow): those driving along with
+// the ego cannot be told from parked ones then, and they hold the match at zero motion. Keeps
+// the previous scan's vehicles between calls.
 class MovingObjectFilter {
 public:
-    explicit MovingObjectFilter(const TrafficConfig& config = {}, double margin = 0.3)
-        : config_(config), margin_(margin) {}
+    explicit MovingObjectFilter(const TrafficConfig& config = {}, double margin = 0.3, bool all_when_slow = true)
+        : config_(config), margin_(margin), all_when_slow_(all_when_slow) {}
     PointCloud operator()(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr, double dt,
                           std::size_t& removed);
 
 private:
     TrafficConfig config_;
     double margin_;
+    bool all_when_slow_;
     std::vector<Vehicle> previous_;
     bool has_previous_ = false;
 };
@@ -59,6 +65,9 @@ private:
 // within 40 m (farther ones hold few points), clusters joined across voxel centroids (1.5
 // voxels) and fewer points to a vehicle (8) than in a raw scan.
 TrafficConfig movingFilterConfig(double voxel);
+// A MovingObjectFilter with movingFilterConfig(voxel), as the callable that
+// odometry::Odometry::setPointFilter takes (`ndtslam run` and bench/pipeline install it).
+std::function<PointCloud(const PointCloud&, const Eigen::Isometry3d&, double, std::size_t&)> movingObjectFilter(double voxel);
 
 // "light" (0-1), "normal" (2..normal_max), "intermediate" (between), "dense" (>= dense_min).
 std::string trafficClass(double vehicles, const TrafficConfig& config);
