@@ -13,6 +13,7 @@
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/sim/simulate.hpp"
+#include "ndtslam/urban/moving_filter.hpp"
 #include "ndtslam/urban/traffic.hpp"
 
 using namespace ndtslam;
@@ -51,7 +52,7 @@ int main(int argc, char** argv) {
             }
             if (simulated && mode == odometry::Mode::Default) cfg.odometry.deskew_azimuth = -1;
             graph::Slam slam(cfg);
-            if (cfg.odometry.remove_moving) slam.setPointFilter(urban::movingObjectFilter(cfg.odometry.voxel));
+            if (cfg.odometry.remove_moving) slam.setPointFilter(urban::odometryMovingFilter(cfg.odometry.voxel));
             double pre = 0, reg = 0, map = 0;
             const auto t0 = std::chrono::steady_clock::now();
             // As `ndtslam run`: with 2+ threads the next scan is prepared while this one is matched.

@@ -23,6 +23,7 @@
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/graph/slam.hpp"
 #include "ndtslam/odometry/odometry.hpp"
+#include "ndtslam/urban/moving_filter.hpp"
 #include "ndtslam/urban/traffic.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -192,7 +193,7 @@ int runRun(const RunOptions& o) {
         gnss_json["fixes"] = fixes.size();
         gnss_json["enu_origin"] = {used.lat, used.lon, used.h};
     }
-    if (cfg.remove_moving) slam.setPointFilter(urban::movingObjectFilter(cfg.voxel));
+    if (cfg.remove_moving) slam.setPointFilter(urban::odometryMovingFilter(cfg.voxel));
     double moving_removed = 0.0;
     std::size_t ground_scans = 0;
     std::ostringstream odo_tum, traffic_csv;

@@ -188,6 +188,7 @@ PreparedScan Odometry::prepare(const PointCloud& scan) const {
     if (!(config_.deskew_times && scan.hasTime())) {
         p.cloud = preprocess(scan, config_);
         p.preprocessed = true;
+        if (config_.remove_moving && filter_.detect) p.objects = filter_.detect(p.cloud);
     }
     p.plane_hessian = uncertainty::planeHessian(scan);
     p.ms = msSince(t0);
@@ -222,7 +223,10 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
         }
     }
     // Moving vehicles out, on the downsampled (and deskewed) scan: a tenth of the raw points.
-    if (config_.remove_moving && filter_) pre = filter_(pre, velocity_, dt, s.moving_removed);
+    if (config_.remove_moving && filter_.detect && filter_.apply) {
+        const bool detected = !by_time && prepared->preprocessed && prepared->objects.has_value();
+        pre = filter_.apply(pre, detected ? prepared->objects : filter_.detect(pre), velocity_, dt, s.moving_removed);
+    }
     last_t_ = t;
     auto cloud = std::make_shared<const PointCloud>(std::move(pre));
     s.points = cloud->size();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ndtslam/core/error.hpp"
 #include "ndtslam/core/voxel_hash.hpp"
 
 namespace ndtslam::urban {
@@ -29,39 +30,64 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
         if (ins) gmin.push_back(p.z()), gcoords.push_back(v);
         else gmin[std::size_t(i)] = std::min(gmin[std::size_t(i)], p.z());
     }
-    auto ground = [&](const Eigen::Vector3d& p) {
-        Eigen::Array3i v;
-        gkey(p, v);
-        double g = 1e300;
+    // The 3x3 minimum, once per cell.
+    std::vector<double> gnear(gmin.size());
+    for (std::size_t k = 0; k < gmin.size(); ++k) {
+        double g = gmin[k];
         for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy) {
-                const std::int32_t i = gidx.find(packVoxel(v.x() + dx, v.y() + dy, 0));
+                const std::int32_t i = gidx.find(packVoxel(gcoords[k].x() + dx, gcoords[k].y() + dy, 0));
                 if (i >= 0) g = std::min(g, gmin[std::size_t(i)]);
+            }
+        gnear[k] = g;
+    }
+    auto ground = [&](const Eigen::Vector3d& p) {
+        Eigen::Array3i v;
+        const std::int32_t i = gidx.find(gkey(p, v));
+        if (i >= 0) return gnear[std::size_t(i)];
+        double g = 1e300;  // a cell without points (under a car): its neighbours
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy) {
+                const std::int32_t n = gidx.find(packVoxel(v.x() + dx, v.y() + dy, 0));
+                if (n >= 0) g = std::min(g, gmin[std::size_t(n)]);
             }
         return g;
     };
     // 2. Above-ground points within the radius, voxelised; 3. connected voxels form clusters.
+    //    (Flat arrays: each kept point's voxel, the voxels' points gathered by a counting sort.)
     const double inv_c = 1.0 / c.cluster_voxel;
     VoxelIndexMap vidx(scan.size() / 4 + 16);
     std::vector<Eigen::Array3i> vox;
-    std::vector<std::vector<Eigen::Vector3d>> vpts;
+    std::vector<std::int32_t> pvox;          // per kept point: its voxel
+    std::vector<Eigen::Vector3d> kept;
     for (const auto& pf : scan.points) {
         const Eigen::Vector3d p = pf.cast<double>();
-        if (p.head<2>().norm() > c.radius) continue;
+        if (p.head<2>().squaredNorm() > c.radius * c.radius) continue;
         const double hg = p.z() - ground(p);
         if (hg < c.min_height_above_ground || hg > c.max_height_above_ground) continue;
         Eigen::Array3i v;
         if (!voxelCoords(p, inv_c, v)) continue;
         bool ins = false;
         const std::int32_t i = vidx.findOrInsert(packVoxel(v.x(), v.y(), v.z()), std::int32_t(vox.size()), ins);
-        if (ins) vox.push_back(v), vpts.emplace_back();
-        vpts[std::size_t(i)].push_back(p);
+        if (ins) vox.push_back(v);
+        pvox.push_back(i);
+        kept.push_back(p);
+    }
+    std::vector<std::int32_t> start(vox.size() + 1, 0), order(kept.size());
+    for (std::int32_t v : pvox) ++start[std::size_t(v) + 1];
+    for (std::size_t k = 0; k < vox.size(); ++k) start[k + 1] += start[k];
+    {
+        std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < kept.size(); ++i) order[std::size_t(fill[std::size_t(pvox[i])]++)] = std::int32_t(i);
     }
     std::vector<int> label(vox.size(), -1);
     std::vector<Vehicle> out;
+    std::vector<std::size_t> stack, members;
+    std::vector<Eigen::Vector3d> pts;
     for (std::size_t s = 0; s < vox.size(); ++s) {
         if (label[s] >= 0) continue;
-        std::vector<std::size_t> stack{s}, members;
+        stack.assign(1, s);
+        members.clear();
         label[s] = int(s);
         while (!stack.empty()) {
             const std::size_t k = stack.back();
@@ -74,10 +100,13 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
                         if (n >= 0 && label[std::size_t(n)] < 0) label[std::size_t(n)] = int(s), stack.push_back(std::size_t(n));
                     }
         }
+        std::size_t count = 0;
+        for (std::size_t k : members) count += std::size_t(start[k + 1] - start[k]);
+        if (int(count) < c.min_points) continue;
+        pts.clear();
+        for (std::size_t k : members)
+            for (std::int32_t j = start[k]; j < start[k + 1]; ++j) pts.push_back(kept[std::size_t(order[std::size_t(j)])]);
         // 4. Oriented box in the ground plane (PCA of x, y), height from the ground.
-        std::vector<Eigen::Vector3d> pts;
-        for (std::size_t k : members) pts.insert(pts.end(), vpts[k].begin(), vpts[k].end());
-        if (int(pts.size()) < c.min_points) continue;
         Eigen::Vector2d mean = Eigen::Vector2d::Zero();
         for (const auto& p : pts) mean += p.head<2>();
         mean /= double(pts.size());
@@ -130,37 +159,50 @@ void markMoving(std::vector<Vehicle>& cur, const std::vector<Vehicle>& prev,
     }
 }
 
-PointCloud MovingObjectFilter::operator()(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr,
-                                          double dt, std::size_t& removed) {
-    std::vector<Vehicle> v = detectVehicles(scan, config_);
+MovingObjectFilter::Detection MovingObjectFilter::detect(const PointCloud& scan) const {
+    Detection d;
+    d.vehicles = detectVehicles(scan, config_);
+    d.label.assign(scan.size(), -1);
+    if (d.vehicles.empty()) return d;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+        const Eigen::Vector3d p = scan.points[i].cast<double>();
+        for (std::size_t k = 0; k < d.vehicles.size(); ++k) {
+            const Vehicle& m = d.vehicles[k];
+            const Eigen::Vector3d e = p - m.centre;
+            const double reach = 0.5 * (m.length + m.width) + 2.0 * margin_;  // >= the corner's distance
+            if (e.head<2>().squaredNorm() > reach * reach) continue;
+            const double a = std::cos(m.yaw) * e.x() + std::sin(m.yaw) * e.y();
+            const double b = -std::sin(m.yaw) * e.x() + std::cos(m.yaw) * e.y();
+            if (std::abs(a) <= m.length / 2 + margin_ && std::abs(b) <= m.width / 2 + margin_ &&
+                std::abs(e.z()) <= m.height / 2 + margin_) {
+                d.label[i] = std::int32_t(k);
+                break;
+            }
+        }
+    }
+    return d;
+}
+
+PointCloud MovingObjectFilter::apply(const PointCloud& scan, Detection d, const Eigen::Isometry3d& T_prev_curr,
+                                     double dt, std::size_t& removed) {
+    if (d.label.size() != scan.size()) throw Error("moving-object filter", "detection is of another scan");
+    std::vector<Vehicle>& v = d.vehicles;
     if (has_previous_) markMoving(v, previous_, T_prev_curr, dt, config_);
-    previous_ = v;
-    has_previous_ = true;
-    removed = 0;
-    std::vector<const Vehicle*> moving;
     // While the ego barely moves by the prediction (a start, a stop, or a match that stalled),
     // vehicles driving along with it look parked, and they hold the match at zero motion:
     // every vehicle goes then.
     const bool slow = all_when_slow_ && T_prev_curr.translation().norm() < config_.moving_speed * dt;
-    for (const Vehicle& x : v)
-        if (x.moving || slow) moving.push_back(&x);
-    if (moving.empty()) return scan;
+    std::vector<char> drop(v.size(), 0);
+    bool any = false;
+    for (std::size_t k = 0; k < v.size(); ++k) any = (drop[k] = char(v[k].moving || slow)) || any;
+    previous_ = std::move(v);
+    has_previous_ = true;
+    removed = 0;
+    if (!any) return scan;
     PointCloud out;
     out.reserve(scan.size(), scan.hasIntensity());
     for (std::size_t i = 0; i < scan.size(); ++i) {
-        const Eigen::Vector3d p = scan.points[i].cast<double>();
-        bool inside = false;
-        for (const Vehicle* m : moving) {
-            const Eigen::Vector3d d = p - m->centre;
-            const double a = std::cos(m->yaw) * d.x() + std::sin(m->yaw) * d.y();
-            const double b = -std::sin(m->yaw) * d.x() + std::cos(m->yaw) * d.y();
-            if (std::abs(a) <= m->length / 2 + margin_ && std::abs(b) <= m->width / 2 + margin_ &&
-                std::abs(d.z()) <= m->height / 2 + margin_) {
-                inside = true;
-                break;
-            }
-        }
-        if (inside) {
+        if (d.label[i] >= 0 && drop[std::size_t(d.label[i])]) {
             ++removed;
             continue;
         }
@@ -177,13 +219,6 @@ TrafficConfig movingFilterConfig(double voxel) {
         c.min_points = 8;
     }
     return c;
-}
-
-std::function<PointCloud(const PointCloud&, const Eigen::Isometry3d&, double, std::size_t&)> movingObjectFilter(double voxel) {
-    auto filter = std::make_shared<MovingObjectFilter>(movingFilterConfig(voxel));
-    return [filter](const PointCloud& scan, const Eigen::Isometry3d& T, double dt, std::size_t& removed) {
-        return (*filter)(scan, T, dt, removed);
-    };
 }
 
 std::string trafficClass(double n, const TrafficConfig& c) {

@@ -1,6 +1,7 @@
 #pragma once
 #include <Eigen/Geometry>
 #include <deque>
+#include <any>
 #include <functional>
 #include <memory>
 #include <string>
@@ -121,6 +122,7 @@ PointCloud preprocess(const PointCloud& scan, const OdometryConfig& config);
 struct PreparedScan {
     bool preprocessed = false;  // cloud holds preprocess(scan)
     PointCloud cloud;
+    std::any objects;           // the object filter's detection on cloud (empty: none ran)
     Matrix6d plane_hessian = Matrix6d::Zero();
     double ms = 0.0;  // time taken
 };
@@ -148,11 +150,17 @@ public:
     // Call before the first scan: archive old keyframe scans in an anonymous file in `folder`.
     void setArchiveFolder(const std::string& folder);
 
-    // The moving-object filter: gets the preprocessed (downsampled, deskewed) scan, the motion since the previous
-    // scan and the time since it; returns the scan without moving objects, and how many
-    // points it dropped.
-    using PointFilter = std::function<PointCloud(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr,
-                                                 double dt, std::size_t& removed)>;
+    // The moving-object filter, in two stages. detect() gets the preprocessed scan and touches
+    // no state: it runs in prepare(), so on the thread that prepares the next scan. apply()
+    // gets the scan deskewed (same points, same order), what detect() returned on it, the
+    // motion since the previous scan and the time since it; returns the scan without moving
+    // objects, and how many points it dropped.
+    struct PointFilter {
+        std::function<std::any(const PointCloud& scan)> detect;
+        std::function<PointCloud(const PointCloud& scan, const std::any& detection, const Eigen::Isometry3d& T_prev_curr,
+                                 double dt, std::size_t& removed)>
+            apply;
+    };
     void setPointFilter(PointFilter filter) { filter_ = std::move(filter); }
 
     // Moving average of the matches' share of source points in cells (< 0 before the first).

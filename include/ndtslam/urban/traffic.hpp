@@ -1,7 +1,6 @@
 #pragma once
 #include <Eigen/Geometry>
-#include <functional>
-#include <memory>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -50,9 +49,21 @@ class MovingObjectFilter {
 public:
     explicit MovingObjectFilter(const TrafficConfig& config = {}, double margin = 0.3, bool all_when_slow = true)
         : config_(config), margin_(margin), all_when_slow_(all_when_slow) {}
+    // The vehicles of a scan and each point's vehicle (-1: none; inside its box grown by the
+    // margin). Touches no state: safe on another thread.
+    struct Detection {
+        std::vector<Vehicle> vehicles;
+        std::vector<std::int32_t> label;
+    };
+    Detection detect(const PointCloud& scan) const;
+    // Marks the moving ones against the previous call's and drops their points. `scan` is the
+    // detected one or that scan moved point by point (deskewed: same points, same order).
+    PointCloud apply(const PointCloud& scan, Detection detection, const Eigen::Isometry3d& T_prev_curr, double dt,
+                     std::size_t& removed);
     PointCloud operator()(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr, double dt,
-                          std::size_t& removed);
-
+                          std::size_t& removed) {
+        return apply(scan, detect(scan), T_prev_curr, dt, removed);
+    }
 private:
     TrafficConfig config_;
     double margin_;
@@ -65,9 +76,6 @@ private:
 // within 40 m (farther ones hold few points), clusters joined across voxel centroids (1.5
 // voxels) and fewer points to a vehicle (8) than in a raw scan.
 TrafficConfig movingFilterConfig(double voxel);
-// A MovingObjectFilter with movingFilterConfig(voxel), as the callable that
-// odometry::Odometry::setPointFilter takes (`ndtslam run` and bench/pipeline install it).
-std::function<PointCloud(const PointCloud&, const Eigen::Isometry3d&, double, std::size_t&)> movingObjectFilter(double voxel);
 
 // "light" (0-1), "normal" (2..normal_max), "intermediate" (between), "dense" (>= dense_min).
 std::string trafficClass(double vehicles, const TrafficConfig& config);
