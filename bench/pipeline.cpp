@@ -14,7 +14,6 @@
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/sim/simulate.hpp"
 #include "ndtslam/urban/moving_filter.hpp"
-#include "ndtslam/urban/traffic.hpp"
 
 using namespace ndtslam;
 

@@ -30,28 +30,23 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
         if (ins) gmin.push_back(p.z()), gcoords.push_back(v);
         else gmin[std::size_t(i)] = std::min(gmin[std::size_t(i)], p.z());
     }
-    // The 3x3 minimum, once per cell.
-    std::vector<double> gnear(gmin.size());
-    for (std::size_t k = 0; k < gmin.size(); ++k) {
-        double g = gmin[k];
-        for (int dx = -1; dx <= 1; ++dx)
-            for (int dy = -1; dy <= 1; ++dy) {
-                const std::int32_t i = gidx.find(packVoxel(gcoords[k].x() + dx, gcoords[k].y() + dy, 0));
-                if (i >= 0) g = std::min(g, gmin[std::size_t(i)]);
-            }
-        gnear[k] = g;
-    }
-    auto ground = [&](const Eigen::Vector3d& p) {
-        Eigen::Array3i v;
-        const std::int32_t i = gidx.find(gkey(p, v));
-        if (i >= 0) return gnear[std::size_t(i)];
-        double g = 1e300;  // a cell without points (under a car): its neighbours
+    // The lowest point of a cell and its 8 neighbours: once per cell with points, and for a
+    // cell without points (under a car) when asked.
+    auto lowestAround = [&](const Eigen::Array3i& v) {
+        double g = 1e300;
         for (int dx = -1; dx <= 1; ++dx)
             for (int dy = -1; dy <= 1; ++dy) {
                 const std::int32_t n = gidx.find(packVoxel(v.x() + dx, v.y() + dy, 0));
                 if (n >= 0) g = std::min(g, gmin[std::size_t(n)]);
             }
         return g;
+    };
+    std::vector<double> gnear(gmin.size());
+    for (std::size_t k = 0; k < gmin.size(); ++k) gnear[k] = lowestAround(gcoords[k]);
+    auto ground = [&](const Eigen::Vector3d& p) {
+        Eigen::Array3i v;
+        const std::int32_t i = gidx.find(gkey(p, v));
+        return i >= 0 ? gnear[std::size_t(i)] : lowestAround(v);
     };
     // 2. Above-ground points within the radius, voxelised; 3. connected voxels form clusters.
     //    (Flat arrays: each kept point's voxel, the voxels' points gathered by a counting sort.)
@@ -164,6 +159,8 @@ MovingObjectFilter::Detection MovingObjectFilter::detect(const PointCloud& scan)
     d.vehicles = detectVehicles(scan, config_);
     d.label.assign(scan.size(), -1);
     if (d.vehicles.empty()) return d;
+    std::vector<Eigen::Vector2d> axis(d.vehicles.size());  // (cos, sin) of each vehicle's yaw
+    for (std::size_t k = 0; k < d.vehicles.size(); ++k) axis[k] = {std::cos(d.vehicles[k].yaw), std::sin(d.vehicles[k].yaw)};
     for (std::size_t i = 0; i < scan.size(); ++i) {
         const Eigen::Vector3d p = scan.points[i].cast<double>();
         for (std::size_t k = 0; k < d.vehicles.size(); ++k) {
@@ -171,8 +168,8 @@ MovingObjectFilter::Detection MovingObjectFilter::detect(const PointCloud& scan)
             const Eigen::Vector3d e = p - m.centre;
             const double reach = 0.5 * (m.length + m.width) + 2.0 * margin_;  // >= the corner's distance
             if (e.head<2>().squaredNorm() > reach * reach) continue;
-            const double a = std::cos(m.yaw) * e.x() + std::sin(m.yaw) * e.y();
-            const double b = -std::sin(m.yaw) * e.x() + std::cos(m.yaw) * e.y();
+            const double a = axis[k].x() * e.x() + axis[k].y() * e.y();
+            const double b = -axis[k].y() * e.x() + axis[k].x() * e.y();
             if (std::abs(a) <= m.length / 2 + margin_ && std::abs(b) <= m.width / 2 + margin_ &&
                 std::abs(e.z()) <= m.height / 2 + margin_) {
                 d.label[i] = std::int32_t(k);
@@ -183,10 +180,10 @@ MovingObjectFilter::Detection MovingObjectFilter::detect(const PointCloud& scan)
     return d;
 }
 
-PointCloud MovingObjectFilter::apply(const PointCloud& scan, Detection d, const Eigen::Isometry3d& T_prev_curr,
+PointCloud MovingObjectFilter::apply(const PointCloud& scan, const Detection& d, const Eigen::Isometry3d& T_prev_curr,
                                      double dt, std::size_t& removed) {
     if (d.label.size() != scan.size()) throw Error("moving-object filter", "detection is of another scan");
-    std::vector<Vehicle>& v = d.vehicles;
+    std::vector<Vehicle> v = d.vehicles;  // marked here, kept for the next call
     if (has_previous_) markMoving(v, previous_, T_prev_curr, dt, config_);
     // While the ego barely moves by the prediction (a start, a stop, or a match that stalled),
     // vehicles driving along with it look parked, and they hold the match at zero motion:

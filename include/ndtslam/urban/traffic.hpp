@@ -58,7 +58,7 @@ public:
     Detection detect(const PointCloud& scan) const;
     // Marks the moving ones against the previous call's and drops their points. `scan` is the
     // detected one or that scan moved point by point (deskewed: same points, same order).
-    PointCloud apply(const PointCloud& scan, Detection detection, const Eigen::Isometry3d& T_prev_curr, double dt,
+    PointCloud apply(const PointCloud& scan, const Detection& detection, const Eigen::Isometry3d& T_prev_curr, double dt,
                      std::size_t& removed);
     PointCloud operator()(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr, double dt,
                           std::size_t& removed) {
