@@ -218,12 +218,27 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     // Without a model, default mode's radius carries the shipped calibration and paper mode's
     // is the graph's as it is, also when a YAML file switches the mode.
     const CommandResult def = runCommand("run x --print-config");
-    EXPECT_NE(def.out.find("radius95_scale: 0.00626\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_scale: 0.00671\n"), std::string::npos) << def.out;
     writeFile(d.file("p.yaml"), "mode: paper\n");
     const CommandResult pap = runCommand("run x --config " + d.file("p.yaml") + " --print-config");
     EXPECT_NE(pap.out.find("radius95_scale: 1\n"), std::string::npos) << pap.out;
     const CommandResult pap2 = runCommand("run x --mode paper --print-config");
     EXPECT_NE(pap2.out.find("radius95_scale: 1\n"), std::string::npos) << pap2.out;
+    // A run that applied a scale already (run.json, as default mode's 0.00671): the written
+    // scale is for the graph's own radius (2 m / 0.5 = 4 m), 0.47025 x 0.5, so that `run --config`
+    // takes it as is.
+    writeFile(d.file("run/run.json"), R"({"config": {"radius95_scale": 0.5, "radius95_per_m": 0}})");
+    const CommandResult sc = runCommand("calibrate --pair " + pair + " --out " + d.file("s.yaml"));
+    ASSERT_EQ(sc.exit_code, 0) << sc.err;
+    EXPECT_NE(readFile(d.file("s.yaml")).find("radius95_scale: 0.235125\n"), std::string::npos) << readFile(d.file("s.yaml"));
+    EXPECT_NE(sc.out.find("1.000 -> 0.950 |"), std::string::npos) << sc.out;
+    // A run whose radius is the drift model's has no graph radius to scale.
+    writeFile(d.file("run/run.json"), R"({"config": {"radius95_scale": 1, "radius95_per_m": 0.01}})");
+    const CommandResult dr = runCommand("calibrate --pair " + pair + " --out " + d.file("s2.yaml"));
+    EXPECT_EQ(dr.exit_code, 2);
+    EXPECT_NE(dr.err.find("drift model"), std::string::npos) << dr.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("s2.yaml")));
+    std::filesystem::remove(d.file("run/run.json"));
     // A file without the needed column: exit 2 naming it.
     writeFile(d.file("eval/errors.csv"), "t,lateral_m\n0,1\n");
     const CommandResult bad = runCommand("calibrate --pair " + pair + " --out " + d.file("m2.yaml"));

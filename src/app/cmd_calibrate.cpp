@@ -11,6 +11,8 @@
 #include <memory>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
 #include "output.hpp"
@@ -53,7 +55,29 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
 struct Joined {
     std::string name;
     std::vector<double> err, sqrt_u, r95, dist;
+    double run_scale = 1.0;  // the radius95_scale the run applied (run.json), 1 without one
 };
+
+// The run's own radius95_scale, so that the fitted scale is one `run --config` can take as it
+// is (the run's radius95_m is the graph's radius times it). A run whose radius95_m is the
+// drift model's has no graph radius to scale.
+double runRadiusScale(const std::string& run) {
+    const std::string path = run + "/run.json";
+    std::ifstream f(path);
+    if (!f) return 1.0;
+    nlohmann::json j;
+    try {
+        f >> j;
+    } catch (const std::exception&) {
+        throw Error(path, "is not valid JSON");
+    }
+    const nlohmann::json c = j.value("config", nlohmann::json::object());
+    if (c.value("radius95_per_m", 0.0) > 0.0)
+        throw Error(path, "the run's radius95_m is the drift model's (radius95_per_m > 0): rerun it with radius95_per_m 0");
+    const double s = c.value("radius95_scale", 1.0);
+    if (!(s > 0.0)) throw Error(path, "radius95_scale must be positive");
+    return s;
+}
 
 Joined join(const std::string& pair) {
     const std::size_t comma = pair.find(',');
@@ -63,6 +87,7 @@ Joined join(const std::string& pair) {
     auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"});
     Joined j;
     j.name = run;
+    j.run_scale = runRadiusScale(run);
     std::size_t k = 0;
     const auto& tr = rel["t"];
     for (std::size_t i = 0; i < err["t"].size(); ++i) {
@@ -109,7 +134,7 @@ int runCalibrate(const CalibrateOptions& o) {
     for (const Joined& j : train)
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             need_cp.push_back(j.err[i] / j.sqrt_u[i]);
-            need_scale.push_back(j.err[i] / j.r95[i]);
+            need_scale.push_back(j.err[i] / (j.r95[i] / j.run_scale));
             // An epoch within the floor needs nothing per metre.
             if (j.dist[i] > 0.0) need_per_m.push_back(std::max(0.0, j.err[i] - o.floor) / j.dist[i]);
         }
@@ -127,7 +152,7 @@ int runCalibrate(const CalibrateOptions& o) {
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             ++c.n;
             c.c1 += j.sqrt_u[i] >= j.err[i], c.c2 += cp * j.sqrt_u[i] >= j.err[i];
-            c.r1 += j.r95[i] >= j.err[i], c.r2 += scale * j.r95[i] >= j.err[i];
+            c.r1 += j.r95[i] >= j.err[i], c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
             c.d += o.floor + per_m * j.dist[i] >= j.err[i];
         }
         return c;

@@ -76,11 +76,12 @@ SlamConfig SlamConfig::forMode(odometry::Mode m) {
     SlamConfig c;
     c.odometry = odometry::OdometryConfig::forMode(m);
     // The graph's marginal covariance with eq 8-10's edges is ~160x too wide for default
-    // mode's errors (a 395 s drive: 673 m mean radius for 0.8 m mean error). `calibrate` on 18
-    // simulated 60 s drives (2026-12-15; fitted on the 9 in dense traffic, held out on the 9
-    // in normal traffic) gives this scale; held out it covers 92.3 % of the epochs pooled
-    // (README, calibrate). Paper mode keeps the paper's model as it is.
-    if (m == odometry::Mode::Default) c.radius95_scale = 0.00626;
+    // mode's errors (a 395 s drive: 673 m mean radius for 0.8 m mean error). `calibrate` on 36
+    // simulated 60 s drives (2026-12-15, 6 scenarios x seeds 1-6, the moving-object filter and
+    // the ground split on; fitted on seeds 1-3, held out on seeds 4-6) gives this scale; held
+    // out it covers 93.6 % of the epochs pooled, 82-99 % per scenario (README, calibrate).
+    // Paper mode keeps the paper's model as it is.
+    if (m == odometry::Mode::Default) c.radius95_scale = 0.00671;
     return c;
 }
 
