@@ -194,8 +194,8 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     writeFile(d.file("run/reliability.csv"), rel.str());
     writeFile(d.file("eval/errors.csv"), err.str());
     const std::string pair = d.file("run") + "," + d.file("eval");
-    const CommandResult r = runCommand("calibrate --pair " + pair + " --holdout " + pair + " --holdout " + pair +
-                                       " --out " + d.file("m.yaml"));
+    const CommandResult r = runCommand("calibrate --pair " + pair + " --holdout " + pair + ",g1 --holdout " + pair +
+                                       ",g1 --out " + d.file("m.yaml"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string yaml = readFile(d.file("m.yaml"));
     EXPECT_NE(yaml.find("C_p: 0.9405\n"), std::string::npos) << yaml;
@@ -203,9 +203,13 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     EXPECT_NE(yaml.find("radius95_per_m: 0.222625\n"), std::string::npos) << yaml;
     EXPECT_NE(yaml.find("radius95_floor_m: 0.05\n"), std::string::npos) << yaml;
     // Covered after the fit: errors <= 0.9405, i.e. 95 of 100 epochs, for all three models and
-    // each run (held out = the same file twice, and pooled).
-    EXPECT_EQ(count(r.out, "0.950 | 1.000 -> 0.950 | 0.950 |"), 4u) << r.out;
+    // each run (held out = the same file twice, and pooled; and the two as GROUP g1).
+    EXPECT_EQ(count(r.out, "0.950 | 1.000 -> 0.950 | 0.950 |"), 5u) << r.out;
     EXPECT_NE(r.out.find("| all held-out runs | held out, pooled | 200 |"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| group g1 | held out, pooled | 200 |"), std::string::npos) << r.out;
+    const CommandResult four = runCommand("calibrate --pair " + pair + ",g,x --out " + d.file("m4.yaml"));
+    EXPECT_EQ(four.exit_code, 2);
+    EXPECT_NE(four.err.find("RUN_DIR,EVAL_DIR[,GROUP]"), std::string::npos) << four.err;
     // --model graph keeps the graph's radius in the written model.
     const CommandResult g = runCommand("calibrate --pair " + pair + " --model graph --out " + d.file("g.yaml"));
     ASSERT_EQ(g.exit_code, 0) << g.err;

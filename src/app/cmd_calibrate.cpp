@@ -53,7 +53,7 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
 
 // One run joined with its evaluation at common epochs: error, sqrt(U), radius95.
 struct Joined {
-    std::string name;
+    std::string name, group;
     std::vector<double> err, sqrt_u, r95, dist;
     double run_scale = 1.0;  // the radius95_scale the run applied (run.json), 1 without one
 };
@@ -80,14 +80,16 @@ double runRadiusScale(const std::string& run) {
 }
 
 Joined join(const std::string& pair) {
-    const std::size_t comma = pair.find(',');
-    if (comma == std::string::npos) throw Error("--pair", "expected RUN_DIR,EVAL_DIR, got '" + pair + "'");
-    const std::string run = pair.substr(0, comma), ev = pair.substr(comma + 1);
+    const std::vector<std::string> f = splitFields(pair);
+    if (f.size() < 2 || f.size() > 3 || f[0].empty() || f[1].empty())
+        throw Error("--pair", "expected RUN_DIR,EVAL_DIR[,GROUP], got '" + pair + "'");
+    const std::string run = f[0], ev = f[1];
     auto rel = readColumns(run + "/reliability.csv", {"t", "U", "radius95_m", "distance_m"});
     auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"});
     Joined j;
     j.name = run;
     j.run_scale = runRadiusScale(run);
+    if (f.size() == 3) j.group = f[2];
     std::size_t k = 0;
     const auto& tr = rel["t"];
     for (std::size_t i = 0; i < err["t"].size(); ++i) {
@@ -174,6 +176,20 @@ int runCalibrate(const CalibrateOptions& o) {
     for (const auto& j : test) row(j.name, "held out", count(j));
     if (train.size() > 1) row("all fitted runs", "fit, pooled", pooled(train));
     if (test.size() > 1) row("all held-out runs", "held out, pooled", pooled(test));
+    // Per GROUP (a scenario, say), pooled over its runs: fitted and held out apart.
+    auto groups = [&](const std::vector<Joined>& runs, const char* set) {
+        std::vector<std::string> names;
+        for (const auto& j : runs)
+            if (!j.group.empty() && std::find(names.begin(), names.end(), j.group) == names.end()) names.push_back(j.group);
+        for (const auto& g : names) {
+            std::vector<Joined> in;
+            for (const auto& j : runs)
+                if (j.group == g) in.push_back(j);
+            row("group " + g, set, pooled(in));
+        }
+    };
+    groups(train, "fit, pooled");
+    groups(test, "held out, pooled");
     yaml << "# ndtslam calibrate: fitted so that the radius covers the 3D error in " << o.target * 100
          << " % of the training epochs\n# (" << need_cp.size() << " epochs from " << train.size()
          << " runs). Use with `ndtslam run --config`.\n"
@@ -192,8 +208,9 @@ int runCalibrate(const CalibrateOptions& o) {
 Action addCalibrateCommand(CLI::App& app) {
     auto o = std::make_shared<CalibrateOptions>();
     CLI::App* sub = app.add_subcommand("calibrate", "Fit C_p and the 95 % radius scale against ground truth");
-    sub->add_option("--pair", o->pairs, "RUN_DIR,EVAL_DIR of a run and its `eval` (repeatable): fitted on");
-    sub->add_option("--holdout", o->holdout, "RUN_DIR,EVAL_DIR (repeatable): only checked");
+    sub->add_option("--pair", o->pairs, "RUN_DIR,EVAL_DIR[,GROUP] of a run and its `eval` (repeatable): fitted on; runs of "
+                    "one GROUP (a scenario) also get a pooled row");
+    sub->add_option("--holdout", o->holdout, "RUN_DIR,EVAL_DIR[,GROUP] (repeatable): only checked");
     sub->add_option("--target", o->target, "coverage to fit (default 0.95)");
     sub->add_option("--floor", o->floor, "m: the drift model's radius at zero distance (default 0.05)");
     sub->add_option("--model", o->model,
