@@ -215,7 +215,7 @@ TEST(Sim, TrafficDetectorAgainstTrueCounts) {
     }
     EXPECT_GT(share[0], 0.8);   // measured 1.00
     EXPECT_LT(share[0], 1.25);
-    EXPECT_GT(share[1], 0.35);  // measured 0.44: a jam hides most vehicles behind others
+    EXPECT_GT(share[1], 0.55);  // measured 0.67 (0.44 without single faces): a jam hides vehicles behind others
     EXPECT_LT(share[1], 1.1);
     EXPECT_GT(detected_mean[1], detected_mean[0]);
 }

@@ -478,3 +478,48 @@ TEST(Traffic, MovingObjectFilterDropsEveryVehicleWhileTheEgoBarelyMoves) {
     EXPECT_EQ(removed, 0u);
     EXPECT_EQ(fm.size(), a2.size());
 }
+
+TEST(Traffic, MovingObjectFilterDropsTheOneSidedFaceOfAVanDrivingAlong) {
+    // The ego drives 1 m a scan (10 m/s) along x. A van beside it drives along (the same place
+    // in the sensor frame) and shows one side only: a face 6 m long, 2.5 m tall, thinner than a
+    // vehicle's 1.2 m minimum width. A fence of the same shape 12 m to the side, static in the
+    // world, stands outside the road corridor. The odometry filter (movingFilterConfig) takes
+    // the face for a vehicle and drops it as moving; the fence, road, wall and pole stay.
+    // Without faces (face_corridor 0) the van is not found at all.
+    const double voxel = 0.4, g = -1.7;
+    auto scene = [&](double ego_x) {
+        PointCloud c;
+        for (double x = -25; x <= 25; x += 0.3)
+            for (double y = -25; y <= 25; y += 0.3) c.points.emplace_back(float(x), float(y), float(g));
+        addBox(c, {2.0, 4.0, g}, {8.0, 4.1, g + 2.5});                               // the van's side
+        addBox(c, {-3.0 - ego_x, -12.1, g}, {3.0 - ego_x, -12.0, g + 2.5});          // the fence
+        addBox(c, {-15.0 - ego_x, 15.0, g}, {15.0 - ego_x, 15.3, g + 3.0});          // a wall
+        addBox(c, {5.0 - ego_x, -8.0, g}, {5.3 - ego_x, -7.7, g + 4.0});             // a pole
+        return voxelDownsample(c, voxel);
+    };
+    auto inVan = [](const Eigen::Vector3f& p) { return p.x() > 1.9 && p.x() < 8.1 && p.y() > 3.9 && p.y() < 4.2 && p.z() > -1.2; };
+    auto inFence = [](const Eigen::Vector3f& p) { return p.x() > -4.1 && p.x() < 2.1 && p.y() > -12.2 && p.y() < -11.9 && p.z() > -1.2; };
+    const PointCloud a = scene(0.0), b = scene(1.0);
+    std::size_t van = 0, fence = 0;
+    for (const auto& p : b.points) van += inVan(p), fence += inFence(p);
+    ASSERT_GT(van, 30u);
+    ASSERT_GT(fence, 30u);
+    urban::MovingObjectFilter filter(urban::movingFilterConfig(voxel));
+    const Eigen::Isometry3d step(Eigen::Translation3d(1.0, 0.0, 0.0));
+    std::size_t removed = 0;
+    filter(a, step, 0.1, removed);
+    const PointCloud fb = filter(b, step, 0.1, removed);
+    std::size_t kept_van = 0, kept_fence = 0;
+    for (const auto& p : fb.points) kept_van += inVan(p), kept_fence += inFence(p);
+    EXPECT_EQ(kept_van, 0u);
+    EXPECT_EQ(kept_fence, fence);
+    EXPECT_GE(removed, van);
+    EXPECT_LT(removed, van + 60u);  // plus road centroids under the face and its margin
+    const auto d = urban::detectVehicles(b, urban::movingFilterConfig(voxel));
+    ASSERT_EQ(d.size(), 1u);
+    EXPECT_TRUE(d[0].face);
+    EXPECT_NEAR(d[0].centre.y(), 4.05, 0.3);
+    urban::TrafficConfig boxes = urban::movingFilterConfig(voxel);
+    boxes.face_corridor = 0.0;
+    EXPECT_TRUE(urban::detectVehicles(b, boxes).empty());
+}

@@ -135,9 +135,14 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
         const Eigen::Vector2d ctr = mean + axis * 0.5 * (a0 + a1) + side * 0.5 * (b0 + b1);
         v.centre = Eigen::Vector3d(ctr.x(), ctr.y(), gz + 0.5 * v.height);
         v.yaw = std::atan2(axis.y(), axis.x());
-        if (v.length < c.min_length || v.length > c.max_length || v.width < c.min_width ||
-            v.width > c.max_width || v.height < c.min_height || v.height > c.max_height)
+        if (v.length < c.min_length || v.length > c.max_length || v.width > c.max_width || v.height < c.min_height ||
+            v.height > c.max_height)
             continue;
+        if (v.width < c.min_width) {
+            v.face = c.face_corridor > 0.0 && std::abs(v.centre.y()) <= c.face_corridor &&
+                     std::abs(v.centre.x()) <= c.face_reach;
+            if (!v.face) continue;
+        }
         out.push_back(v);
     }
     return out;

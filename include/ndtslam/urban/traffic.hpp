@@ -20,6 +20,14 @@ struct TrafficConfig {
     double min_length = 2.5, max_length = 14.0, min_width = 1.2, max_width = 3.0;
     double min_height = 1.0, max_height = 4.8;
     double moving_speed = 1.0;       // m/s: faster than this between scans is moving
+    // Single faces: a vehicle beside or ahead of the ego often shows one side only, thinner
+    // than min_width. Such a cluster counts as a vehicle (Vehicle::face) when its centre lies
+    // within face_corridor m of the sensor's x axis (the road the ego drives on) and
+    // face_reach m along it; fences and walls beside the road stay out (0: no faces). On 40 s
+    // of each simulated scenario (seed 1, every 10th scan, 20 m) boxes alone count 2.15-2.73
+    // vehicles in normal traffic and 3.55-5.70 in dense, with faces 2.23-2.75 and 5.17-6.00,
+    // against 2.88-3.27 and 10.0-10.5 true.
+    double face_corridor = 8.0, face_reach = 30.0;
     int normal_max = 5, dense_min = 8;
 };
 
@@ -29,6 +37,7 @@ struct Vehicle {
     double yaw = 0;          // direction of the length axis (rad, sensor frame)
     std::size_t points = 0;
     bool moving = false;
+    bool face = false;       // one side seen only (TrafficConfig::face_corridor)
 };
 
 // Vehicles in one scan (sensor frame).
