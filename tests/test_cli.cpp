@@ -322,11 +322,11 @@ TEST(Cli, RunConfigRoundTripsAndRejectsUnknownKeys) {
 }
 
 TEST(Cli, RunEdgeModelsGiveDifferentRadii) {
-    // Same odometry, three edge models: the radius95 of the last scan differs (paper's eq 8-10
+    // Same odometry, four edge models: the radius95 of the last scan differs (paper's eq 8-10
     // is the most pessimistic on KITTI; fixed and scaled Hessian measured 1.25 and 1.39 mm).
     TempDir tmp;
     std::map<std::string, double> last;
-    for (const std::string m : {"paper", "hessian", "fixed"}) {
+    for (const std::string m : {"paper", "hessian", "fixed", "geometry"}) {
         const CommandResult r = runCommand("run " + dataPath("kitti00/seq") + " --count 12 --quiet --edge-model " + m +
                                            " --out " + tmp.file(m));
         ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -340,6 +340,7 @@ TEST(Cli, RunEdgeModelsGiveDifferentRadii) {
     EXPECT_GT(last["paper"], last["fixed"]);
     EXPECT_GT(last["paper"], last["hessian"]);
     EXPECT_GT(std::abs(last["fixed"] - last["hessian"]), 0.05 * last["fixed"]);
+    EXPECT_GT(std::abs(last["geometry"] - last["paper"]), 0.05 * last["paper"]);
     EXPECT_EQ(runCommand("run " + dataPath("kitti00/seq") + " --edge-model magic --out " + tmp.file("x")).exit_code, 2);
 }
 

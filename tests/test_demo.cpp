@@ -222,13 +222,13 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     // Without a model, default mode's radius carries the shipped calibration and paper mode's
     // is the graph's as it is, also when a YAML file switches the mode.
     const CommandResult def = runCommand("run x --print-config");
-    EXPECT_NE(def.out.find("radius95_scale: 0.00671\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_scale: 0.00626\n"), std::string::npos) << def.out;
     writeFile(d.file("p.yaml"), "mode: paper\n");
     const CommandResult pap = runCommand("run x --config " + d.file("p.yaml") + " --print-config");
     EXPECT_NE(pap.out.find("radius95_scale: 1\n"), std::string::npos) << pap.out;
     const CommandResult pap2 = runCommand("run x --mode paper --print-config");
     EXPECT_NE(pap2.out.find("radius95_scale: 1\n"), std::string::npos) << pap2.out;
-    // A run that applied a scale already (run.json, as default mode's 0.00671): the written
+    // A run that applied a scale already (run.json, as default mode's 0.00626): the written
     // scale is for the graph's own radius (2 m / 0.5 = 4 m), 0.47025 x 0.5, so that `run --config`
     // takes it as is.
     writeFile(d.file("run/run.json"), R"({"config": {"radius95_scale": 0.5, "radius95_per_m": 0}})");

@@ -295,6 +295,42 @@ TEST(Degenerate, TunnelIsFlaggedAndItsCovarianceGrowsAlongTheTunnel) {
     EXPECT_GT(on.last_radius, 1.0);  // metres after 19 m without a constraint along x
 }
 
+// The "geometry" edge model by hand: a tunnel's plane Hessian (no plane constrains x;
+// H_tt = diag(0, 2, 2), rotation block diag(8, 8, 8)), U = 0.5, C_p = 1. Mean translation
+// eigenvalue 4/3, so info = H / (1 * 0.5 * 4/3) = 1.5 H: y and z 3.0, rotation 12.0, x the
+// floor (1e-6 of the largest, 12e-6). With the edge frame turned 90 deg about z against the
+// scan's (edge x = scan y), the weak direction is the edge's y.
+TEST(Degenerate, GeometryEdgeInformationByHand) {
+    Matrix6d H = Matrix6d::Zero();
+    H.diagonal() << 0.0, 2.0, 2.0, 8.0, 8.0, 8.0;
+    const Matrix6d a = uncertainty::geometryInformation(H, 0.5, 1.0, Eigen::Matrix3d::Identity());
+    EXPECT_NEAR(a(1, 1), 3.0, 1e-9);
+    EXPECT_NEAR(a(2, 2), 3.0, 1e-9);
+    EXPECT_NEAR(a(3, 3), 12.0, 1e-9);
+    EXPECT_NEAR(a(0, 0), 12e-6, 1e-12);
+    EXPECT_NEAR(a(0, 1), 0.0, 1e-12);
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Matrix6d b = uncertainty::geometryInformation(H, 0.5, 1.0, Rz);  // edge x -> scan y
+    EXPECT_NEAR(b(0, 0), 3.0, 1e-9);
+    EXPECT_NEAR(b(1, 1), 12e-6, 1e-9);
+    EXPECT_NEAR(b(2, 2), 3.0, 1e-9);
+    // 30 deg: the edge's x axis is (cos 30, sin 30, 0) in the scan's frame, so info_xx =
+    // 1.5 (sin^2 30 x 2) = 0.75 and info_xy = 1.5 (sin 30 cos 30 x 2) = +1.299 (the opposite
+    // sign if the rotation were taken the other way).
+    const Eigen::Matrix3d R30 = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Matrix6d e = uncertainty::geometryInformation(H, 0.5, 1.0, R30);
+    EXPECT_NEAR(e(0, 0), 0.75, 1e-5);
+    EXPECT_NEAR(e(0, 1), 1.5 * std::sqrt(3.0) / 2.0, 1e-5);
+    // An isotropic scene gives eq 9's translation information, 1 / (C_p^2 U), at any level of H.
+    Matrix6d iso = Matrix6d::Identity() * 7.0;
+    const Matrix6d c = uncertainty::geometryInformation(iso, 0.25, 2.0, Eigen::Matrix3d::Identity());
+    EXPECT_NEAR(c(0, 0), 1.0 / (4.0 * 0.25), 1e-9);
+    // No translation information at all: zero (the caller falls back to eq 8-10).
+    EXPECT_TRUE(uncertainty::geometryInformation(Matrix6d::Zero(), 0.5, 1.0, Eigen::Matrix3d::Identity()).isZero(0.0));
+    EXPECT_EQ(graph::edgeModelFromString("geometry"), EdgeModel::Geometry);
+    EXPECT_EQ(toString(EdgeModel::Geometry), "geometry");
+}
+
 // The drift model of the 95 % radius: floor + per metre along the optimised trajectory.
 TEST(Slam, DriftRadiusGrowsWithTheDistanceTravelled) {
     SlamConfig cfg;

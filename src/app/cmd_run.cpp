@@ -386,7 +386,8 @@ Action addRunCommand(CLI::App& app) {
                     "times of scans without them from the azimuth of a sensor spinning "
                     "clockwise / counter-clockwise seen from above (KITTI's HDL-64E: cw)");
     sub->add_option("--edge-model", o->edge_model,
-                    "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed");
+                    "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed | "
+                    "geometry (eq 9's level, the scan's plane-Hessian shape)");
     sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
     sub->add_flag("--no-ground", o->no_ground,
                   "default mode: keep NDT's height, roll and pitch (no ground term from the road)");

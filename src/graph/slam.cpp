@@ -22,13 +22,15 @@ EdgeModel edgeModelFromString(const std::string& s) {
     if (s == "paper") return EdgeModel::Paper;
     if (s == "hessian") return EdgeModel::Hessian;
     if (s == "fixed") return EdgeModel::Fixed;
-    throw Error("--edge-model", "unknown model '" + s + "' (expected paper, hessian or fixed)");
+    if (s == "geometry") return EdgeModel::Geometry;
+    throw Error("--edge-model", "unknown model '" + s + "' (expected paper, hessian, fixed or geometry)");
 }
 std::string toString(EdgeModel m) {
     switch (m) {
         case EdgeModel::Paper: return "paper";
         case EdgeModel::Hessian: return "hessian";
         case EdgeModel::Fixed: return "fixed";
+        case EdgeModel::Geometry: return "geometry";
     }
     return "?";
 }
@@ -76,12 +78,13 @@ SlamConfig SlamConfig::forMode(odometry::Mode m) {
     SlamConfig c;
     c.odometry = odometry::OdometryConfig::forMode(m);
     // The graph's marginal covariance with eq 8-10's edges is ~160x too wide for default
-    // mode's errors (a 395 s drive: 673 m mean radius for 0.8 m mean error). `calibrate` on 36
-    // simulated 60 s drives (2026-12-15, 6 scenarios x seeds 1-6, the moving-object filter and
-    // the ground split on; fitted on seeds 1-3, held out on seeds 4-6) gives this scale; held
-    // out it covers 93.6 % of the epochs pooled, 82-99 % per scenario (README, calibrate).
-    // Paper mode keeps the paper's model as it is.
-    if (m == odometry::Mode::Default) c.radius95_scale = 0.00671;
+    // mode's errors (a 395 s drive: 673 m mean radius for 0.8 m mean error). `calibrate` on 18
+    // simulated 60 s drives (fitted on the 9 in dense traffic) gave this scale; refitted on 36
+    // drives with the current odometry (2026-12-15: 6 scenarios x seeds 1-6, the moving-object
+    // filter with single faces and the ground split on; fitted on seeds 1-3) it is 0.00625,
+    // held out on seeds 4-6 92.9 % of the epochs pooled, 81-99 % per scenario (README,
+    // calibrate). Paper mode keeps the paper's model as it is.
+    if (m == odometry::Mode::Default) c.radius95_scale = 0.00626;
     return c;
 }
 
@@ -112,6 +115,11 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
                                               ? Eigen::Matrix3d(Eigen::Matrix3d::Identity())
                                               : Eigen::Matrix3d(prev.linear());
                 e.information = hessianInformation(s.registration.hessian, config_.hessian_scale, R);
+            } else if (config_.edge_model == EdgeModel::Geometry) {
+                // The plane Hessian is in the current scan's frame, the edge in the previous keyframe's.
+                e.information = uncertainty::geometryInformation(s.plane_hessian, s.uncertainty.U,
+                                                                 config_.odometry.paper.C_p, e.T_i_j.linear().transpose());
+                if (e.information.isZero(0.0)) e.information = s.uncertainty.information;
             } else {
                 e.information.setZero();
                 e.information.topLeftCorner<3, 3>() =
@@ -122,7 +130,7 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
             // The paper's and the fixed model are isotropic: where the match left a direction
             // weak (a tunnel, an open field), the edge must be as weak along it. (The Hessian
             // model is weak there by construction.)
-            if (s.degenerate && config_.edge_model != EdgeModel::Hessian) {
+            if (s.degenerate && config_.edge_model != EdgeModel::Hessian && config_.edge_model != EdgeModel::Geometry) {
                 // The plane Hessian is in the current scan's frame, the edge in the previous keyframe's.
                 const Eigen::Matrix3d R_cur_edge = e.T_i_j.linear().transpose();
                 e.information = uncertainty::inflateDegenerate(e.information, s.plane_hessian, R_cur_edge,

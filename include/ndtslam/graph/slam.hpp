@@ -11,7 +11,7 @@ namespace ndtslam::graph {
 
 // Information of odometry edges: the paper's eq 8-10; the NDT Hessian at the optimum
 // (Laplace approximation, scaled); or a fixed covariance (Autoware style).
-enum class EdgeModel { Paper, Hessian, Fixed };
+enum class EdgeModel { Paper, Hessian, Fixed, Geometry };
 EdgeModel edgeModelFromString(const std::string& s);
 std::string toString(EdgeModel m);
 
@@ -48,6 +48,8 @@ struct SlamConfig {
     // EdgeModel::Hessian: information = scale x H (H of the NDT cost, which is not a negative
     // log-likelihood: the scale is provisional, 5e-3 gives about 2 cm on KITTI; to be fitted).
     double hessian_scale = 5e-3;
+    // EdgeModel::Geometry: eq 9's level 1 / (C_p^2 U) in the shape of the keyframe scan's plane
+    // Hessian (uncertainty::geometryInformation): weak directions weak without a bound.
     LoopConfig loop;
     // Incremental optimisation every this many keyframes (0 = only at loops and the end).
     int optimize_every = 10;
