@@ -135,6 +135,16 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
         EXPECT_DOUBLE_EQ(row["default_mode_error_3d_m"].get<double>(),
                          (*e)["default_mode"]["error_3d"]["mean"].get<double>()) << name;
         EXPECT_DOUBLE_EQ(row["coverage_default_mode"].get<double>(), (*e)["default_mode"]["coverage_95"].get<double>());
+        EXPECT_DOUBLE_EQ(row["coverage_default_mode_cp_sqrt_u"].get<double>(), (*e)["default_mode"]["coverage"].get<double>());
+        // Over / under-estimation: each bound's mean over the same drive's mean 3D error.
+        const double de = (*e)["default_mode"]["error_3d"]["mean"].get<double>();
+        EXPECT_DOUBLE_EQ(row["bound_over_error_default_mode"].get<double>(),
+                         (*e)["default_mode"]["radius95"]["mean"].get<double>() / de) << name;
+        EXPECT_DOUBLE_EQ(row["bound_over_error_default_mode_cp_sqrt_u"].get<double>(),
+                         (*e)["default_mode"]["reliability"]["mean"].get<double>() / de) << name;
+        EXPECT_DOUBLE_EQ(row["bound_over_error_paper_mode"].get<double>(),
+                         (*e)["paper_mode"]["reliability"]["mean"].get<double>() /
+                             (*e)["paper_mode"]["error_3d"]["mean"].get<double>()) << name;
         EXPECT_GT(row["ms_per_scan_default"].get<double>(), 0.0) << name;
     }
     // The paper's published means beside ours (Table 2: exp1 3D 9.69 m; none for KITTI).

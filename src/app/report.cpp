@@ -357,11 +357,14 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
         versus << "<h2 id='paper-vs-default'>Paper mode vs default mode</h2>\n<p>The same drives through the "
                   "paper's pipeline and through ndtslam's default pipeline. 3D errors in the paper's convention "
                   "(lateral + longitudinal + altitude, means over the drive) for both modes, the Euclidean 3D "
-                  "error of default mode, how often each mode's own bound covers the Euclidean 3D error "
-                  "(C<sub>p</sub>&radic;U for paper mode, the graph's 95 % radius for default mode; the target "
-                  "is 90-97 %), and the run time per scan.</p>\n<table><tr><th>drive</th><th>published 3D (paper)</th>"
+                  "error of default mode, how often a bound covers the Euclidean 3D error (the paper's "
+                  "C<sub>p</sub>&radic;U in both modes and default mode's 95 % radius on the same drive, side by "
+                  "side; the target is 90-97 %) with the bound's mean over the error's mean in brackets (above 1: "
+                  "it over-estimates, below 1: it under-estimates), and the run time per scan.</p>\n<table><tr>"
+                  "<th>drive</th><th>published 3D (paper)</th>"
                   "<th>paper mode 3D</th><th>default mode 3D</th><th>paper / default</th><th>default mode "
-                  "Euclidean 3D</th><th>coverage, paper mode</th><th>coverage, default mode</th><th>ms/scan paper / "
+                  "Euclidean 3D</th><th>paper mode: C<sub>p</sub>&radic;U coverage</th><th>default mode: "
+                  "C<sub>p</sub>&radic;U coverage</th><th>default mode: 95 % radius coverage</th><th>ms/scan paper / "
                   "default</th></tr>\n";
         auto pct = [](double v) { return std::isnan(v) ? std::string("n/a") : num(100.0 * v, 0) + " %"; };
         auto val = [](double v, int prec) { return std::isnan(v) ? std::string("n/a") : num(v, prec); };
@@ -375,18 +378,29 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
             const double de = jsonNumber(e["default_mode"], "error_3d", "mean");
             const double cp = jsonNumber(e["paper_mode"], "coverage", "");
             const double cd = jsonNumber(e["default_mode"], "coverage_95", "");
+            const double cdp = jsonNumber(e["default_mode"], "coverage", "");
+            // Mean bound over mean Euclidean 3D error: > 1 over-estimates, < 1 under-estimates.
+            auto over = [](const json& m, const char* bound) {
+                const double b = jsonNumber(m, bound, "mean"), err = jsonNumber(m, "error_3d", "mean");
+                return err > 0.0 ? b / err : NAN;
+            };
+            const double op = over(e["paper_mode"], "reliability"), odp = over(e["default_mode"], "reliability"),
+                         od = over(e["default_mode"], "radius95");
             const double mp = jsonNumber(e["ms_per_scan"], "paper", ""), md = jsonNumber(e["ms_per_scan"], "default", "");
             const double ratio = d3 > 0.0 ? p3 / d3 : NAN;
             json row = {{"name", name}, {"published_paper_3d_m", pub}, {"paper_mode_paper_3d_m", p3},
                         {"default_mode_paper_3d_m", d3}, {"paper_over_default", ratio},
                         {"default_mode_error_3d_m", de}, {"coverage_paper_mode", cp},
-                        {"coverage_default_mode", cd}, {"ms_per_scan_paper", mp}, {"ms_per_scan_default", md}};
+                        {"coverage_default_mode", cd}, {"coverage_default_mode_cp_sqrt_u", cdp},
+                        {"bound_over_error_paper_mode", op}, {"bound_over_error_default_mode_cp_sqrt_u", odp},
+                        {"bound_over_error_default_mode", od}, {"ms_per_scan_paper", mp}, {"ms_per_scan_default", md}};
             for (auto& [k, v] : row.items())
                 if (v.is_number_float() && std::isnan(v.get<double>())) v = nullptr;
             rows.push_back(row);
             versus << "<tr><td>" << esc(name) << "</td><td>" << val(pub, 2) << "</td><td>" << val(p3, 2) << "</td><td>"
                    << val(d3, 2) << "</td><td>" << (std::isnan(ratio) ? "n/a" : num(ratio, 1) + "&times;") << "</td><td>"
-                   << val(de, 2) << "</td><td>" << pct(cp) << "</td><td>" << pct(cd) << "</td><td>" << val(mp, 1)
+                   << val(de, 2) << "</td><td>" << pct(cp) << " (" << val(op, 2) << ")</td><td>" << pct(cdp) << " ("
+                   << val(odp, 2) << ")</td><td>" << pct(cd) << " (" << val(od, 2) << ")</td><td>" << val(mp, 1)
                    << " / " << val(md, 1) << "</td></tr>\n";
         }
         versus << "</table>\n";
