@@ -75,6 +75,25 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
         std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
         for (std::size_t i = 0; i < kept.size(); ++i) order[std::size_t(fill[std::size_t(pvox[i])]++)] = std::int32_t(i);
     }
+    // The occupied voxels in a dense grid over their extent (one cell of margin), for the
+    // 26-neighbourhood: 27 array reads a voxel instead of 27 hash lookups.
+    Eigen::Array3i lo(0, 0, 0), hi(0, 0, 0);
+    if (!vox.empty()) lo = hi = vox[0];
+    for (const auto& v : vox) lo = lo.min(v), hi = hi.max(v);
+    lo -= 1, hi += 1;
+    const Eigen::Array<std::int64_t, 3, 1> dim = (hi - lo + 1).cast<std::int64_t>();
+    const bool dense = dim.prod() <= std::int64_t(1) << 24;  // 64 MB at most; else the hash
+    std::vector<std::int32_t> grid;
+    auto at = [&](const Eigen::Array3i& v) {
+        return (std::int64_t(v.z() - lo.z()) * dim.y() + (v.y() - lo.y())) * dim.x() + (v.x() - lo.x());
+    };
+    if (dense) {
+        grid.assign(std::size_t(dim.prod()), -1);
+        for (std::size_t k = 0; k < vox.size(); ++k) grid[std::size_t(at(vox[k]))] = std::int32_t(k);
+    }
+    auto occupied = [&](const Eigen::Array3i& v) {
+        return dense ? grid[std::size_t(at(v))] : vidx.find(packVoxel(v.x(), v.y(), v.z()));
+    };
     std::vector<int> label(vox.size(), -1);
     std::vector<Vehicle> out;
     std::vector<std::size_t> stack, members;
@@ -91,7 +110,7 @@ std::vector<Vehicle> detectVehicles(const PointCloud& scan, const TrafficConfig&
             for (int dx = -1; dx <= 1; ++dx)
                 for (int dy = -1; dy <= 1; ++dy)
                     for (int dz = -1; dz <= 1; ++dz) {
-                        const std::int32_t n = vidx.find(packVoxel(vox[k].x() + dx, vox[k].y() + dy, vox[k].z() + dz));
+                        const std::int32_t n = occupied(vox[k] + Eigen::Array3i(dx, dy, dz));
                         if (n >= 0 && label[std::size_t(n)] < 0) label[std::size_t(n)] = int(s), stack.push_back(std::size_t(n));
                     }
         }
