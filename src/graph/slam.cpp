@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "ndtslam/core/error.hpp"
@@ -34,25 +33,6 @@ std::string toString(EdgeModel m) {
     }
     return "?";
 }
-
-namespace {
-// The NDT Hessian is over the pose perturbation (t + dt, exp(w) R) in the target frame. For a
-// scan-to-scan match that is the edge's own frame; for scan-to-map it is the world frame, and
-// the edge residual of keyframe a -> b sees the perturbation rotated by R_a' (both blocks).
-Matrix6d hessianInformation(const Matrix6d& H, double scale, const Eigen::Matrix3d& R_target_edge) {
-    Matrix6d J = Matrix6d::Zero();
-    J.topLeftCorner<3, 3>() = R_target_edge.transpose();
-    J.bottomRightCorner<3, 3>() = R_target_edge.transpose();
-    Matrix6d info = scale * (J * H * J.transpose());
-    info = 0.5 * (info + info.transpose());
-    // Keep it positive definite where the match is degenerate (eigenvalue floor).
-    Eigen::SelfAdjointEigenSolver<Matrix6d> es(info);
-    Vector6d ev = es.eigenvalues();
-    const double floor = std::max(1e-9, 1e-6 * ev.maxCoeff());
-    for (int k = 0; k < 6; ++k) ev[k] = std::max(ev[k], floor);
-    return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
-}
-}  // namespace
 
 LoopCheck verifyLoop(const PointCloud& source, const PointCloud& target,
                      const Eigen::Isometry3d& guess, const LoopConfig& config,
@@ -111,10 +91,13 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
                 // the whole edge).
                 e.information = s.uncertainty.information;
             } else if (config_.edge_model == EdgeModel::Hessian) {
+                // The NDT Hessian is over the pose perturbation (t + dt, exp(w) R) in the target
+                // frame: scan-to-scan the edge's own frame; scan-to-map the world frame, which the
+                // edge residual of keyframe a -> b sees rotated by R_a' (both blocks).
                 const Eigen::Matrix3d R = config_.odometry.mode == odometry::Mode::Paper
                                               ? Eigen::Matrix3d(Eigen::Matrix3d::Identity())
                                               : Eigen::Matrix3d(prev.linear());
-                e.information = hessianInformation(s.registration.hessian, config_.hessian_scale, R);
+                e.information = uncertainty::hessianInformation(s.registration.hessian, config_.hessian_scale, R);
             } else if (config_.edge_model == EdgeModel::Geometry) {
                 // The plane Hessian is in the current scan's frame, the edge in the previous keyframe's.
                 e.information = uncertainty::geometryInformation(s.plane_hessian, s.uncertainty.U,

@@ -119,20 +119,24 @@ Matrix6d inflateDegenerate(const Matrix6d& info, const Matrix6d& H, const Eigen:
     return 0.5 * (out + out.transpose());
 }
 
+Matrix6d hessianInformation(const Matrix6d& H, double scale, const Eigen::Matrix3d& R_target_edge) {
+    Matrix6d J = Matrix6d::Zero();
+    J.topLeftCorner<3, 3>() = R_target_edge.transpose();
+    J.bottomRightCorner<3, 3>() = R_target_edge.transpose();
+    Matrix6d info = scale * (J * H * J.transpose());
+    info = 0.5 * (info + info.transpose());
+    // Keep it positive definite where the match is degenerate (eigenvalue floor).
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> es(info);
+    Vector6d ev = es.eigenvalues();
+    const double floor = std::max(1e-9, 1e-6 * ev.maxCoeff());
+    for (int k = 0; k < 6; ++k) ev[k] = std::max(ev[k], floor);
+    return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+}
+
 Matrix6d geometryInformation(const Matrix6d& H, double U, double C_p, const Eigen::Matrix3d& R_target_edge) {
     const double mean_t = H.topLeftCorner<3, 3>().trace() / 3.0;
     if (!H.allFinite() || !(mean_t > 0.0)) return Matrix6d::Zero();
-    Matrix6d J = Matrix6d::Zero();  // edge-frame perturbation -> the Hessian's frame
-    J.topLeftCorner<3, 3>() = R_target_edge;
-    J.bottomRightCorner<3, 3>() = R_target_edge;
-    Matrix6d info = (J.transpose() * H * J) / (C_p * C_p * std::max(U, 1e-9) * mean_t);
-    info = 0.5 * (info + info.transpose());
-    // Positive definite where the scan leaves a direction unconstrained (eigenvalue floor).
-    const Eigen::SelfAdjointEigenSolver<Matrix6d> es(info);
-    Vector6d ev = es.eigenvalues();
-    const double floor = std::max(1e-12, 1e-6 * ev.maxCoeff());
-    for (int k = 0; k < 6; ++k) ev[k] = std::max(ev[k], floor);
-    return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+    return hessianInformation(H, 1.0 / (C_p * C_p * std::max(U, 1e-9) * mean_t), R_target_edge);
 }
 
 }  // namespace ndtslam::uncertainty

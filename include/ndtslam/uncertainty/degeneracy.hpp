@@ -53,12 +53,18 @@ Matrix6d inflateDegenerate(const Matrix6d& information, const Matrix6d& hessian,
 Eigen::Isometry3d remapDegenerate(const Eigen::Isometry3d& matched, const Eigen::Isometry3d& predicted,
                                   const Matrix6d& hessian, const DegeneracyBounds& bounds);
 
+// An edge's information from a 6x6 Hessian H over the pose perturbation [t, rotvec] in H's
+// (target) frame: scale x H seen in the edge frame (R_target_edge rotates edge-frame vectors
+// into H's frame), symmetric, eigenvalues floored at max(1e-9, 1e-6 x the largest) so that it
+// stays positive definite along directions H leaves unconstrained.
+Matrix6d hessianInformation(const Matrix6d& H, double scale, const Eigen::Matrix3d& R_target_edge);
+
 // An edge's information at the paper's level in the shape of the scan's own planes
 // (graph edge_model "geometry"): the plane Hessian H (sensor frame) divided by its mean
 // translation eigenvalue, so that an isotropic scene gives eq 9's 1 / (C_p^2 U) in
 // translation, rotation gets the planes' lever arms, and a direction no plane constrains
-// gets (almost) no information (floor 1e-6 of the largest eigenvalue). R_target_edge rotates
-// edge-frame vectors into H's frame. Zero when H has no translation information.
+// gets (almost) no information (hessianInformation's floor). Zero when H has no translation
+// information.
 Matrix6d geometryInformation(const Matrix6d& H, double U, double C_p, const Eigen::Matrix3d& R_target_edge);
 
 }  // namespace ndtslam::uncertainty
