@@ -324,11 +324,13 @@ TEST(Cli, RunConfigRoundTripsAndRejectsUnknownKeys) {
 TEST(Cli, RunEdgeModelsGiveDifferentRadii) {
     // Same odometry, four edge models: the radius95 of the last scan differs (paper's eq 8-10
     // is the most pessimistic on KITTI; fixed and scaled Hessian measured 1.25 and 1.39 mm).
+    // (The graph's radius: default mode's drift model would not see the edges.)
     TempDir tmp;
+    writeFile(tmp.file("graph.yaml"), "radius95_per_m: 0\n");
     std::map<std::string, double> last;
     for (const std::string m : {"paper", "hessian", "fixed", "geometry"}) {
         const CommandResult r = runCommand("run " + dataPath("kitti00/seq") + " --count 12 --quiet --edge-model " + m +
-                                           " --out " + tmp.file(m));
+                                           " --config " + tmp.file("graph.yaml") + " --out " + tmp.file(m));
         ASSERT_EQ(r.exit_code, 0) << r.err;
         std::ifstream f(tmp.file(m + "/reliability.csv"));
         std::string line, prev;

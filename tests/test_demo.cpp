@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -214,7 +215,9 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     EXPECT_NE(yaml.find("radius95_floor_m: 0.05\n"), std::string::npos) << yaml;
     // Covered after the fit: errors <= 0.9405, i.e. 95 of 100 epochs, for all three models and
     // each run (held out = the same file twice, and pooled; and the two as GROUP g1).
-    EXPECT_EQ(count(r.out, "0.950 | 1.000 -> 0.950 | 0.950 |"), 5u) << r.out;
+    // (The run's own 2 m radius covers every epoch.)
+    EXPECT_EQ(count(r.out, "0.950 | 1.000 | 0.950 | 0.950 |"), 5u) << r.out;
+    EXPECT_NE(yaml.find("radius95_moving_gain: 0\n"), std::string::npos) << yaml;  // one run, no traffic
     EXPECT_NE(r.out.find("| all held-out runs | held out, pooled | 200 |"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("| group g1 | held out, pooled | 200 |"), std::string::npos) << r.out;
     const CommandResult four = runCommand("calibrate --pair " + pair + ",g,x --out " + d.file("m4.yaml"));
@@ -232,27 +235,68 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     // Without a model, default mode's radius carries the shipped calibration and paper mode's
     // is the graph's as it is, also when a YAML file switches the mode.
     const CommandResult def = runCommand("run x --print-config");
-    EXPECT_NE(def.out.find("radius95_scale: 0.00626\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_scale: 0.00675\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_per_m: 0.00148\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_floor_m: 0\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_moving_gain: 0.18\n"), std::string::npos) << def.out;
     writeFile(d.file("p.yaml"), "mode: paper\n");
     const CommandResult pap = runCommand("run x --config " + d.file("p.yaml") + " --print-config");
     EXPECT_NE(pap.out.find("radius95_scale: 1\n"), std::string::npos) << pap.out;
     const CommandResult pap2 = runCommand("run x --mode paper --print-config");
     EXPECT_NE(pap2.out.find("radius95_scale: 1\n"), std::string::npos) << pap2.out;
-    // A run that applied a scale already (run.json, as default mode's 0.00626): the written
+    EXPECT_NE(pap2.out.find("radius95_per_m: 0\n"), std::string::npos) << pap2.out;
+    // A run that applied a scale already (run.json, as default mode's 0.00675 with radius95_per_m 0): the written
     // scale is for the graph's own radius (2 m / 0.5 = 4 m), 0.47025 x 0.5, so that `run --config`
     // takes it as is.
     writeFile(d.file("run/run.json"), R"({"config": {"radius95_scale": 0.5, "radius95_per_m": 0}})");
     const CommandResult sc = runCommand("calibrate --pair " + pair + " --out " + d.file("s.yaml"));
     ASSERT_EQ(sc.exit_code, 0) << sc.err;
     EXPECT_NE(readFile(d.file("s.yaml")).find("radius95_scale: 0.235125\n"), std::string::npos) << readFile(d.file("s.yaml"));
-    EXPECT_NE(sc.out.find("1.000 -> 0.950 |"), std::string::npos) << sc.out;
-    // A run whose radius is the drift model's has no graph radius to scale.
+    EXPECT_NE(sc.out.find("1.000 -> 0.950 | 1.000 | 0.950 |"), std::string::npos) << sc.out;
+    // A run whose radius is the drift model's (default mode's) has no graph radius to scale:
+    // the drift model is still fitted, the scale is not, and --model graph is refused.
     writeFile(d.file("run/run.json"), R"({"config": {"radius95_scale": 1, "radius95_per_m": 0.01}})");
     const CommandResult dr = runCommand("calibrate --pair " + pair + " --out " + d.file("s2.yaml"));
-    EXPECT_EQ(dr.exit_code, 2);
-    EXPECT_NE(dr.err.find("drift model"), std::string::npos) << dr.err;
-    EXPECT_FALSE(std::filesystem::exists(d.file("s2.yaml")));
+    ASSERT_EQ(dr.exit_code, 0) << dr.err;
+    const std::string y2 = readFile(d.file("s2.yaml"));
+    EXPECT_NE(y2.find("# radius95_scale: not fitted"), std::string::npos) << y2;
+    EXPECT_NE(y2.find("radius95_per_m: 0.222625\n"), std::string::npos) << y2;
+    EXPECT_NE(dr.out.find("0.950 | 1.000 | - | 0.950 |"), std::string::npos) << dr.out;
+    const CommandResult dg = runCommand("calibrate --pair " + pair + " --model graph --out " + d.file("s3.yaml"));
+    EXPECT_EQ(dg.exit_code, 2);
+    EXPECT_NE(dg.err.find("drift model"), std::string::npos) << dg.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("s3.yaml")));
     std::filesystem::remove(d.file("run/run.json"));
+    // The traffic gain. A second drive in traffic (1.6 moving vehicles a scan on average)
+    // whose errors above the floor are exp(0.25 x 1.6) = e^0.4 times the first's: only gain
+    // 0.25 makes the two GROUPs need the same per-metre rate, 0.222625 again. Left to 0 (--gain
+    // 0) the rate is the pooled 95 % quantile, which the second drive's tail sets.
+    std::filesystem::create_directories(d.file("run2"));
+    std::filesystem::create_directories(d.file("eval2"));
+    std::ostringstream rel2, err2;
+    rel2 << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction,distance_m,"
+            "moving_objects,moving_mean\n";
+    err2 << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m\n";
+    for (int i = 0; i < 100; ++i) {
+        const double e = 0.01 * ((i * 37) % 100);
+        rel2 << 0.1 * i << ",0,0,0,1,1,2,1,1,0,1,4,2,1.6\n";
+        err2 << 0.1 * i << ",0,0,0,0," << std::setprecision(12) << (e > 0.05 ? 0.05 + (e - 0.05) * std::exp(0.4) : e) << "\n";
+    }
+    writeFile(d.file("run2/reliability.csv"), rel2.str());
+    writeFile(d.file("eval2/errors.csv"), err2.str());
+    const std::string pair2 = d.file("run2") + "," + d.file("eval2");
+    const CommandResult gt = runCommand("calibrate --pair " + pair + ",calm --pair " + pair2 + ",busy --out " + d.file("t.yaml"));
+    ASSERT_EQ(gt.exit_code, 0) << gt.err;
+    const std::string yt = readFile(d.file("t.yaml"));
+    EXPECT_NE(yt.find("radius95_moving_gain: 0.25\n"), std::string::npos) << yt;
+    EXPECT_NE(yt.find("radius95_per_m: 0.222625\n"), std::string::npos) << yt;
+    EXPECT_NE(gt.out.find("| group busy | fit, pooled | 100 |"), std::string::npos) << gt.out;
+    EXPECT_EQ(count(gt.out, "| 0.950 |\n"), 5u) << gt.out;  // drift coverage: each run and group
+    const CommandResult g0 = runCommand("calibrate --pair " + pair + ",calm --pair " + pair2 + ",busy --gain 0 --out " +
+                                        d.file("t0.yaml"));
+    ASSERT_EQ(g0.exit_code, 0) << g0.err;
+    EXPECT_NE(readFile(d.file("t0.yaml")).find("radius95_moving_gain: 0\n"), std::string::npos);
+    EXPECT_EQ(runCommand("calibrate --pair " + pair + " --gain much --out " + d.file("t1.yaml")).exit_code, 2);
     // A file without the needed column: exit 2 naming it.
     writeFile(d.file("eval/errors.csv"), "t,lateral_m\n0,1\n");
     const CommandResult bad = runCommand("calibrate --pair " + pair + " --out " + d.file("m2.yaml"));

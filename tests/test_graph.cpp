@@ -331,14 +331,29 @@ TEST(Degenerate, GeometryEdgeInformationByHand) {
     EXPECT_EQ(toString(EdgeModel::Geometry), "geometry");
 }
 
-// The drift model of the 95 % radius: floor + per metre along the optimised trajectory.
+// The drift model of the 95 % radius: floor + per metre along the optimised trajectory, times
+// exp(gain x the mean moving vehicles per matched scan so far). A stand-in object filter drops
+// nothing and reports k moving vehicles at scan k: the first scan is not matched, so the mean at
+// scan k >= 1 is (1 + ... + k) / k = (k + 1) / 2.
 TEST(Slam, DriftRadiusGrowsWithTheDistanceTravelled) {
     SlamConfig cfg;
     cfg.odometry = odometry::OdometryConfig::forMode(odometry::Mode::Default);
+    cfg.odometry.remove_moving = true;
     cfg.loop.enabled = false;
     cfg.radius95_per_m = 0.01;
     cfg.radius95_floor_m = 0.05;
+    cfg.radius95_moving_gain = 0.2;
     Slam slam(cfg);
+    auto calls = std::make_shared<int>(-1);
+    odometry::Odometry::PointFilter pf;
+    pf.detect = [](const PointCloud&) { return std::any(0); };
+    pf.apply = [calls](const PointCloud& scan, const std::any&, const Eigen::Isometry3d&, double, std::size_t& removed) {
+        ++*calls;
+        removed = 0;
+        return scan;
+    };
+    pf.moving = [calls] { return *calls; };
+    slam.setPointFilter(pf);
     std::mt19937 rng(4);
     // A box of walls 5 m / 40 m around and a floor: observable in every direction.
     const std::vector<Plane> room = {{Eigen::Vector3d::UnitY(), 5.0}, {Eigen::Vector3d::UnitY(), -5.0},
@@ -353,8 +368,11 @@ TEST(Slam, DriftRadiusGrowsWithTheDistanceTravelled) {
         if (k > 0) {
             EXPECT_GE(slam.distance()[k], slam.distance()[k - 1]);
         }
-        EXPECT_DOUBLE_EQ(slam.radius95()[k], 0.05 + 0.01 * slam.distance()[k]);
+        const double mean = k == 0 ? 0.0 : 0.5 * double(k + 1);
+        EXPECT_DOUBLE_EQ(slam.movingMean()[k], mean) << k;
+        EXPECT_NEAR(slam.radius95()[k], 0.05 + 0.01 * slam.distance()[k] * std::exp(0.2 * mean), 1e-12) << k;
     }
+    EXPECT_EQ(*calls, 11);
 }
 
 TEST(Degenerate, OpenFieldAndSparseScansAreFlaggedAndSurvived) {

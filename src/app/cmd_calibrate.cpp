@@ -21,18 +21,25 @@ namespace ndtslam::app {
 
 namespace {
 
-// Named columns of a CSV with a header line.
-std::map<std::string, std::vector<double>> readColumns(const std::string& path, const std::vector<std::string>& names) {
+// Named columns of a CSV with a header line; `optional` ones may be missing (left out).
+std::map<std::string, std::vector<double>> readColumns(const std::string& path, const std::vector<std::string>& names,
+                                                       const std::vector<std::string>& optional = {}) {
     std::ifstream f(path);
     if (!f) throw Error(path, "cannot open");
     std::string line;
     if (!std::getline(f, line)) throw Error(path, "is empty");
     const std::vector<std::string> header = splitFields(line);
     std::vector<int> idx;
+    std::vector<std::string> cols;
     for (const auto& n : names) {
         const auto it = std::find(header.begin(), header.end(), n);
         if (it == header.end()) throw Error(path, "has no column '" + n + "'");
         idx.push_back(int(it - header.begin()));
+        cols.push_back(n);
+    }
+    for (const auto& n : optional) {
+        const auto it = std::find(header.begin(), header.end(), n);
+        if (it != header.end()) idx.push_back(int(it - header.begin())), cols.push_back(n);
     }
     std::map<std::string, std::vector<double>> out;
     std::size_t row = 1;
@@ -40,27 +47,29 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
         ++row;
         if (line.empty()) continue;
         const std::vector<std::string> v = splitFields(line);
-        for (std::size_t k = 0; k < names.size(); ++k) {
+        for (std::size_t k = 0; k < cols.size(); ++k) {
             if (std::size_t(idx[k]) >= v.size()) throw Error(path, "line " + std::to_string(row) + " is short");
             char* end = nullptr;
             const double x = std::strtod(v[std::size_t(idx[k])].c_str(), &end);
             if (end == v[std::size_t(idx[k])].c_str()) throw Error(path, "line " + std::to_string(row) + ": not a number");
-            out[names[k]].push_back(x);
+            out[cols[k]].push_back(x);
         }
     }
     return out;
 }
 
-// One run joined with its evaluation at common epochs: error, sqrt(U), radius95.
+// One run joined with its evaluation at common epochs: error, sqrt(U), radius95, distance
+// travelled and mean moving vehicles per scan so far (0 for runs written before that column).
 struct Joined {
     std::string name, group;
-    std::vector<double> err, sqrt_u, r95, dist;
-    double run_scale = 1.0;  // the radius95_scale the run applied (run.json), 1 without one
+    std::vector<double> err, sqrt_u, r95, dist, moving;
+    // The radius95_scale the run applied (run.json), 1 without one; 0 when the run's radius95_m
+    // is the drift model's: it has no graph radius to scale.
+    double run_scale = 1.0;
 };
 
 // The run's own radius95_scale, so that the fitted scale is one `run --config` can take as it
-// is (the run's radius95_m is the graph's radius times it). A run whose radius95_m is the
-// drift model's has no graph radius to scale.
+// is (the run's radius95_m is the graph's radius times it); 0 for a drift-model radius.
 double runRadiusScale(const std::string& run) {
     const std::string path = run + "/run.json";
     std::ifstream f(path);
@@ -72,8 +81,7 @@ double runRadiusScale(const std::string& run) {
         throw Error(path, "is not valid JSON");
     }
     const nlohmann::json c = j.value("config", nlohmann::json::object());
-    if (c.value("radius95_per_m", 0.0) > 0.0)
-        throw Error(path, "the run's radius95_m is the drift model's (radius95_per_m > 0): rerun it with radius95_per_m 0");
+    if (c.value("radius95_per_m", 0.0) > 0.0) return 0.0;
     const double s = c.value("radius95_scale", 1.0);
     if (!(s > 0.0)) throw Error(path, "radius95_scale must be positive");
     return s;
@@ -84,7 +92,7 @@ Joined join(const std::string& pair) {
     if (f.size() < 2 || f.size() > 3 || f[0].empty() || f[1].empty())
         throw Error("--pair", "expected RUN_DIR,EVAL_DIR[,GROUP], got '" + pair + "'");
     const std::string run = f[0], ev = f[1];
-    auto rel = readColumns(run + "/reliability.csv", {"t", "U", "radius95_m", "distance_m"});
+    auto rel = readColumns(run + "/reliability.csv", {"t", "U", "radius95_m", "distance_m"}, {"moving_mean"});
     auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"});
     Joined j;
     j.name = run;
@@ -100,6 +108,7 @@ Joined join(const std::string& pair) {
         j.sqrt_u.push_back(std::sqrt(rel["U"][k]));
         j.r95.push_back(rel["radius95_m"][k]);
         j.dist.push_back(rel["distance_m"][k]);
+        j.moving.push_back(rel.count("moving_mean") ? rel["moving_mean"][k] : 0.0);
     }
     if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 and a radius (run and eval of the same drive?)");
     return j;
@@ -118,8 +127,51 @@ struct CalibrateOptions {
     double target = 0.95;
     double floor = 0.05;
     std::string model = "drift";
+    std::string gain = "fit";  // the drift model's radius95_moving_gain: fit, or a number
     std::string out;
 };
+
+// What an epoch of the drift model needs per metre for its radius to just cover its error,
+// with the traffic factor exp(gain x mean moving vehicles) divided out (an epoch within the
+// floor needs nothing); none at zero distance.
+void driftNeeds(const Joined& j, double floor, double gain, std::vector<double>& out) {
+    for (std::size_t i = 0; i < j.err.size(); ++i)
+        if (j.dist[i] > 0.0)
+            out.push_back(std::max(0.0, j.err[i] - floor) / (j.dist[i] * std::exp(gain * j.moving[i])));
+}
+
+// The traffic gain that makes the needed per-metre rate most alike across groups (scenarios;
+// each run its own group without GROUP): least variance of the log of each group's target
+// quantile, over gains in [-1, 1] in steps of 0.005. 0 with fewer than two groups or no
+// traffic in the runs.
+double fitGain(const std::vector<Joined>& runs, double floor, double target) {
+    std::vector<std::string> names;
+    for (const auto& j : runs) {
+        const std::string g = j.group.empty() ? j.name : j.group;
+        if (std::find(names.begin(), names.end(), g) == names.end()) names.push_back(g);
+    }
+    bool traffic = false;
+    for (const auto& j : runs) traffic = traffic || std::any_of(j.moving.begin(), j.moving.end(), [](double m) { return m > 0.0; });
+    if (names.size() < 2 || !traffic) return 0.0;
+    double best = 0.0, best_var = 1e300;
+    for (int step = -200; step <= 200; ++step) {
+        const double gain = 0.005 * step;
+        std::vector<double> logs;
+        for (const auto& g : names) {
+            std::vector<double> need;
+            for (const auto& j : runs)
+                if ((j.group.empty() ? j.name : j.group) == g) driftNeeds(j, floor, gain, need);
+            const double q = need.empty() ? 0.0 : quantile(need, target);
+            if (q > 0.0) logs.push_back(std::log(q));
+        }
+        if (logs.size() < 2) continue;
+        double mean = 0.0, var = 0.0;
+        for (double l : logs) mean += l / double(logs.size());
+        for (double l : logs) var += (l - mean) * (l - mean);
+        if (var < best_var - 1e-12) best_var = var, best = gain;
+    }
+    return best;
+}
 
 int runCalibrate(const CalibrateOptions& o) {
     if (o.pairs.empty()) throw Error("--pair", "at least one RUN_DIR,EVAL_DIR is required");
@@ -127,48 +179,65 @@ int runCalibrate(const CalibrateOptions& o) {
     if (!(o.target > 0.0 && o.target < 1.0)) throw Error("--target", "must be a share in (0, 1)");
     if (!(o.floor >= 0.0)) throw Error("--floor", "must be >= 0 metres");
     if (o.model != "drift" && o.model != "graph") throw Error("--model", "expected drift or graph, got '" + o.model + "'");
+    double fixed_gain = 0.0;
+    if (o.gain != "fit") {
+        char* end = nullptr;
+        fixed_gain = std::strtod(o.gain.c_str(), &end);
+        if (o.gain.empty() || *end != '\0' || !(std::abs(fixed_gain) <= 5.0))
+            throw Error("--gain", "expected fit or a number in [-5, 5], got '" + o.gain + "'");
+    }
     std::vector<Joined> train, test;
     for (const auto& p : o.pairs) train.push_back(join(p));
     for (const auto& p : o.holdout) test.push_back(join(p));
     // The coefficient each epoch would need for its radius to just cover its error; the
-    // target quantile of those over all training epochs is the fit.
+    // target quantile of those over all training epochs is the fit. The graph radius's scale
+    // only from runs that have one (not the drift model's).
     std::vector<double> need_cp, need_scale, need_per_m;
     for (const Joined& j : train)
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             need_cp.push_back(j.err[i] / j.sqrt_u[i]);
-            need_scale.push_back(j.err[i] / (j.r95[i] / j.run_scale));
-            // An epoch within the floor needs nothing per metre.
-            if (j.dist[i] > 0.0) need_per_m.push_back(std::max(0.0, j.err[i] - o.floor) / j.dist[i]);
+            if (j.run_scale > 0.0) need_scale.push_back(j.err[i] / (j.r95[i] / j.run_scale));
         }
-    const double cp = quantile(need_cp, o.target), scale = quantile(need_scale, o.target);
+    const double gain = o.gain == "fit" ? fitGain(train, o.floor, o.target) : fixed_gain;
+    for (const Joined& j : train) driftNeeds(j, o.floor, gain, need_per_m);
+    const bool has_scale = !need_scale.empty();
+    if (o.model == "graph" && !has_scale)
+        throw Error("--model", "graph needs runs with the graph's radius (radius95_per_m 0); these carry the drift model's");
+    const double cp = quantile(need_cp, o.target), scale = has_scale ? quantile(need_scale, o.target) : 1.0;
     const double per_m = need_per_m.empty() ? 0.0 : quantile(need_per_m, o.target);
     std::ostringstream yaml, table;
     table << std::fixed << std::setprecision(3);
-    table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | graph radius95 coverage: as is -> scaled "
-             "| drift radius coverage |\n|---|---|---:|---:|---:|---:|\n";
+    table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | run's radius95 coverage | scaled graph radius "
+             "coverage | drift radius coverage |\n|---|---|---:|---:|---:|---:|---:|\n";
     struct Count {
-        std::size_t n = 0, c1 = 0, c2 = 0, r1 = 0, r2 = 0, d = 0;
+        std::size_t n = 0, c1 = 0, c2 = 0, r1 = 0, r2 = 0, d = 0, graph = 0;
     };
     auto count = [&](const Joined& j) {
         Count c;
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             ++c.n;
             c.c1 += j.sqrt_u[i] >= j.err[i], c.c2 += cp * j.sqrt_u[i] >= j.err[i];
-            c.r1 += j.r95[i] >= j.err[i], c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
-            c.d += o.floor + per_m * j.dist[i] >= j.err[i];
+            c.r1 += j.r95[i] >= j.err[i];
+            if (j.run_scale > 0.0) ++c.graph, c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
+            c.d += o.floor + per_m * j.dist[i] * std::exp(gain * j.moving[i]) >= j.err[i];
         }
         return c;
     };
     auto row = [&](const std::string& name, const char* set, const Count& c) {
         const double n = double(c.n);
         table << "| " << name << " | " << set << " | " << c.n << " | " << c.c1 / n << " -> " << c.c2 / n << " | "
-              << c.r1 / n << " -> " << c.r2 / n << " | " << c.d / n << " |\n";
+              << c.r1 / n << " | ";
+        if (c.graph == c.n && has_scale)
+            table << c.r2 / n;
+        else
+            table << "-";
+        table << " | " << c.d / n << " |\n";
     };
     auto pooled = [&](const std::vector<Joined>& runs) {
         Count t;
         for (const auto& j : runs) {
             const Count c = count(j);
-            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.r1 += c.r1, t.r2 += c.r2, t.d += c.d;
+            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.r1 += c.r1, t.r2 += c.r2, t.d += c.d, t.graph += c.graph;
         }
         return t;
     };
@@ -193,10 +262,16 @@ int runCalibrate(const CalibrateOptions& o) {
     yaml << "# ndtslam calibrate: fitted so that the radius covers the 3D error in " << o.target * 100
          << " % of the training epochs\n# (" << need_cp.size() << " epochs from " << train.size()
          << " runs). Use with `ndtslam run --config`.\n"
-         << std::setprecision(6) << "C_p: " << cp << "\nradius95_scale: " << scale << "\n"
-         << "# The drift model (radius95_m = radius95_floor_m + radius95_per_m x distance travelled);\n"
-         << "# radius95_per_m 0 keeps the graph's scaled radius.\n"
-         << "radius95_per_m: " << (o.model == "drift" ? per_m : 0.0) << "\nradius95_floor_m: " << o.floor << "\n";
+         << std::setprecision(6) << "C_p: " << cp << "\n";
+    if (has_scale)
+        yaml << "radius95_scale: " << scale << "\n";
+    else
+        yaml << "# radius95_scale: not fitted (the runs carry the drift model's radius, not the graph's)\n";
+    yaml << "# The drift model (radius95_m = radius95_floor_m + radius95_per_m x distance travelled\n"
+         << "# x exp(radius95_moving_gain x mean moving vehicles per scan)); radius95_per_m 0 keeps the\n"
+         << "# graph's scaled radius.\n"
+         << "radius95_per_m: " << (o.model == "drift" ? per_m : 0.0) << "\nradius95_floor_m: " << o.floor << "\n"
+         << "radius95_moving_gain: " << (o.model == "drift" ? gain : 0.0) << "\n";
     const std::filesystem::path out(o.out);
     writeAll(out.has_parent_path() ? out.parent_path().string() : ".", {{out.filename().string(), yaml.str()}});
     std::cout << yaml.str() << "\n" << table.str();
@@ -216,7 +291,11 @@ Action addCalibrateCommand(CLI::App& app) {
     sub->add_option("--model", o->model,
                     "drift | graph: the 95 % radius the written model selects (default drift: "
                     "floor + per metre travelled; graph: the pose graph's, scaled)");
-    sub->add_option("--out", o->out, "model.yaml (C_p, radius95_scale, radius95_per_m, radius95_floor_m)");
+    sub->add_option("--gain", o->gain,
+                    "the drift model's traffic gain: fit (default: alike needs across GROUPs, or runs) or a "
+                    "number (0: distance only)");
+    sub->add_option("--out", o->out,
+                    "model.yaml (C_p, radius95_scale, radius95_per_m, radius95_floor_m, radius95_moving_gain)");
     return [o] { return runCalibrate(*o); };
 }
 

@@ -274,7 +274,7 @@ int runRun(const RunOptions& o) {
     }
     std::ostringstream tum, kitti, rel, loops;
     rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction,points,"
-           "degenerate,ratio_t,ratio_r,distance_m\n";
+           "degenerate,ratio_t,ratio_r,distance_m,moving_objects,moving_mean\n";
     rel << std::setprecision(9);
     for (std::size_t k = 0; k < steps.size(); ++k) {
         const odometry::OdometryStep& s = steps[k];
@@ -285,7 +285,8 @@ int runRun(const RunOptions& o) {
             << u.reliability_m << ',' << slam.radius95()[k] << ',' << s.registration.iterations << ','
             << (k == 0 || s.registration.converged ? 1 : 0) << ',' << s.registration.nvtl << ','
             << s.registration.matched_fraction << ',' << s.points << ',' << (s.skipped ? 2 : s.degenerate ? 1 : 0)
-            << ',' << s.ratio_t << ',' << s.ratio_r << ',' << slam.distance()[k] << '\n';
+            << ',' << s.ratio_t << ',' << s.ratio_r << ',' << slam.distance()[k] << ',' << s.moving_objects << ','
+            << slam.movingMean()[k] << '\n';
     }
     loops << "from_keyframe,to_keyframe,from_t,to_t,verified,accepted,residual_m,matched_fraction\n";
     std::size_t loops_accepted = 0;

@@ -118,7 +118,7 @@ const std::vector<Row>& tableRows() {
         {"3D gradient, paper (m/s)", "gradient_3d_m_per_s", "paper_gradient_3d", "", 3},
         {"3D Euclidean (m)", "", "error_3d", "mean", 2},
         {"Coverage of the 3D error by C<sub>p</sub>&radic;U", "", "coverage", "", 2},
-        {"Coverage by the graph's 95 % radius", "", "coverage_95", "", 2},
+        {"Coverage by the 95 % radius", "", "coverage_95", "", 2},
         {"ATE RMSE (m)", "", "ate_rmse_m", "", 2},
     };
     return rows;
@@ -212,7 +212,7 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
                  << "</div>\n";
             for (const auto& [mode, file, rel, col, relname] :
                  {std::tuple{"paper mode", P, RP, 6, "reliability C_p sqrt(U)"},
-                  std::tuple{"default mode", D, RD, 7, "95 % radius of the graph"}}) {
+                  std::tuple{"default mode", D, RD, 7, "95 % radius"}}) {
                 const std::string tag = id + (std::string(mode) == "paper mode" ? "-p" : "-d");
                 body << "<div class='fig'><p>Errors over time, " << mode << " (Figure 7)</p>"
                      << gnuplot(tmp, tag + "-err",

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -113,6 +114,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"radius95_scale", scalar(c.radius95_scale)});
     f.push_back({"radius95_per_m", scalar(c.radius95_per_m)});
     f.push_back({"radius95_floor_m", scalar(c.radius95_floor_m)});
+    f.push_back({"radius95_moving_gain", scalar(c.radius95_moving_gain)});
     f.push_back({"loops", scalar(c.loop.enabled)});
     f.push_back({"loop_min_travel", scalar(c.loop.min_travel)});
     f.push_back({"loop_max_distance", scalar(c.loop.max_distance)});
@@ -136,6 +138,9 @@ void switchMode(graph::SlamConfig& c, odometry::Mode m) {
     c.odometry = preset.odometry;
     c.odometry.ndt.num_threads = threads;
     c.radius95_scale = preset.radius95_scale;
+    c.radius95_per_m = preset.radius95_per_m;
+    c.radius95_floor_m = preset.radius95_floor_m;
+    c.radius95_moving_gain = preset.radius95_moving_gain;
 }
 
 std::string configToYaml(const graph::SlamConfig& config) {
@@ -249,6 +254,7 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
     need(o.ground.ndt_ground_band >= 0.0, "ndt_ground_band", "must be metres >= 0 (0 = the ground stays in NDT)");
     need(o.ground.ndt_ground_stride >= 1, "ndt_ground_stride", "must be at least 1 (1 = every ground point)");
     need(c.radius95_per_m >= 0.0 && c.radius95_floor_m >= 0.0, "radius95_per_m/radius95_floor_m", "must be >= 0");
+    need(std::abs(c.radius95_moving_gain) <= 5.0, "radius95_moving_gain", "must be within [-5, 5] (per moving vehicle)");
     need(o.degenerate.t >= 0.0 && o.degenerate.t < 1.0 && o.degenerate.r >= 0.0 && o.degenerate.r < 1.0,
          "degenerate_ratio_t/degenerate_ratio_r", "must be in [0, 1)");
     need(o.min_points >= 0, "min_points", "must be >= 0");

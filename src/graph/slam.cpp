@@ -57,14 +57,19 @@ LoopCheck verifyLoop(const PointCloud& source, const PointCloud& target,
 SlamConfig SlamConfig::forMode(odometry::Mode m) {
     SlamConfig c;
     c.odometry = odometry::OdometryConfig::forMode(m);
-    // The graph's marginal covariance with eq 8-10's edges is ~160x too wide for default
-    // mode's errors (a 395 s drive: 673 m mean radius for 0.8 m mean error). `calibrate` on 18
-    // simulated 60 s drives (fitted on the 9 in dense traffic) gave this scale; refitted on 36
-    // drives with the current odometry (2026-12-15: 6 scenarios x seeds 1-6, the moving-object
-    // filter with single faces and the ground split on; fitted on seeds 1-3) it is 0.00625,
-    // held out on seeds 4-6 92.9 % of the epochs pooled, 81-99 % per scenario (README,
-    // calibrate). Paper mode keeps the paper's model as it is.
-    if (m == odometry::Mode::Default) c.radius95_scale = 0.00626;
+    // Default mode's 95 % radius is the drift model with the traffic term, as `calibrate
+    // --floor 0` fitted it on 72 simulated 60 s drives (2026-12-15: 6 scenarios x seeds 1-12,
+    // the scenario as GROUP). Per scenario it is closer to 95 % than the graph's scaled radius:
+    // on 8 random halves (6 seeds fitted, 6 held out) 3.5 of 6 scenarios within 90-97 % against
+    // 1.6 (README, calibrate). The graph's marginal covariance with eq 8-10's edges is ~160x too
+    // wide for default mode's errors; its scale, refitted on the 72 drives, is for
+    // `radius95_per_m: 0`. Paper mode keeps the paper's model as it is.
+    if (m == odometry::Mode::Default) {
+        c.radius95_scale = 0.00675;
+        c.radius95_per_m = 0.00148;
+        c.radius95_floor_m = 0.0;
+        c.radius95_moving_gain = 0.18;
+    }
     return c;
 }
 
@@ -75,6 +80,7 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
     odometry::OdometryStep s = odo_.process(t, scan, prepared);
     odom_.push_back(s.T_world_sensor);
     scan_t_.push_back(t);
+    moving_.push_back(odom_.size() == 1 || s.skipped ? -1 : s.moving_objects);
     if (s.keyframe) {
         const auto t0 = std::chrono::steady_clock::now();
         const int k = graph_.addNode(t, s.T_world_sensor);
@@ -299,9 +305,17 @@ void Slam::finish() {
     distance_.assign(odom_.size(), 0.0);
     for (std::size_t i = 1; i < odom_.size(); ++i)
         distance_[i] = distance_[i - 1] + (optimized_[i].translation() - optimized_[i - 1].translation()).norm();
+    moving_mean_.assign(odom_.size(), 0.0);
+    double moving_sum = 0.0;
+    std::size_t matched = 0;
+    for (std::size_t i = 0; i < odom_.size(); ++i) {
+        if (moving_[i] >= 0) moving_sum += moving_[i], ++matched;
+        moving_mean_[i] = matched ? moving_sum / double(matched) : 0.0;
+    }
     if (drift)
         for (std::size_t i = 0; i < odom_.size(); ++i)
-            radius95_[i] = config_.radius95_floor_m + config_.radius95_per_m * distance_[i];
+            radius95_[i] = config_.radius95_floor_m + config_.radius95_per_m * distance_[i] *
+                                                          std::exp(config_.radius95_moving_gain * moving_mean_[i]);
     graph_ms += msSince(t0);
 }
 

@@ -226,6 +226,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
     if (config_.remove_moving && filter_.detect && filter_.apply) {
         const bool detected = !by_time && prepared->preprocessed && prepared->objects.has_value();
         pre = filter_.apply(pre, detected ? prepared->objects : filter_.detect(pre), velocity_, dt, s.moving_removed);
+        if (filter_.moving) s.moving_objects = filter_.moving();
     }
     last_t_ = t;
     auto cloud = std::make_shared<const PointCloud>(std::move(pre));

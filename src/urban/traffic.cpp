@@ -215,7 +215,11 @@ PointCloud MovingObjectFilter::apply(const PointCloud& scan, const Detection& d,
     const bool slow = all_when_slow_ && T_prev_curr.translation().norm() < config_.moving_speed * dt;
     std::vector<char> drop(v.size(), 0);
     bool any = false;
-    for (std::size_t k = 0; k < v.size(); ++k) any = (drop[k] = char(v[k].moving || slow)) || any;
+    last_moving_ = 0;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+        any = (drop[k] = char(v[k].moving || slow)) || any;
+        last_moving_ += v[k].moving ? 1 : 0;
+    }
     previous_ = std::move(v);
     has_previous_ = true;
     removed = 0;

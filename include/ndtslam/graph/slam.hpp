@@ -61,6 +61,10 @@ struct SlamConfig {
     // (a drift), not as the graph's random walk; fitted by `ndtslam calibrate`.
     double radius95_per_m = 0.0;
     double radius95_floor_m = 0.05;
+    // Traffic in the drift model: the per-metre rate times exp(gain x the mean number of
+    // vehicles the moving-object filter judged moving per scan so far). Moving vehicles hide
+    // and bias the scene, so drives in dense traffic drift faster (0: distance only).
+    double radius95_moving_gain = 0.0;
     GnssConfig gnss;
     // The preset of each mode: the odometry's (OdometryConfig::forMode), and in default mode
     // the 95 % radius scaled by what `calibrate` fitted on simulated drives (below).
@@ -106,6 +110,9 @@ public:
     const std::vector<double>& radius95() const { return radius95_; }
     // Path length (m) along the optimised trajectory up to each scan, after finish().
     const std::vector<double>& distance() const { return distance_; }
+    // Mean number of moving vehicles per matched scan up to each scan (the drift model's
+    // traffic term; 0 without the moving-object filter), after finish().
+    const std::vector<double>& movingMean() const { return moving_mean_; }
     const std::vector<LoopRecord>& loops() const { return loops_; }
     const PoseGraph& graph() const { return graph_; }
     const odometry::Odometry& odometry() const { return odo_; }
@@ -128,6 +135,8 @@ private:
     std::vector<Eigen::Isometry3d> optimized_;
     std::vector<double> radius95_;
     std::vector<double> distance_;
+    std::vector<int> moving_;  // per scan: moving vehicles (-1: not matched, the first or a skipped scan)
+    std::vector<double> moving_mean_;
     std::vector<LoopRecord> loops_;
     bool loops_pending_ = false;  // loop edges added since the last incremental optimisation
     int last_optimized_ = 0;      // keyframe of the last incremental optimisation

@@ -102,6 +102,7 @@ struct OdometryStep {
     Matrix6d plane_hessian = Matrix6d::Zero();  // uncertainty::planeHessian of the scan (sensor frame)
     std::size_t points = 0;  // after preprocessing
     std::size_t moving_removed = 0;  // points dropped by the moving-object filter
+    int moving_objects = 0;          // vehicles the filter judged moving (0 without a filter)
     int ground_matches = 0;          // scan points matched to the map's ground (0: not applied)
     double preprocess_ms = 0.0, register_ms = 0.0, map_ms = 0.0;
 };
@@ -160,6 +161,7 @@ public:
         std::function<PointCloud(const PointCloud& scan, const std::any& detection, const Eigen::Isometry3d& T_prev_curr,
                                  double dt, std::size_t& removed)>
             apply;
+        std::function<int()> moving;  // vehicles the last apply() judged moving (optional)
     };
     void setPointFilter(PointFilter filter) { filter_ = std::move(filter); }
 

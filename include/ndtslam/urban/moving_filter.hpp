@@ -17,6 +17,7 @@ inline odometry::Odometry::PointFilter odometryMovingFilter(double voxel) {
     pf.apply = [f](const PointCloud& scan, const std::any& d, const Eigen::Isometry3d& T, double dt, std::size_t& removed) {
         return f->apply(scan, std::any_cast<const MovingObjectFilter::Detection&>(d), T, dt, removed);
     };
+    pf.moving = [f] { return f->lastMoving(); };
     return pf;
 }
 

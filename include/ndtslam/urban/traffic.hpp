@@ -73,12 +73,16 @@ public:
                           std::size_t& removed) {
         return apply(scan, detect(scan), T_prev_curr, dt, removed);
     }
+    // Vehicles the last apply() judged moving (not counting the ones dropped because the ego
+    // barely moved): a measure of the traffic around the ego.
+    int lastMoving() const { return last_moving_; }
 private:
     TrafficConfig config_;
     double margin_;
     bool all_when_slow_;
     std::vector<Vehicle> previous_;
     bool has_previous_ = false;
+    int last_moving_ = 0;
 };
 
 // The filter's settings for odometry, which hands it scans downsampled at `voxel`: vehicles
