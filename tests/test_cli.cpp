@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -239,9 +240,28 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     std::string header, row;
     std::getline(rel, header);
     EXPECT_EQ(header.rfind("t,U_delta,U_t,U_N,U,reliability_m,radius95_m", 0), 0u) << header;
+    const std::vector<std::string> names = splitCsv(header);
+    ASSERT_EQ(names.size(), 18u) << header;
+    EXPECT_EQ(names[15], "distance_m");
+    EXPECT_EQ(names[16], "moving_objects");
+    EXPECT_EQ(names[17], "moving_mean");
+    // Default mode's radius: the drift model, 0.00148 m per metre x exp(0.18 x the mean of the
+    // moving counts of the matched scans (all but the first) so far).
     int rows = 0;
-    while (std::getline(rel, row)) ++rows;
+    double moving_sum = 0.0, distance = 0.0;
+    while (std::getline(rel, row)) {
+        const std::vector<std::string> c = splitCsv(row);
+        ASSERT_EQ(c.size(), 18u) << row;
+        if (rows > 0) moving_sum += std::stod(c[16]);
+        const double mean = rows > 0 ? moving_sum / rows : 0.0;
+        EXPECT_NEAR(std::stod(c[17]), mean, 1e-6) << row;
+        EXPECT_GE(std::stod(c[15]), distance) << row;
+        distance = std::stod(c[15]);
+        EXPECT_NEAR(std::stod(c[6]), 0.00148 * distance * std::exp(0.18 * mean), 1e-6) << row;
+        ++rows;
+    }
     EXPECT_EQ(rows, 8);
+    EXPECT_GT(distance, 4.0);
     // The evaluation of it against KITTI ground truth runs from the same folder.
     const std::string seq = dataPath("kitti00/seq");
     const CommandResult e = runCommand("eval --estimate " + out + "/trajectory.tum --gt " + seq +
