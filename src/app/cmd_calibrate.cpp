@@ -103,14 +103,16 @@ Joined join(const std::string& pair) {
     for (std::size_t i = 0; i < err["t"].size(); ++i) {
         const double t = err["t"][i];
         while (k + 1 < tr.size() && tr[k] < t - 1e-6) ++k;
-        if (std::abs(tr[k] - t) > 1e-6 || !(rel["U"][k] > 0.0) || !(rel["radius95_m"][k] > 0.0)) continue;
+        // Every matched epoch (U > 0); each model counts those where it gives a radius, as
+        // `eval` does: the graph's where radius95_m > 0, the drift model's where it is > 0.
+        if (std::abs(tr[k] - t) > 1e-6 || !(rel["U"][k] > 0.0)) continue;
         j.err.push_back(err["error_3d_m"][i]);
         j.sqrt_u.push_back(std::sqrt(rel["U"][k]));
         j.r95.push_back(rel["radius95_m"][k]);
         j.dist.push_back(rel["distance_m"][k]);
         j.moving.push_back(rel.count("moving_mean") ? rel["moving_mean"][k] : 0.0);
     }
-    if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 and a radius (run and eval of the same drive?)");
+    if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 (run and eval of the same drive?)");
     return j;
 }
 
@@ -196,7 +198,7 @@ int runCalibrate(const CalibrateOptions& o) {
     for (const Joined& j : train)
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             need_cp.push_back(j.err[i] / j.sqrt_u[i]);
-            if (j.run_scale > 0.0) need_scale.push_back(j.err[i] / (j.r95[i] / j.run_scale));
+            if (j.run_scale > 0.0 && j.r95[i] > 0.0) need_scale.push_back(j.err[i] / (j.r95[i] / j.run_scale));
         }
     const double gain = o.gain == "fit" ? fitGain(train, o.floor, o.target) : fixed_gain;
     for (const Joined& j : train) driftNeeds(j, o.floor, gain, need_per_m);
@@ -209,35 +211,47 @@ int runCalibrate(const CalibrateOptions& o) {
     table << std::fixed << std::setprecision(3);
     table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | run's radius95 coverage | scaled graph radius "
              "coverage | drift radius coverage |\n|---|---|---:|---:|---:|---:|---:|\n";
+    // Each coverage over the epochs where its radius is given (n_r: the run's radius > 0; n_g:
+    // the same in a run with the graph's radius; n_d: the drift radius > 0).
     struct Count {
-        std::size_t n = 0, c1 = 0, c2 = 0, r1 = 0, r2 = 0, d = 0, graph = 0;
+        std::size_t n = 0, c1 = 0, c2 = 0, n_r = 0, r1 = 0, n_g = 0, r2 = 0, n_d = 0, d = 0;
+        bool graph = true;
     };
     auto count = [&](const Joined& j) {
         Count c;
+        c.graph = j.run_scale > 0.0;
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             ++c.n;
             c.c1 += j.sqrt_u[i] >= j.err[i], c.c2 += cp * j.sqrt_u[i] >= j.err[i];
-            c.r1 += j.r95[i] >= j.err[i];
-            if (j.run_scale > 0.0) ++c.graph, c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
-            c.d += o.floor + per_m * j.dist[i] * std::exp(gain * j.moving[i]) >= j.err[i];
+            if (j.r95[i] > 0.0) {
+                ++c.n_r, c.r1 += j.r95[i] >= j.err[i];
+                if (c.graph) ++c.n_g, c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
+            }
+            const double drift = o.floor + per_m * j.dist[i] * std::exp(gain * j.moving[i]);
+            if (drift > 0.0) ++c.n_d, c.d += drift >= j.err[i];
         }
         return c;
     };
-    auto row = [&](const std::string& name, const char* set, const Count& c) {
-        const double n = double(c.n);
-        table << "| " << name << " | " << set << " | " << c.n << " | " << c.c1 / n << " -> " << c.c2 / n << " | "
-              << c.r1 / n << " | ";
-        if (c.graph == c.n && has_scale)
-            table << c.r2 / n;
+    auto share = [](std::size_t k, std::size_t n) {
+        std::ostringstream s;
+        s << std::fixed << std::setprecision(3);
+        if (n)
+            s << double(k) / double(n);
         else
-            table << "-";
-        table << " | " << c.d / n << " |\n";
+            s << "-";
+        return s.str();
+    };
+    auto row = [&](const std::string& name, const char* set, const Count& c) {
+        table << "| " << name << " | " << set << " | " << c.n << " | " << share(c.c1, c.n) << " -> " << share(c.c2, c.n)
+              << " | " << share(c.r1, c.n_r) << " | " << (c.graph && has_scale ? share(c.r2, c.n_g) : "-") << " | "
+              << share(c.d, c.n_d) << " |\n";
     };
     auto pooled = [&](const std::vector<Joined>& runs) {
         Count t;
         for (const auto& j : runs) {
             const Count c = count(j);
-            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.r1 += c.r1, t.r2 += c.r2, t.d += c.d, t.graph += c.graph;
+            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.n_r += c.n_r, t.r1 += c.r1, t.n_g += c.n_g, t.r2 += c.r2;
+            t.n_d += c.n_d, t.d += c.d, t.graph = t.graph && c.graph;
         }
         return t;
     };
