@@ -245,7 +245,7 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     EXPECT_EQ(names[15], "distance_m");
     EXPECT_EQ(names[16], "moving_objects");
     EXPECT_EQ(names[17], "moving_mean");
-    // Default mode's radius: the drift model, 0.00148 m per metre x exp(0.18 x the mean of the
+    // Default mode's radius: the drift model, 0.00333 m per metre x exp(0.05 x the mean of the
     // moving counts of the matched scans (all but the first) so far).
     int rows = 0;
     double moving_sum = 0.0, distance = 0.0;
@@ -257,7 +257,7 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
         EXPECT_NEAR(std::stod(c[17]), mean, 1e-6) << row;
         EXPECT_GE(std::stod(c[15]), distance) << row;
         distance = std::stod(c[15]);
-        EXPECT_NEAR(std::stod(c[6]), 0.00148 * distance * std::exp(0.18 * mean), 1e-6) << row;
+        EXPECT_NEAR(std::stod(c[6]), 0.00333 * distance * std::exp(0.05 * mean), 1e-6) << row;
         ++rows;
     }
     EXPECT_EQ(rows, 8);

@@ -236,9 +236,9 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     // is the graph's as it is, also when a YAML file switches the mode.
     const CommandResult def = runCommand("run x --print-config");
     EXPECT_NE(def.out.find("radius95_scale: 0.00675\n"), std::string::npos) << def.out;
-    EXPECT_NE(def.out.find("radius95_per_m: 0.00148\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_per_m: 0.00333\n"), std::string::npos) << def.out;
     EXPECT_NE(def.out.find("radius95_floor_m: 0\n"), std::string::npos) << def.out;
-    EXPECT_NE(def.out.find("radius95_moving_gain: 0.18\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_moving_gain: 0.05\n"), std::string::npos) << def.out;
     writeFile(d.file("p.yaml"), "mode: paper\n");
     const CommandResult pap = runCommand("run x --config " + d.file("p.yaml") + " --print-config");
     EXPECT_NE(pap.out.find("radius95_scale: 1\n"), std::string::npos) << pap.out;

@@ -59,16 +59,16 @@ SlamConfig SlamConfig::forMode(odometry::Mode m) {
     c.odometry = odometry::OdometryConfig::forMode(m);
     // Default mode's 95 % radius is the drift model with the traffic term, as `calibrate
     // --floor 0` fitted it on 72 simulated 60 s drives (2026-12-15: 6 scenarios x seeds 1-12,
-    // the scenario as GROUP). Per scenario it is closer to 95 % than the graph's scaled radius:
-    // on 8 random halves (6 seeds fitted, 6 held out) 3.5 of 6 scenarios within 90-97 % against
-    // 1.6 (README, calibrate). The graph's marginal covariance with eq 8-10's edges is ~160x too
-    // wide for default mode's errors; its scale, refitted on the 72 drives, is for
-    // `radius95_per_m: 0`. Paper mode keeps the paper's model as it is.
+    // the scenario as GROUP; every scenario within 92.5-96.8 % in sample). Per scenario it is
+    // closer to 95 % than the graph's scaled radius: on 8 random halves (6 seeds fitted, 6 held
+    // out) 5.25 of 6 scenarios within 90-97 % against 1.6 (README, calibrate). The graph's
+    // marginal covariance with eq 8-10's edges is ~160x too wide for default mode's errors; its
+    // scale, refitted on the 72 drives, is for `radius95_per_m: 0`. Paper mode keeps the paper's model as it is.
     if (m == odometry::Mode::Default) {
         c.radius95_scale = 0.00675;
-        c.radius95_per_m = 0.00148;
+        c.radius95_per_m = 0.00333;
         c.radius95_floor_m = 0.0;
-        c.radius95_moving_gain = 0.18;
+        c.radius95_moving_gain = 0.05;
     }
     return c;
 }
