@@ -63,7 +63,8 @@ SlamConfig SlamConfig::forMode(odometry::Mode m) {
     // closer to 95 % than the graph's scaled radius: on 8 random halves (6 seeds fitted, 6 held
     // out) 5.25 of 6 scenarios within 90-97 % against 1.6 (README, calibrate). The graph's
     // marginal covariance with eq 8-10's edges is ~160x too wide for default mode's errors; its
-    // scale, refitted on the 72 drives, is for `radius95_per_m: 0`. Paper mode keeps the paper's model as it is.
+    // scale, refitted on the 72 drives, is for `radius95_per_m: 0`. Paper mode keeps the
+    // paper's model as it is.
     if (m == odometry::Mode::Default) {
         c.radius95_scale = 0.00675;
         c.radius95_per_m = 0.00333;

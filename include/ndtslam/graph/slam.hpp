@@ -67,7 +67,7 @@ struct SlamConfig {
     double radius95_moving_gain = 0.0;
     GnssConfig gnss;
     // The preset of each mode: the odometry's (OdometryConfig::forMode), and in default mode
-    // the 95 % radius scaled by what `calibrate` fitted on simulated drives (below).
+    // the drift model of the 95 % radius as `calibrate` fitted it on simulated drives.
     static SlamConfig forMode(odometry::Mode m);
 };
 
