@@ -100,6 +100,7 @@ Joined join(const std::string& pair) {
     if (f.size() == 3) j.group = f[2];
     std::size_t k = 0;
     const auto& tr = rel["t"];
+    const bool has_moving = rel.count("moving_mean") > 0;
     for (std::size_t i = 0; i < err["t"].size(); ++i) {
         const double t = err["t"][i];
         while (k + 1 < tr.size() && tr[k] < t - 1e-6) ++k;
@@ -110,7 +111,7 @@ Joined join(const std::string& pair) {
         j.sqrt_u.push_back(std::sqrt(rel["U"][k]));
         j.r95.push_back(rel["radius95_m"][k]);
         j.dist.push_back(rel["distance_m"][k]);
-        j.moving.push_back(rel.count("moving_mean") ? rel["moving_mean"][k] : 0.0);
+        j.moving.push_back(has_moving ? rel["moving_mean"][k] : 0.0);
     }
     if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 (run and eval of the same drive?)");
     return j;
@@ -148,9 +149,12 @@ void driftNeeds(const Joined& j, double floor, double gain, std::vector<double>&
 // traffic in the runs.
 double fitGain(const std::vector<Joined>& runs, double floor, double target) {
     std::vector<std::string> names;
+    std::vector<std::size_t> group_of;  // per run: its index in names
     for (const auto& j : runs) {
-        const std::string g = j.group.empty() ? j.name : j.group;
-        if (std::find(names.begin(), names.end(), g) == names.end()) names.push_back(g);
+        const std::string& g = j.group.empty() ? j.name : j.group;
+        const auto it = std::find(names.begin(), names.end(), g);
+        group_of.push_back(std::size_t(it - names.begin()));
+        if (it == names.end()) names.push_back(g);
     }
     bool traffic = false;
     for (const auto& j : runs) traffic = traffic || std::any_of(j.moving.begin(), j.moving.end(), [](double m) { return m > 0.0; });
@@ -158,11 +162,10 @@ double fitGain(const std::vector<Joined>& runs, double floor, double target) {
     double best = 0.0, best_var = 1e300;
     for (int step = -200; step <= 200; ++step) {
         const double gain = 0.005 * step;
+        std::vector<std::vector<double>> needs(names.size());
+        for (std::size_t r = 0; r < runs.size(); ++r) driftNeeds(runs[r], floor, gain, needs[group_of[r]]);
         std::vector<double> logs;
-        for (const auto& g : names) {
-            std::vector<double> need;
-            for (const auto& j : runs)
-                if ((j.group.empty() ? j.name : j.group) == g) driftNeeds(j, floor, gain, need);
+        for (const auto& need : needs) {
             const double q = need.empty() ? 0.0 : quantile(need, target);
             if (q > 0.0) logs.push_back(std::log(q));
         }
@@ -211,11 +214,11 @@ int runCalibrate(const CalibrateOptions& o) {
     table << std::fixed << std::setprecision(3);
     table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | run's radius95 coverage | scaled graph radius "
              "coverage | drift radius coverage |\n|---|---|---:|---:|---:|---:|---:|\n";
-    // Each coverage over the epochs where its radius is given (n_r: the run's radius > 0; n_g:
-    // the same in a run with the graph's radius; n_d: the drift radius > 0).
+    // Each coverage over the epochs where its radius is given (n_r: the run's radius > 0, also
+    // the scaled graph radius's where the runs have the graph's; n_d: the drift radius > 0).
     struct Count {
-        std::size_t n = 0, c1 = 0, c2 = 0, n_r = 0, r1 = 0, n_g = 0, r2 = 0, n_d = 0, d = 0;
-        bool graph = true;
+        std::size_t n = 0, c1 = 0, c2 = 0, n_r = 0, r1 = 0, r2 = 0, n_d = 0, d = 0;
+        bool graph = true;  // every run has the graph's radius
     };
     auto count = [&](const Joined& j) {
         Count c;
@@ -225,7 +228,7 @@ int runCalibrate(const CalibrateOptions& o) {
             c.c1 += j.sqrt_u[i] >= j.err[i], c.c2 += cp * j.sqrt_u[i] >= j.err[i];
             if (j.r95[i] > 0.0) {
                 ++c.n_r, c.r1 += j.r95[i] >= j.err[i];
-                if (c.graph) ++c.n_g, c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
+                if (c.graph) c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
             }
             const double drift = o.floor + per_m * j.dist[i] * std::exp(gain * j.moving[i]);
             if (drift > 0.0) ++c.n_d, c.d += drift >= j.err[i];
@@ -243,14 +246,14 @@ int runCalibrate(const CalibrateOptions& o) {
     };
     auto row = [&](const std::string& name, const char* set, const Count& c) {
         table << "| " << name << " | " << set << " | " << c.n << " | " << share(c.c1, c.n) << " -> " << share(c.c2, c.n)
-              << " | " << share(c.r1, c.n_r) << " | " << (c.graph && has_scale ? share(c.r2, c.n_g) : "-") << " | "
+              << " | " << share(c.r1, c.n_r) << " | " << (c.graph && has_scale ? share(c.r2, c.n_r) : "-") << " | "
               << share(c.d, c.n_d) << " |\n";
     };
     auto pooled = [&](const std::vector<Joined>& runs) {
         Count t;
         for (const auto& j : runs) {
             const Count c = count(j);
-            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.n_r += c.n_r, t.r1 += c.r1, t.n_g += c.n_g, t.r2 += c.r2;
+            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.n_r += c.n_r, t.r1 += c.r1, t.r2 += c.r2;
             t.n_d += c.n_d, t.d += c.d, t.graph = t.graph && c.graph;
         }
         return t;

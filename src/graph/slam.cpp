@@ -81,7 +81,8 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
     odometry::OdometryStep s = odo_.process(t, scan, prepared);
     odom_.push_back(s.T_world_sensor);
     scan_t_.push_back(t);
-    moving_.push_back(odom_.size() == 1 || s.skipped ? -1 : s.moving_objects);
+    if (odom_.size() > 1 && !s.skipped) moving_sum_ += s.moving_objects, ++moving_matched_;
+    moving_mean_.push_back(moving_matched_ ? moving_sum_ / double(moving_matched_) : 0.0);
     if (s.keyframe) {
         const auto t0 = std::chrono::steady_clock::now();
         const int k = graph_.addNode(t, s.T_world_sensor);
@@ -306,13 +307,6 @@ void Slam::finish() {
     distance_.assign(odom_.size(), 0.0);
     for (std::size_t i = 1; i < odom_.size(); ++i)
         distance_[i] = distance_[i - 1] + (optimized_[i].translation() - optimized_[i - 1].translation()).norm();
-    moving_mean_.assign(odom_.size(), 0.0);
-    double moving_sum = 0.0;
-    std::size_t matched = 0;
-    for (std::size_t i = 0; i < odom_.size(); ++i) {
-        if (moving_[i] >= 0) moving_sum += moving_[i], ++matched;
-        moving_mean_[i] = matched ? moving_sum / double(matched) : 0.0;
-    }
     if (drift)
         for (std::size_t i = 0; i < odom_.size(); ++i)
             radius95_[i] = config_.radius95_floor_m + config_.radius95_per_m * distance_[i] *

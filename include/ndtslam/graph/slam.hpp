@@ -111,7 +111,7 @@ public:
     // Path length (m) along the optimised trajectory up to each scan, after finish().
     const std::vector<double>& distance() const { return distance_; }
     // Mean number of moving vehicles per matched scan up to each scan (the drift model's
-    // traffic term; 0 without the moving-object filter), after finish().
+    // traffic term; 0 without the moving-object filter).
     const std::vector<double>& movingMean() const { return moving_mean_; }
     const std::vector<LoopRecord>& loops() const { return loops_; }
     const PoseGraph& graph() const { return graph_; }
@@ -135,8 +135,9 @@ private:
     std::vector<Eigen::Isometry3d> optimized_;
     std::vector<double> radius95_;
     std::vector<double> distance_;
-    std::vector<int> moving_;  // per scan: moving vehicles (-1: not matched, the first or a skipped scan)
-    std::vector<double> moving_mean_;
+    std::vector<double> moving_mean_;  // per scan (the first and skipped scans are not matched)
+    double moving_sum_ = 0.0;
+    std::size_t moving_matched_ = 0;
     std::vector<LoopRecord> loops_;
     bool loops_pending_ = false;  // loop edges added since the last incremental optimisation
     int last_optimized_ = 0;      // keyframe of the last incremental optimisation
