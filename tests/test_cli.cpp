@@ -271,7 +271,7 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     ASSERT_EQ(e.exit_code, 0) << e.err;
     std::ifstream sj(tmp.file("eval/summary.json"));
     const nlohmann::json s = nlohmann::json::parse(sj);
-    EXPECT_EQ(s["reliability_epochs"].get<int>(), 8);
+    EXPECT_EQ(s["reliability_epochs"].get<int>(), 7);  // 8 scans; the first has no reliability (U = 0)
     EXPECT_TRUE(s["coverage"].is_number());
     EXPECT_TRUE(s["coverage_95"].is_number());  // keyframes after the first have a radius
     EXPECT_GT(s["radius95"]["mean"].get<double>(), 0.0);

@@ -160,11 +160,32 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
         EXPECT_GE(count(html, "<svg"), 6u * 6u + 5u + 2u);  // per scenario 6 plots, KITTI 5, Figures 14-15
     }
     EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // self-contained
+    // The calibration study: fitted on seed 2's drives, held out on seed 3's, and the other way
+    // round; per scenario the held-out coverage of the shipped radius is the drive's own `eval`
+    // coverage (one drive a scenario in a quick run).
+    ASSERT_TRUE(s["calibration"].is_object());
+    ASSERT_EQ(s["calibration"]["splits"].size(), 2u);
+    EXPECT_EQ(s["calibration"]["held_out_rows_in_band"]["of"], 12);
+    for (const auto& sp : s["calibration"]["splits"]) {
+        ASSERT_EQ(sp["held_out"].size(), 6u);
+        EXPECT_GT(sp["model"]["radius95_per_m"].get<double>(), 0.0);
+        for (const auto& g : sp["held_out"]) {
+            const std::string drive = d.file("demo/calibration/" + g["scenario"].get<std::string>() + "-s" +
+                                             sp["held_out_seeds"].get<std::string>());
+            const nlohmann::json ev = nlohmann::json::parse(readFile(drive + "/eval/summary.json"));
+            EXPECT_NEAR(g["coverage"]["run_radius95"].get<double>(), ev["coverage_95"].get<double>(), 1e-12) << drive;
+            EXPECT_NEAR(g["coverage"]["cp_sqrt_u_1"].get<double>(), ev["coverage"].get<double>(), 1e-12) << drive;
+            // eval's mean error also has the first epoch (error 0, no bound): within 1 %.
+            const double ratio = ev["radius95"]["mean"].get<double>() / ev["error_3d"]["mean"].get<double>();
+            EXPECT_NEAR(g["bound_over_error"]["run_radius95"].get<double>(), ratio, 0.01 * ratio) << drive;
+        }
+    }
+    EXPECT_NE(html.find("<h2 id='calibration'>"), std::string::npos);
 
     // A second run reuses every step (cached by command line) and gives the same summary.
     const CommandResult again = runCommand("demo --quick --out " + d.file("demo"));
     ASSERT_EQ(again.exit_code, 0) << again.err;
-    EXPECT_EQ(count(again.err, "(cached)"), 40u) << again.err;
+    EXPECT_EQ(count(again.err, "(cached)"), 78u) << again.err;  // 40 + 12 drives x 3 + 2 fits
     EXPECT_EQ(nlohmann::json::parse(readFile(d.file("demo/summary.json"))), s);
 
     // In headless Chromium, when it is installed: the page renders to a non-blank image.
@@ -205,7 +226,7 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     writeFile(d.file("run/reliability.csv"), rel.str());
     writeFile(d.file("eval/errors.csv"), err.str());
     const std::string pair = d.file("run") + "," + d.file("eval");
-    const CommandResult r = runCommand("calibrate --pair " + pair + " --holdout " + pair + ",g1 --holdout " + pair +
+    const CommandResult r = runCommand("calibrate --floor 0.05 --pair " + pair + " --holdout " + pair + ",g1 --holdout " + pair +
                                        ",g1 --out " + d.file("m.yaml"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string yaml = readFile(d.file("m.yaml"));
@@ -220,11 +241,39 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     EXPECT_NE(yaml.find("radius95_moving_gain: 0\n"), std::string::npos) << yaml;  // one run, no traffic
     EXPECT_NE(r.out.find("| all held-out runs | held out, pooled | 200 |"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("| group g1 | held out, pooled | 200 |"), std::string::npos) << r.out;
-    const CommandResult four = runCommand("calibrate --pair " + pair + ",g,x --out " + d.file("m4.yaml"));
+    // Without --floor the floor is default mode's, 0: per metre 0.9405 / 4. --json has the
+    // table's coverages and each bound's mean over the error's mean: sqrt(U) 1 over the mean
+    // error 0.495 m, the run's 2 m radius, C_p and the drift model 0.9405 / 0.495 (hand-derived).
+    const CommandResult z = runCommand("calibrate --pair " + pair + ",g1 --holdout " + pair + ",g1 --out " +
+                                       d.file("z.yaml") + " --json " + d.file("z.json"));
+    ASSERT_EQ(z.exit_code, 0) << z.err;
+    const std::string yz = readFile(d.file("z.yaml"));
+    EXPECT_NE(yz.find("radius95_floor_m: 0\n"), std::string::npos) << yz;
+    EXPECT_NE(yz.find("radius95_per_m: 0.235125\n"), std::string::npos) << yz;
+    const nlohmann::json jz = nlohmann::json::parse(readFile(d.file("z.json")));
+    EXPECT_DOUBLE_EQ(jz["model"]["radius95_per_m"].get<double>(), 0.235125);
+    EXPECT_DOUBLE_EQ(jz["model"]["radius95_floor_m"].get<double>(), 0.0);
+    ASSERT_EQ(jz["rows"].size(), 4u);  // the run fitted, held out, and group g1 fitted and held out
+    for (const auto& row : jz["rows"]) {
+        EXPECT_EQ(row["epochs"], 100);
+        EXPECT_DOUBLE_EQ(row["coverage"]["cp_sqrt_u_1"].get<double>(), 1.0);
+        EXPECT_DOUBLE_EQ(row["coverage"]["cp_sqrt_u_fitted"].get<double>(), 0.95);
+        EXPECT_DOUBLE_EQ(row["coverage"]["run_radius95"].get<double>(), 1.0);
+        EXPECT_DOUBLE_EQ(row["coverage"]["drift"].get<double>(), 0.95);
+        EXPECT_NEAR(row["bound_over_error"]["cp_sqrt_u_1"].get<double>(), 1.0 / 0.495, 1e-9);
+        EXPECT_NEAR(row["bound_over_error"]["cp_sqrt_u_fitted"].get<double>(), 0.9405 / 0.495, 1e-9);
+        EXPECT_NEAR(row["bound_over_error"]["run_radius95"].get<double>(), 2.0 / 0.495, 1e-9);
+        EXPECT_NEAR(row["bound_over_error"]["scaled_graph"].get<double>(), 0.9405 / 0.495, 1e-9);
+        EXPECT_NEAR(row["bound_over_error"]["drift"].get<double>(), 0.9405 / 0.495, 1e-9);
+    }
+    EXPECT_EQ(jz["rows"][3]["name"], "group g1");
+    EXPECT_EQ(jz["rows"][3]["set"], "held out, pooled");
+    EXPECT_EQ(runCommand("calibrate --pair " + pair + " --out " + d.file("z.yaml") + " --json " + d.file("z.yaml")).exit_code, 2);
+    const CommandResult four = runCommand("calibrate --floor 0.05 --pair " + pair + ",g,x --out " + d.file("m4.yaml"));
     EXPECT_EQ(four.exit_code, 2);
     EXPECT_NE(four.err.find("RUN_DIR,EVAL_DIR[,GROUP]"), std::string::npos) << four.err;
     // --model graph keeps the graph's radius in the written model.
-    const CommandResult g = runCommand("calibrate --pair " + pair + " --model graph --out " + d.file("g.yaml"));
+    const CommandResult g = runCommand("calibrate --floor 0.05 --pair " + pair + " --model graph --out " + d.file("g.yaml"));
     ASSERT_EQ(g.exit_code, 0) << g.err;
     EXPECT_NE(readFile(d.file("g.yaml")).find("radius95_per_m: 0\n"), std::string::npos);
     // The fitted model is a config `run` accepts.
@@ -249,20 +298,20 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     // scale is for the graph's own radius (2 m / 0.5 = 4 m), 0.47025 x 0.5, so that `run --config`
     // takes it as is.
     writeFile(d.file("run/run.json"), R"({"config": {"radius95_scale": 0.5, "radius95_per_m": 0}})");
-    const CommandResult sc = runCommand("calibrate --pair " + pair + " --out " + d.file("s.yaml"));
+    const CommandResult sc = runCommand("calibrate --floor 0.05 --pair " + pair + " --out " + d.file("s.yaml"));
     ASSERT_EQ(sc.exit_code, 0) << sc.err;
     EXPECT_NE(readFile(d.file("s.yaml")).find("radius95_scale: 0.235125\n"), std::string::npos) << readFile(d.file("s.yaml"));
     EXPECT_NE(sc.out.find("1.000 -> 0.950 | 1.000 | 0.950 |"), std::string::npos) << sc.out;
     // A run whose radius is the drift model's (default mode's) has no graph radius to scale:
     // the drift model is still fitted, the scale is not, and --model graph is refused.
     writeFile(d.file("run/run.json"), R"({"config": {"radius95_scale": 1, "radius95_per_m": 0.01}})");
-    const CommandResult dr = runCommand("calibrate --pair " + pair + " --out " + d.file("s2.yaml"));
+    const CommandResult dr = runCommand("calibrate --floor 0.05 --pair " + pair + " --out " + d.file("s2.yaml"));
     ASSERT_EQ(dr.exit_code, 0) << dr.err;
     const std::string y2 = readFile(d.file("s2.yaml"));
     EXPECT_NE(y2.find("# radius95_scale: not fitted"), std::string::npos) << y2;
     EXPECT_NE(y2.find("radius95_per_m: 0.222625\n"), std::string::npos) << y2;
     EXPECT_NE(dr.out.find("0.950 | 1.000 | - | 0.950 |"), std::string::npos) << dr.out;
-    const CommandResult dg = runCommand("calibrate --pair " + pair + " --model graph --out " + d.file("s3.yaml"));
+    const CommandResult dg = runCommand("calibrate --floor 0.05 --pair " + pair + " --model graph --out " + d.file("s3.yaml"));
     EXPECT_EQ(dg.exit_code, 2);
     EXPECT_NE(dg.err.find("drift model"), std::string::npos) << dg.err;
     EXPECT_FALSE(std::filesystem::exists(d.file("s3.yaml")));
@@ -285,21 +334,21 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     writeFile(d.file("run2/reliability.csv"), rel2.str());
     writeFile(d.file("eval2/errors.csv"), err2.str());
     const std::string pair2 = d.file("run2") + "," + d.file("eval2");
-    const CommandResult gt = runCommand("calibrate --pair " + pair + ",calm --pair " + pair2 + ",busy --out " + d.file("t.yaml"));
+    const CommandResult gt = runCommand("calibrate --floor 0.05 --pair " + pair + ",calm --pair " + pair2 + ",busy --out " + d.file("t.yaml"));
     ASSERT_EQ(gt.exit_code, 0) << gt.err;
     const std::string yt = readFile(d.file("t.yaml"));
     EXPECT_NE(yt.find("radius95_moving_gain: 0.25\n"), std::string::npos) << yt;
     EXPECT_NE(yt.find("radius95_per_m: 0.222625\n"), std::string::npos) << yt;
     EXPECT_NE(gt.out.find("| group busy | fit, pooled | 100 |"), std::string::npos) << gt.out;
     EXPECT_EQ(count(gt.out, "| 0.950 |\n"), 5u) << gt.out;  // drift coverage: each run and group
-    const CommandResult g0 = runCommand("calibrate --pair " + pair + ",calm --pair " + pair2 + ",busy --gain 0 --out " +
+    const CommandResult g0 = runCommand("calibrate --floor 0.05 --pair " + pair + ",calm --pair " + pair2 + ",busy --gain 0 --out " +
                                         d.file("t0.yaml"));
     ASSERT_EQ(g0.exit_code, 0) << g0.err;
     EXPECT_NE(readFile(d.file("t0.yaml")).find("radius95_moving_gain: 0\n"), std::string::npos);
-    EXPECT_EQ(runCommand("calibrate --pair " + pair + " --gain much --out " + d.file("t1.yaml")).exit_code, 2);
+    EXPECT_EQ(runCommand("calibrate --floor 0.05 --pair " + pair + " --gain much --out " + d.file("t1.yaml")).exit_code, 2);
     // A file without the needed column: exit 2 naming it.
     writeFile(d.file("eval/errors.csv"), "t,lateral_m\n0,1\n");
-    const CommandResult bad = runCommand("calibrate --pair " + pair + " --out " + d.file("m2.yaml"));
+    const CommandResult bad = runCommand("calibrate --floor 0.05 --pair " + pair + " --out " + d.file("m2.yaml"));
     EXPECT_EQ(bad.exit_code, 2);
     EXPECT_NE(bad.err.find("has no column 'error_3d_m'"), std::string::npos) << bad.err;
     EXPECT_FALSE(std::filesystem::exists(d.file("m2.yaml")));

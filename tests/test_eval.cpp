@@ -1,4 +1,5 @@
 // Error analysis against hand-derived values (paper section 4, KITTI devkit metric).
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -274,4 +275,10 @@ TEST(Eval, ReliabilityCoverageAndOverUnderEstimation) {
     EXPECT_DOUBLE_EQ(s.mean_over_m, 0.5);
     EXPECT_DOUBLE_EQ(s.mean_under_m, 1.0);
     EXPECT_DOUBLE_EQ(s.radius.mean, 2.25);
+    // An epoch whose sample has no bound (0 or NaN) is left out, not given its neighbour's.
+    const std::vector<double> r0 = {0.0, 2.5, NAN, 3.0};
+    const eval::ReliabilityStats z = eval::reliabilityStats(ep, t, r0, 1.5);
+    EXPECT_EQ(z.epochs, 2u);
+    EXPECT_DOUBLE_EQ(z.coverage, 0.5);
+    EXPECT_DOUBLE_EQ(z.radius.mean, 2.75);
 }

@@ -128,10 +128,10 @@ double quantile(std::vector<double> v, double q) {
 struct CalibrateOptions {
     std::vector<std::string> pairs, holdout;
     double target = 0.95;
-    double floor = 0.05;
+    double floor = 0.0;  // as default mode's shipped model
     std::string model = "drift";
     std::string gain = "fit";  // the drift model's radius95_moving_gain: fit, or a number
-    std::string out;
+    std::string out, json;
 };
 
 // What an epoch of the drift model needs per metre for its radius to just cover its error,
@@ -181,6 +181,7 @@ double fitGain(const std::vector<Joined>& runs, double floor, double target) {
 int runCalibrate(const CalibrateOptions& o) {
     if (o.pairs.empty()) throw Error("--pair", "at least one RUN_DIR,EVAL_DIR is required");
     if (o.out.empty()) throw Error("--out", "is required");
+    if (!o.json.empty() && o.json == o.out) throw Error("--json", "must differ from --out");
     if (!(o.target > 0.0 && o.target < 1.0)) throw Error("--target", "must be a share in (0, 1)");
     if (!(o.floor >= 0.0)) throw Error("--floor", "must be >= 0 metres");
     if (o.model != "drift" && o.model != "graph") throw Error("--model", "expected drift or graph, got '" + o.model + "'");
@@ -216,22 +217,35 @@ int runCalibrate(const CalibrateOptions& o) {
              "coverage | drift radius coverage |\n|---|---|---:|---:|---:|---:|---:|\n";
     // Each coverage over the epochs where its radius is given (n_r: the run's radius > 0, also
     // the scaled graph radius's where the runs have the graph's; n_d: the drift radius > 0).
+    // The sums give each bound's mean over the error's mean on the same epochs (above 1 it
+    // over-estimates): e over n, e_r over n_r, e_d over n_d.
     struct Count {
         std::size_t n = 0, c1 = 0, c2 = 0, n_r = 0, r1 = 0, r2 = 0, n_d = 0, d = 0;
+        double e = 0, u = 0, e_r = 0, r = 0, g = 0, e_d = 0, b_d = 0;
         bool graph = true;  // every run has the graph's radius
+        Count& operator+=(const Count& o) {
+            n += o.n, c1 += o.c1, c2 += o.c2, n_r += o.n_r, r1 += o.r1, r2 += o.r2, n_d += o.n_d, d += o.d;
+            e += o.e, u += o.u, e_r += o.e_r, r += o.r, g += o.g, e_d += o.e_d, b_d += o.b_d;
+            graph = graph && o.graph;
+            return *this;
+        }
     };
     auto count = [&](const Joined& j) {
         Count c;
         c.graph = j.run_scale > 0.0;
         for (std::size_t i = 0; i < j.err.size(); ++i) {
-            ++c.n;
-            c.c1 += j.sqrt_u[i] >= j.err[i], c.c2 += cp * j.sqrt_u[i] >= j.err[i];
+            const double e = j.err[i];
+            ++c.n, c.e += e, c.u += j.sqrt_u[i];
+            c.c1 += j.sqrt_u[i] >= e, c.c2 += cp * j.sqrt_u[i] >= e;
             if (j.r95[i] > 0.0) {
-                ++c.n_r, c.r1 += j.r95[i] >= j.err[i];
-                if (c.graph) c.r2 += scale * j.r95[i] / j.run_scale >= j.err[i];
+                ++c.n_r, c.r1 += j.r95[i] >= e, c.e_r += e, c.r += j.r95[i];
+                if (c.graph) {
+                    const double graph = scale * j.r95[i] / j.run_scale;
+                    c.r2 += graph >= e, c.g += graph;
+                }
             }
             const double drift = o.floor + per_m * j.dist[i] * std::exp(gain * j.moving[i]);
-            if (drift > 0.0) ++c.n_d, c.d += drift >= j.err[i];
+            if (drift > 0.0) ++c.n_d, c.d += drift >= e, c.e_d += e, c.b_d += drift;
         }
         return c;
     };
@@ -244,18 +258,33 @@ int runCalibrate(const CalibrateOptions& o) {
             s << "-";
         return s.str();
     };
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
     auto row = [&](const std::string& name, const char* set, const Count& c) {
+        auto frac = [](std::size_t k, std::size_t n) { return n ? nlohmann::ordered_json(double(k) / double(n)) : nullptr; };
+        auto ratio = [](double b, double e) { return e > 0.0 ? nlohmann::ordered_json(b / e) : nullptr; };
+        const bool graph = c.graph && has_scale;
+        rows.push_back({{"name", name},
+                        {"set", set},
+                        {"epochs", c.n},
+                        {"coverage",
+                         {{"cp_sqrt_u_1", frac(c.c1, c.n)},
+                          {"cp_sqrt_u_fitted", frac(c.c2, c.n)},
+                          {"run_radius95", frac(c.r1, c.n_r)},
+                          {"scaled_graph", graph ? frac(c.r2, c.n_r) : nullptr},
+                          {"drift", frac(c.d, c.n_d)}}},
+                        {"bound_over_error",
+                         {{"cp_sqrt_u_1", ratio(c.u, c.e)},
+                          {"cp_sqrt_u_fitted", ratio(cp * c.u, c.e)},
+                          {"run_radius95", ratio(c.r, c.e_r)},
+                          {"scaled_graph", graph ? ratio(c.g, c.e_r) : nullptr},
+                          {"drift", ratio(c.b_d, c.e_d)}}}});
         table << "| " << name << " | " << set << " | " << c.n << " | " << share(c.c1, c.n) << " -> " << share(c.c2, c.n)
               << " | " << share(c.r1, c.n_r) << " | " << (c.graph && has_scale ? share(c.r2, c.n_r) : "-") << " | "
               << share(c.d, c.n_d) << " |\n";
     };
     auto pooled = [&](const std::vector<Joined>& runs) {
         Count t;
-        for (const auto& j : runs) {
-            const Count c = count(j);
-            t.n += c.n, t.c1 += c.c1, t.c2 += c.c2, t.n_r += c.n_r, t.r1 += c.r1, t.r2 += c.r2;
-            t.n_d += c.n_d, t.d += c.d, t.graph = t.graph && c.graph;
-        }
+        for (const auto& j : runs) t += count(j);
         return t;
     };
     for (const auto& j : train) row(j.name, "fit", count(j));
@@ -289,8 +318,21 @@ int runCalibrate(const CalibrateOptions& o) {
          << "# graph's scaled radius.\n"
          << "radius95_per_m: " << (o.model == "drift" ? per_m : 0.0) << "\nradius95_floor_m: " << o.floor << "\n"
          << "radius95_moving_gain: " << (o.model == "drift" ? gain : 0.0) << "\n";
-    const std::filesystem::path out(o.out);
-    writeAll(out.has_parent_path() ? out.parent_path().string() : ".", {{out.filename().string(), yaml.str()}});
+    auto write = [](const std::string& file, const std::string& text) {
+        const std::filesystem::path p(file);
+        writeAll(p.has_parent_path() ? p.parent_path().string() : ".", {{p.filename().string(), text}});
+    };
+    if (!o.json.empty()) {
+        const nlohmann::ordered_json model = {{"C_p", cp},
+                                              {"radius95_scale", has_scale ? nlohmann::ordered_json(scale) : nullptr},
+                                              {"radius95_per_m", o.model == "drift" ? per_m : 0.0},
+                                              {"radius95_floor_m", o.floor},
+                                              {"radius95_moving_gain", o.model == "drift" ? gain : 0.0}};
+        const nlohmann::ordered_json j = {{"target", o.target}, {"fit_epochs", need_cp.size()}, {"fit_runs", train.size()},
+                                          {"held_out_runs", test.size()}, {"model", model}, {"rows", rows}};
+        write(o.json, j.dump(2) + "\n");
+    }
+    write(o.out, yaml.str());
     std::cout << yaml.str() << "\n" << table.str();
     return 0;
 }
@@ -304,7 +346,7 @@ Action addCalibrateCommand(CLI::App& app) {
                     "one GROUP (a scenario) also get a pooled row");
     sub->add_option("--holdout", o->holdout, "RUN_DIR,EVAL_DIR[,GROUP] (repeatable): only checked");
     sub->add_option("--target", o->target, "coverage to fit (default 0.95)");
-    sub->add_option("--floor", o->floor, "m: the drift model's radius at zero distance (default 0.05)");
+    sub->add_option("--floor", o->floor, "m: the drift model's radius at zero distance (default 0, as default mode's)");
     sub->add_option("--model", o->model,
                     "drift | graph: the 95 % radius the written model selects (default drift: "
                     "floor + per metre travelled; graph: the pose graph's, scaled)");
@@ -313,6 +355,9 @@ Action addCalibrateCommand(CLI::App& app) {
                     "number (0: distance only)");
     sub->add_option("--out", o->out,
                     "model.yaml (C_p, radius95_scale, radius95_per_m, radius95_floor_m, radius95_moving_gain)");
+    sub->add_option("--json", o->json,
+                    "also write the table as JSON: the model, and per run, pooled set and GROUP each bound's "
+                    "coverage and its mean over the error's mean");
     return [o] { return runCalibrate(*o); };
 }
 

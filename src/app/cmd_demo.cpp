@@ -102,7 +102,61 @@ int runDemo(const DemoOptions& o) {
         work.push_back(sequenceSteps("kitti00", dir, kitti, gt, " --vertical-correction 0.22", nullptr, nullptr));
         report.push_back({"kitti00", dir, false});
     }
-    std::size_t total = 0;
+    // The calibration study (issue 9): more drives of every scenario in default mode, other
+    // seeds, 60 s each; `calibrate` fits the bounds on half the seeds and checks them on the
+    // other half, then the other way round, so every drive is held out once.
+    const std::vector<int> seeds_a = o.quick ? std::vector<int>{2} : std::vector<int>{2, 3, 4};
+    const std::vector<int> seeds_b = o.quick ? std::vector<int>{3} : std::vector<int>{5, 6, 7};
+    const double cal_s = o.quick ? quick_s : 60.0;
+    auto calPairs = [&](const std::vector<int>& seeds, const std::string& flag) {  // --pair/--holdout R,E,G ...
+        std::string args;
+        for (int seed : seeds)
+            for (const std::string& name : sim::presetNames()) {
+                const std::string dir = out + "/calibration/" + name + "-s" + std::to_string(seed);
+                args += " " + flag + " " + quote(dir + "/run") + "," + quote(dir + "/eval") + "," + name.substr(0, name.find('-'));
+            }
+        return args;
+    };
+    for (const std::vector<int>* seeds : {&seeds_a, &seeds_b})
+        for (int seed : *seeds)
+            for (const std::string& name : sim::presetNames()) {
+                const std::string label = name + " seed " + std::to_string(seed);
+                const std::string dir = out + "/calibration/" + name + "-s" + std::to_string(seed);
+                fs::create_directories(dir, ec);
+                std::ostringstream d;
+                d << cal_s;
+                work.push_back({{label + ": simulate",
+                                 "simulate --scenario " + name + " --seed " + std::to_string(seed) + " --duration " +
+                                     d.str() + " --no-scans --quiet --out " + quote(dir + "/sim"),
+                                 dir + "/sim", "scenario.json"},
+                                {label + ": run --mode default",
+                                 "run " + quote(dir + "/sim") + " --mode default --deskew cw --threads 1 --quiet --out " +
+                                     quote(dir + "/run"),
+                                 dir + "/run", "run.json"},
+                                {label + ": eval",
+                                 "eval --estimate " + quote(dir + "/run/trajectory.tum") + " --gt " +
+                                     quote(dir + "/sim/gt.tum") + " --reliability " + quote(dir + "/run/reliability.csv") +
+                                     " --out " + quote(dir + "/eval") + " > /dev/null",
+                                 dir + "/eval", "summary.json"}});
+            }
+    std::vector<Step> fits;
+    std::vector<ReportCalibration> calibration;
+    auto seedList = [](const std::vector<int>& v) {
+        std::string t;
+        for (int x : v) t += (t.empty() ? "" : ",") + std::to_string(x);
+        return t;
+    };
+    for (int k = 0; k < 2; ++k) {
+        const std::vector<int>& fit = k == 0 ? seeds_a : seeds_b;
+        const std::vector<int>& held = k == 0 ? seeds_b : seeds_a;
+        const std::string dir = out + "/calibration/fit-seeds-" + seedList(fit);
+        fits.push_back({"calibrate on seeds " + seedList(fit),
+                        "calibrate" + calPairs(fit, "--pair") + calPairs(held, "--holdout") + " --out " +
+                            quote(dir + "/model.yaml") + " --json " + quote(dir + "/calibrate.json"),
+                        dir, "calibrate.json"});
+        calibration.push_back({seedList(fit), seedList(held), dir + "/calibrate.json", cal_s});
+    }
+    std::size_t total = fits.size();
     for (const auto& w : work) total += w.size();
     if (!o.quiet)
         std::cerr << "ndtslam demo: " << (o.quick ? "quick run (20 s a scenario)" : "full study (the paper's durations)")
@@ -126,9 +180,10 @@ int runDemo(const DemoOptions& o) {
     for (int j = 0; j < o.jobs; ++j) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
     if (!first_error.empty()) throw Error("ndtslam demo", first_error);
+    for (const Step& s : fits) runner.run(s);
 
     std::vector<std::string> warnings;
-    const auto summary = writeReport(out, report, published, o.quick, &warnings);
+    const auto summary = writeReport(out, report, calibration, published, o.quick, &warnings);
     for (const auto& w : warnings) std::cerr << "ndtslam demo: warning: " << w << "\n";
     if (!o.quiet) {
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,4 +1,5 @@
 // `ndtslam eval`: errors of an estimated trajectory against ground truth (paper section 4).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -196,12 +197,9 @@ int runEval(const EvalOptions& o) {
     std::optional<eval::ReliabilityStats> rel95;
     if (!rin.t.empty()) rel = eval::reliabilityStats(r.epochs, rin.t, rin.reliability, cfg.max_dt);
     if (!rin.radius95.empty()) {
-        // Epochs without a graph radius (e.g. the first, the gauge) are left out.
-        std::vector<double> t95, r95;
-        for (std::size_t k = 0; k < rin.t.size(); ++k)
-            if (std::isfinite(rin.radius95[k]) && rin.radius95[k] > 0.0)
-                t95.push_back(rin.t[k]), r95.push_back(rin.radius95[k]);
-        if (!t95.empty()) rel95 = eval::reliabilityStats(r.epochs, t95, r95, cfg.max_dt);
+        // Epochs without a radius (the first, the gauge) are left out in reliabilityStats.
+        if (std::any_of(rin.radius95.begin(), rin.radius95.end(), [](double x) { return x > 0.0; }))
+            rel95 = eval::reliabilityStats(r.epochs, rin.t, rin.radius95, cfg.max_dt);
     }
 
     std::ostringstream csv;

@@ -132,8 +132,85 @@ double jsonNumber(const json& j, const std::string& key, const std::string& sub)
     return v.is_number() ? v.get<double>() : NAN;
 }
 
+// The calibration study: each fit's held-out coverage per scenario, the paper's C_p sqrt(U)
+// beside default mode's 95 % radius (as shipped, and refitted on the fit seeds).
+static std::string calibrationSection(const std::vector<ReportCalibration>& fits, const std::vector<ReportScenario>& scenarios,
+                               json& summary) {
+    if (fits.empty()) return "";
+    static const char* const kModels[] = {"cp_sqrt_u_1", "cp_sqrt_u_fitted", "run_radius95", "drift"};
+    std::map<std::string, int> in_band;
+    int rows_n = 0;
+    json splits = json::array();
+    std::ostringstream h;
+    h << "<h2 id='calibration'>Calibrated uncertainty on held-out drives</h2>\n<p>More drives of each scenario in "
+         "default mode (other seeds than above, " << num(fits[0].drive_s, 0) << " s each). <code>ndtslam calibrate</code> fits "
+         "the bounds on the drives of some seeds and checks them on the others, then the other way round, so every "
+         "drive is held out once. Each cell: the share of held-out epochs whose Euclidean 3D error the bound covers "
+         "(the target is 90-97 %), and in brackets the bound's mean over the error's mean (above 1 it "
+         "over-estimates, below 1 it under-estimates). The bounds: the paper's reliability C<sub>p</sub>&radic;U "
+         "(eq 4-10) with the paper's C<sub>p</sub> = 1 and with C<sub>p</sub> fitted; default mode's 95 % radius as "
+         "shipped (0.00333 &times; distance &times; exp(0.05 &times; mean moving vehicles per scan), fitted on 72 other "
+         "drives); and the same drift model refitted on the fit seeds. A drive's error is a drift, so within one "
+         "drive the epochs are not independent: coverage means something over many drives, not on one long "
+         "drive (the table above).</p>\n<table><tr><th>scenario</th><th>fitted on seeds &rarr; held out</th>"
+         "<th>epochs</th><th>C<sub>p</sub>&radic;U, C<sub>p</sub> = 1 (paper)</th><th>C<sub>p</sub>&radic;U, "
+         "C<sub>p</sub> fitted</th><th>95 % radius, shipped</th><th>95 % radius, refitted</th></tr>\n";
+    auto cell = [](const json& row, const char* m) {
+        const json& c = row["coverage"][m];
+        const json& b = row["bound_over_error"][m];
+        return c.is_number() ? num(100.0 * c.get<double>(), 1) + " % (" + num(b, 2) + ")" : std::string("n/a");
+    };
+    for (const ReportCalibration& f : fits) {
+        const json j = readJson(f.json);
+        json groups = json::array(), pooled;
+        for (const json& row : j["rows"]) {
+            if (row["set"] != "held out, pooled") continue;
+            const std::string name = row["name"].get<std::string>();
+            if (name.rfind("group ", 0) != 0) {
+                pooled = row;
+                continue;
+            }
+            std::string label = name.substr(6);
+            for (const ReportScenario& sc : scenarios)
+                if (sc.name.rfind(label + "-", 0) == 0) label = sc.name;
+            h << "<tr><td>" << esc(label) << "</td><td>" << esc(f.fit_seeds) << " &rarr; " << esc(f.held_seeds)
+              << "</td><td>" << row["epochs"] << "</td>";
+            for (const char* m : kModels) {
+                h << "<td>" << cell(row, m) << "</td>";
+                const json& c = row["coverage"][m];
+                in_band[m] += c.is_number() && c.get<double>() >= 0.90 && c.get<double>() <= 0.97;
+            }
+            h << "</tr>\n";
+            ++rows_n;
+            groups.push_back({{"scenario", label}, {"epochs", row["epochs"]}, {"coverage", row["coverage"]},
+                              {"bound_over_error", row["bound_over_error"]}});
+        }
+        splits.push_back({{"fit_seeds", f.fit_seeds}, {"held_out_seeds", f.held_seeds}, {"model", j["model"]},
+                          {"held_out", groups}, {"held_out_pooled", pooled}});
+    }
+    h << "<tr><th colspan='3'>held-out scenario rows within 90-97 %</th>";
+    json band;
+    for (const char* m : kModels) {
+        h << "<th>" << in_band[m] << " of " << rows_n << "</th>";
+        band[m] = in_band[m];
+    }
+    band["of"] = rows_n;
+    h << "</tr>\n</table>\n<p>Fitted: ";
+    for (const json& sp : splits) {
+        const json& m = sp["model"];
+        h << "on seeds " << esc(sp["fit_seeds"].get<std::string>()) << ", C<sub>p</sub> " << num(m["C_p"], 3)
+          << ", radius per metre " << num(m["radius95_per_m"], 5) << ", traffic gain " << num(m["radius95_moving_gain"], 3)
+          << "; ";
+    }
+    h << "the models are in <code>calibration/fit-seeds-*/model.yaml</code> (<code>ndtslam run --config</code> "
+         "takes them).</p>\n";
+    summary["calibration"] = {{"drive_s", fits[0].drive_s}, {"splits", splits}, {"held_out_rows_in_band", band}};
+    return h.str();
+}
+
 json writeReport(const std::string& dir, const std::vector<ReportScenario>& scenarios,
-                 const std::string& published_csv, bool quick, std::vector<std::string>* warnings) {
+                 const std::vector<ReportCalibration>& calibration, const std::string& published_csv, bool quick,
+                 std::vector<std::string>* warnings) {
     const auto published = readPublished(published_csv);
     const bool plots = haveGnuplot();
     if (!plots && warnings) warnings->push_back("gnuplot not found: report.html has tables only (install gnuplot-nox)");
@@ -428,7 +505,8 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
         html << "<tr><td>" << esc(f["finding"].get<std::string>()) << "</td><td class='"
              << (r == "yes" ? "yes" : "no") << "'>" << r << "</td><td>" << esc(f["evidence"].get<std::string>()) << "</td></tr>\n";
     }
-    html << "</table>\n" << versus.str() << cross.str() << body.str();
+    const std::string cal = calibrationSection(calibration, scenarios, summary);
+    html << "</table>\n" << versus.str() << cal << cross.str() << body.str();
     if (warnings && !warnings->empty()) {
         html << "<h2>Warnings</h2><ul>";
         for (const auto& w : *warnings) html << "<li>" << esc(w) << "</li>";

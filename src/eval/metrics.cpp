@@ -220,6 +220,7 @@ ReliabilityStats reliabilityStats(const std::vector<EpochError>& epochs,
         }
         if (best == times.size()) continue;
         const double rad = radius[best];
+        if (!(rad > 0.0)) continue;  // no bound at this epoch (the first, the gauge): not borrowed from a neighbour
         used.push_back(rad);
         if (rad >= e.error_3d) over += rad - e.error_3d, ++n_over;
         else under += e.error_3d - rad, ++n_under;

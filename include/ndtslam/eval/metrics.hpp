@@ -69,6 +69,7 @@ struct ReliabilityStats {
     Stats radius;
 };
 // `radius` is sampled at `times` (sorted); each epoch takes the nearest sample within max_dt.
+// Epochs whose nearest sample is not > 0 (no bound there: the first scan's) are left out.
 ReliabilityStats reliabilityStats(const std::vector<EpochError>& epochs,
                                   const std::vector<double>& times,
                                   const std::vector<double>& radius, double max_dt);
