@@ -1,7 +1,8 @@
 // bench/pipeline SEQUENCE [GT_POSES CALIB]: the whole `ndtslam run` pipeline in both modes on one
 // sequence (KITTI layout, or a simulation folder from `ndtslam simulate`, whose gt.tum is used
 // and whose scans are deskewed as `run --deskew cw` does), timed by stage, with drift against
-// the ground truth when there is one.
+// the ground truth when there is one. Default mode runs twice, with the moving-object filter
+// (as shipped) and without it (`run --keep-moving`), and the filter's cost per scan is printed.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -40,10 +41,20 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < seq->size(); ++i) scans.push_back(seq->load(i));
         std::printf("%zu scans from %s%s, %d thread(s)\n", scans.size(), dir.c_str(),
                     kitti ? " (KITTI corrections)" : "", threads);
-        std::printf("%-8s %9s %9s %8s %9s %9s %8s %8s %9s %9s\n", "mode", "scans/s", "ms/scan",
+        std::printf("%-12s %9s %9s %8s %9s %9s %8s %8s %9s %9s\n", "mode", "scans/s", "ms/scan",
                     "x10Hz", "pre ms", "ndt ms", "map ms", "graph ms", "ATE m", "final %");
-        for (auto mode : {odometry::Mode::Paper, odometry::Mode::Default}) {
+        struct Variant {
+            odometry::Mode mode;
+            bool keep_moving;
+            const char* name;
+        };
+        double ms_keep = 0.0, ms_filter = 0.0;
+        for (const Variant& v : {Variant{odometry::Mode::Paper, false, "paper"},
+                                 Variant{odometry::Mode::Default, true, "default-keep"},
+                                 Variant{odometry::Mode::Default, false, "default"}}) {
+            const odometry::Mode mode = v.mode;
             graph::SlamConfig cfg = graph::SlamConfig::forMode(mode);
+            if (v.keep_moving) cfg.odometry.remove_moving = false;
             cfg.odometry.ndt.num_threads = threads;
             if (kitti) {
                 cfg.odometry.vertical_correction_deg = 0.22;
@@ -83,10 +94,12 @@ int main(int argc, char** argv) {
                 if (r.kitti_t_err_pct) std::printf("  KITTI metric: %.2f %% / %.3f deg/100m\n", *r.kitti_t_err_pct, *r.kitti_r_err_deg_per_100m);
             }
             const double n = double(scans.size());
-            std::printf("%-8s %9.1f %9.2f %8.1f %9.2f %9.2f %8.2f %8.2f %9.3f %9.2f\n",
-                        odometry::toString(mode).c_str(), 1000.0 / ms, ms, 100.0 / ms, pre / n, reg / n,
+            if (mode == odometry::Mode::Default) (v.keep_moving ? ms_keep : ms_filter) = ms;
+            std::printf("%-12s %9.1f %9.2f %8.1f %9.2f %9.2f %8.2f %8.2f %9.3f %9.2f\n", v.name, 1000.0 / ms, ms, 100.0 / ms, pre / n, reg / n,
                         map / n, (slam.graph_ms + slam.loop_ms) / n, ate, final_pct);
         }
+        std::printf("moving-object filter: %+.0f %% per scan (default %.2f ms against default-keep %.2f ms, this run)\n",
+                    100.0 * (ms_filter / ms_keep - 1.0), ms_filter, ms_keep);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "pipeline: %s\n", e.what());
         return 2;

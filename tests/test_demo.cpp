@@ -160,7 +160,7 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
         EXPECT_GE(count(html, "<svg"), 6u * 6u + 5u + 2u);  // per scenario 6 plots, KITTI 5, Figures 14-15
     }
     EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // self-contained
-    // The calibration study: fitted on seed 2's drives, held out on seed 3's, and the other way
+    // The calibration study: fitted on seed 13's drives, held out on seed 14's, and the other way
     // round; per scenario the held-out coverage of the shipped radius is the drive's own `eval`
     // coverage (one drive a scenario in a quick run).
     ASSERT_TRUE(s["calibration"].is_object());
@@ -169,6 +169,7 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     for (const auto& sp : s["calibration"]["splits"]) {
         ASSERT_EQ(sp["held_out"].size(), 6u);
         EXPECT_GT(sp["model"]["radius95_per_m"].get<double>(), 0.0);
+        EXPECT_GT(sp["paper_refit"]["C_r"].get<double>(), 0.0);  // eval's per-step rotation errors reach calibrate
         for (const auto& g : sp["held_out"]) {
             const std::string drive = d.file("demo/calibration/" + g["scenario"].get<std::string>() + "-s" +
                                              sp["held_out_seeds"].get<std::string>());
@@ -269,6 +270,40 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     EXPECT_EQ(jz["rows"][3]["name"], "group g1");
     EXPECT_EQ(jz["rows"][3]["set"], "held out, pooled");
     EXPECT_EQ(runCommand("calibrate --pair " + pair + " --out " + d.file("z.yaml") + " --json " + d.file("z.yaml")).exit_code, 2);
+    // The paper's model refitted whole: U = U_delta 1 + U_t (0 or 3, alternating), the error
+    // unrelated to U_t, so the sharpest C_p sqrt(U) drops U_t (C_t factor 0) and C_p is 0.9405
+    // again; C_N (U_N 0) stays the runs'. Each step turned 1 deg: C_r = (pi / 180) /
+    // sqrt(chi2_3(0.95) = 7.8147279) = 0.00624338 rad per sqrt(U).
+    {
+        std::filesystem::create_directories(d.file("run3"));
+        std::filesystem::create_directories(d.file("eval3"));
+        std::ostringstream rel3, err3;
+        rel3 << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction,distance_m\n";
+        err3 << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m,rpe_rot_deg\n";
+        for (int i = 0; i < 100; ++i) {
+            const int ut = i % 2 ? 3 : 0;
+            rel3 << 0.1 * i << ",1," << ut << ",0," << 1 + ut << ",1,2,1,1,0,1,4\n";
+            err3 << 0.1 * i << ",0,0,0,0," << 0.01 * ((i * 37) % 100) << ",1\n";
+        }
+        writeFile(d.file("run3/reliability.csv"), rel3.str());
+        writeFile(d.file("eval3/errors.csv"), err3.str());
+        const CommandResult p3 = runCommand("calibrate --pair " + d.file("run3") + "," + d.file("eval3") + " --out " +
+                                            d.file("p3.yaml") + " --json " + d.file("p3.json"));
+        ASSERT_EQ(p3.exit_code, 0) << p3.err;
+        const nlohmann::json jp = nlohmann::json::parse(readFile(d.file("p3.json")))["paper_refit"];
+        EXPECT_EQ(jp["C_t_factor"].get<double>(), 0.0) << jp;
+        EXPECT_EQ(jp["C_N_factor"].get<double>(), 1.0) << jp;
+        EXPECT_DOUBLE_EQ(jp["C_N"].get<double>(), 0.01);
+        EXPECT_DOUBLE_EQ(jp["C_p"].get<double>(), 0.9405);
+        EXPECT_NEAR(jp["C_r"].get<double>(), 0.00624338, 1e-8);
+        EXPECT_EQ(jp["rotation_epochs"], 100);
+        EXPECT_NE(readFile(d.file("p3.yaml")).find("# The paper's model refitted whole"), std::string::npos);
+        // As the runs wrote it (factors 1), C_p sqrt(U) covers 95 % with C_p fitted, wider.
+        const nlohmann::json row = nlohmann::json::parse(readFile(d.file("p3.json")))["rows"][0];
+        EXPECT_DOUBLE_EQ(row["coverage"]["cp_sqrt_u_refit"].get<double>(), 0.95);
+        EXPECT_LT(row["bound_over_error"]["cp_sqrt_u_refit"].get<double>(),
+                  row["bound_over_error"]["cp_sqrt_u_fitted"].get<double>());
+    }
     const CommandResult four = runCommand("calibrate --floor 0.05 --pair " + pair + ",g,x --out " + d.file("m4.yaml"));
     EXPECT_EQ(four.exit_code, 2);
     EXPECT_NE(four.err.find("RUN_DIR,EVAL_DIR[,GROUP]"), std::string::npos) << four.err;

@@ -66,6 +66,14 @@ TEST(Eval, RelativePoseErrorOfAStretchedTrack) {
     const eval::EvalResult r = eval::evaluate(est, gt, cfg);
     EXPECT_NEAR(r.rpe_trans_rmse_m, 0.01, 1e-9);
     EXPECT_NEAR(r.rpe_rot_rmse_deg, 0.0, 1e-9);
+    // Per epoch (errors.csv's rpe_trans_m, rpe_rot_deg): 0 at the first, 1 cm at each other.
+    EXPECT_EQ(r.epochs[0].rpe_trans, 0.0);
+    for (std::size_t i = 1; i < r.epochs.size(); ++i) EXPECT_NEAR(r.epochs[i].rpe_trans, 0.01, 1e-9) << i;
+    // Each step of the estimate also turned 0.5 deg about z more than the truth's.
+    for (std::size_t i = 0; i < est.size(); ++i)
+        est[i].T.linear() = Eigen::AngleAxisd(deg2rad(0.5 * double(i)), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const eval::EvalResult t = eval::evaluate(est, gt, cfg);
+    for (std::size_t i = 1; i < t.epochs.size(); ++i) EXPECT_NEAR(t.epochs[i].rpe_rot, deg2rad(0.5), 1e-9) << i;
 }
 
 TEST(Eval, InitialAlignmentRemovesStartPoseAndHeadingOnly) {

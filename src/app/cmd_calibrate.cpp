@@ -63,27 +63,35 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
 struct Joined {
     std::string name, group;
     std::vector<double> err, sqrt_u, r95, dist, moving;
+    // eq 4-6's terms of U as the run computed them, and the rotation error of the step from the
+    // previous epoch (rad; NaN for evaluations written before that column).
+    std::vector<double> u_delta, u_t, u_n, rot;
+    double run_ct = 1.0, run_cn = 0.01;  // the run's C_t and C_N (run.json), the paper's defaults
     // The radius95_scale the run applied (run.json), 1 without one; 0 when the run's radius95_m
     // is the drift model's: it has no graph radius to scale.
     double run_scale = 1.0;
 };
 
-// The run's own radius95_scale, so that the fitted scale is one `run --config` can take as it
-// is (the run's radius95_m is the graph's radius times it); 0 for a drift-model radius.
-double runRadiusScale(const std::string& run) {
+// The run's configuration from its run.json (an empty object without one).
+nlohmann::json runConfig(const std::string& run) {
     const std::string path = run + "/run.json";
     std::ifstream f(path);
-    if (!f) return 1.0;
+    if (!f) return nlohmann::json::object();
     nlohmann::json j;
     try {
         f >> j;
     } catch (const std::exception&) {
         throw Error(path, "is not valid JSON");
     }
-    const nlohmann::json c = j.value("config", nlohmann::json::object());
+    return j.value("config", nlohmann::json::object());
+}
+
+// The run's own radius95_scale, so that the fitted scale is one `run --config` can take as it
+// is (the run's radius95_m is the graph's radius times it); 0 for a drift-model radius.
+double runRadiusScale(const nlohmann::json& c, const std::string& run) {
     if (c.value("radius95_per_m", 0.0) > 0.0) return 0.0;
     const double s = c.value("radius95_scale", 1.0);
-    if (!(s > 0.0)) throw Error(path, "radius95_scale must be positive");
+    if (!(s > 0.0)) throw Error(run + "/run.json", "radius95_scale must be positive");
     return s;
 }
 
@@ -92,11 +100,16 @@ Joined join(const std::string& pair) {
     if (f.size() < 2 || f.size() > 3 || f[0].empty() || f[1].empty())
         throw Error("--pair", "expected RUN_DIR,EVAL_DIR[,GROUP], got '" + pair + "'");
     const std::string run = f[0], ev = f[1];
-    auto rel = readColumns(run + "/reliability.csv", {"t", "U", "radius95_m", "distance_m"}, {"moving_mean"});
-    auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"});
+    auto rel = readColumns(run + "/reliability.csv", {"t", "U_delta", "U_t", "U_N", "U", "radius95_m", "distance_m"},
+                           {"moving_mean"});
+    auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"}, {"rpe_rot_deg"});
     Joined j;
     j.name = run;
-    j.run_scale = runRadiusScale(run);
+    const nlohmann::json cfg = runConfig(run);
+    j.run_scale = runRadiusScale(cfg, run);
+    j.run_ct = cfg.value("C_t", 1.0);
+    j.run_cn = cfg.value("C_N", 0.01);
+    const bool has_rot = err.count("rpe_rot_deg") > 0;
     if (f.size() == 3) j.group = f[2];
     std::size_t k = 0;
     const auto& tr = rel["t"];
@@ -112,6 +125,10 @@ Joined join(const std::string& pair) {
         j.r95.push_back(rel["radius95_m"][k]);
         j.dist.push_back(rel["distance_m"][k]);
         j.moving.push_back(has_moving ? rel["moving_mean"][k] : 0.0);
+        j.u_delta.push_back(rel["U_delta"][k]);
+        j.u_t.push_back(rel["U_t"][k]);
+        j.u_n.push_back(rel["U_N"][k]);
+        j.rot.push_back(has_rot ? err["rpe_rot_deg"][i] * M_PI / 180.0 : NAN);
     }
     if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 (run and eval of the same drive?)");
     return j;
@@ -178,6 +195,64 @@ double fitGain(const std::vector<Joined>& runs, double floor, double target) {
     return best;
 }
 
+// eq 7's U with C_t and C_N times the run's by the factors f_t and f_n (U as the run wrote it
+// at 1 and 1).
+double paperU(const Joined& j, std::size_t i, double f_t, double f_n) {
+    return j.sqrt_u[i] * j.sqrt_u[i] + (f_t - 1.0) * j.u_t[i] + (f_n - 1.0) * j.u_n[i];
+}
+
+// The paper's other coefficients refitted, for comparison with the published model: C_t and
+// C_N (eq 5-6) as factors of each run's own, the pair (from 0, 1/8 .. 8 in factors of 2) whose
+// C_p sqrt(U), with C_p fitted at the target, has the least mean over the training epochs (the
+// sharpest bound at the same coverage); then C_p. C_r (eq 10, the rotation's standard
+// deviation per axis, C_r sqrt(U)): the target quantile of each step's rotation error over
+// sqrt(U), divided by the square root of the chi-square quantile with 3 degrees of freedom.
+struct PaperFit {
+    double f_t = 1.0, f_n = 1.0, cp = 0.0, c_r = NAN;
+    std::size_t rot_epochs = 0;
+};
+
+double chi2Quantile3(double p) {  // chi-square, 3 dof: F(x) = erf(sqrt(x/2)) - sqrt(2x/pi) e^(-x/2)
+    double lo = 0.0, hi = 100.0;
+    for (int it = 0; it < 100; ++it) {
+        const double x = 0.5 * (lo + hi);
+        const double F = std::erf(std::sqrt(x / 2.0)) - std::sqrt(2.0 * x / M_PI) * std::exp(-x / 2.0);
+        (F < p ? lo : hi) = x;
+    }
+    return 0.5 * (lo + hi);
+}
+
+PaperFit fitPaper(const std::vector<Joined>& runs, double target) {
+    PaperFit best;
+    double best_mean = 1e300;
+    std::vector<double> factors = {1.0, 0.0};  // the runs' own first: it stays on a tie
+    for (double f = 0.125; f <= 8.0 + 1e-9; f *= 2.0)
+        if (f != 1.0) factors.push_back(f);
+    for (double f_t : factors)
+        for (double f_n : factors) {
+            std::vector<double> need, root;
+            for (const Joined& j : runs)
+                for (std::size_t i = 0; i < j.err.size(); ++i) {
+                    const double r = std::sqrt(std::max(paperU(j, i, f_t, f_n), 1e-12));
+                    need.push_back(j.err[i] / r);
+                    root.push_back(r);
+                }
+            const double cp = quantile(need, target);
+            double mean = 0.0;
+            for (double r : root) mean += cp * r / double(root.size());
+            if (mean < best_mean * (1.0 - 1e-9)) best_mean = mean, best.f_t = f_t, best.f_n = f_n, best.cp = cp;
+        }
+    if (best_mean == 1e300) return best;  // no epochs
+    std::vector<double> need_r;
+    for (const Joined& j : runs)
+        for (std::size_t i = 0; i < j.err.size(); ++i)
+            if (std::isfinite(j.rot[i]))
+                need_r.push_back(j.rot[i] / std::sqrt(std::max(paperU(j, i, best.f_t, best.f_n), 1e-12)));
+    best.rot_epochs = need_r.size();
+    if (!need_r.empty()) best.c_r = quantile(need_r, target) / std::sqrt(chi2Quantile3(target));
+    return best;
+}
+
 int runCalibrate(const CalibrateOptions& o) {
     if (o.pairs.empty()) throw Error("--pair", "at least one RUN_DIR,EVAL_DIR is required");
     if (o.out.empty()) throw Error("--out", "is required");
@@ -211,6 +286,7 @@ int runCalibrate(const CalibrateOptions& o) {
         throw Error("--model", "graph needs runs with the graph's radius (radius95_per_m 0); these carry the drift model's");
     const double cp = quantile(need_cp, o.target), scale = has_scale ? quantile(need_scale, o.target) : 1.0;
     const double per_m = need_per_m.empty() ? 0.0 : quantile(need_per_m, o.target);
+    const PaperFit pf = fitPaper(train, o.target);
     std::ostringstream yaml, table;
     table << std::fixed << std::setprecision(3);
     table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | run's radius95 coverage | scaled graph radius "
@@ -221,11 +297,12 @@ int runCalibrate(const CalibrateOptions& o) {
     // over-estimates): e over n, e_r over n_r, e_d over n_d.
     struct Count {
         std::size_t n = 0, c1 = 0, c2 = 0, n_r = 0, r1 = 0, r2 = 0, n_d = 0, d = 0;
-        double e = 0, u = 0, e_r = 0, r = 0, g = 0, e_d = 0, b_d = 0;
+        std::size_t c3 = 0;  // C_p sqrt(U) with C_p, C_t and C_N refitted
+        double e = 0, u = 0, u3 = 0, e_r = 0, r = 0, g = 0, e_d = 0, b_d = 0;
         bool graph = true;  // every run has the graph's radius
         Count& operator+=(const Count& o) {
-            n += o.n, c1 += o.c1, c2 += o.c2, n_r += o.n_r, r1 += o.r1, r2 += o.r2, n_d += o.n_d, d += o.d;
-            e += o.e, u += o.u, e_r += o.e_r, r += o.r, g += o.g, e_d += o.e_d, b_d += o.b_d;
+            n += o.n, c1 += o.c1, c2 += o.c2, c3 += o.c3, n_r += o.n_r, r1 += o.r1, r2 += o.r2, n_d += o.n_d, d += o.d;
+            e += o.e, u += o.u, u3 += o.u3, e_r += o.e_r, r += o.r, g += o.g, e_d += o.e_d, b_d += o.b_d;
             graph = graph && o.graph;
             return *this;
         }
@@ -237,6 +314,8 @@ int runCalibrate(const CalibrateOptions& o) {
             const double e = j.err[i];
             ++c.n, c.e += e, c.u += j.sqrt_u[i];
             c.c1 += j.sqrt_u[i] >= e, c.c2 += cp * j.sqrt_u[i] >= e;
+            const double b3 = pf.cp * std::sqrt(std::max(paperU(j, i, pf.f_t, pf.f_n), 1e-12));
+            c.c3 += b3 >= e, c.u3 += b3;
             if (j.r95[i] > 0.0) {
                 ++c.n_r, c.r1 += j.r95[i] >= e, c.e_r += e, c.r += j.r95[i];
                 if (c.graph) {
@@ -269,12 +348,14 @@ int runCalibrate(const CalibrateOptions& o) {
                         {"coverage",
                          {{"cp_sqrt_u_1", frac(c.c1, c.n)},
                           {"cp_sqrt_u_fitted", frac(c.c2, c.n)},
+                          {"cp_sqrt_u_refit", frac(c.c3, c.n)},
                           {"run_radius95", frac(c.r1, c.n_r)},
                           {"scaled_graph", graph ? frac(c.r2, c.n_r) : nullptr},
                           {"drift", frac(c.d, c.n_d)}}},
                         {"bound_over_error",
                          {{"cp_sqrt_u_1", ratio(c.u, c.e)},
                           {"cp_sqrt_u_fitted", ratio(cp * c.u, c.e)},
+                          {"cp_sqrt_u_refit", ratio(c.u3, c.e)},
                           {"run_radius95", ratio(c.r, c.e_r)},
                           {"scaled_graph", graph ? ratio(c.g, c.e_r) : nullptr},
                           {"drift", ratio(c.b_d, c.e_d)}}}});
@@ -308,7 +389,12 @@ int runCalibrate(const CalibrateOptions& o) {
     yaml << "# ndtslam calibrate: fitted so that the radius covers the 3D error in " << o.target * 100
          << " % of the training epochs\n# (" << need_cp.size() << " epochs from " << train.size()
          << " runs). Use with `ndtslam run --config`.\n"
-         << std::setprecision(6) << "C_p: " << cp << "\n";
+         << std::setprecision(6) << "C_p: " << cp << "\n"
+         << "# The paper's model refitted whole, for comparison (not applied: C_t and C_N change U, and\n"
+         << "# C_r, like C_p, weighs the graph's edges): C_t " << pf.f_t * train[0].run_ct << " and C_N "
+         << pf.f_n * train[0].run_cn << " (" << pf.f_t << " and " << pf.f_n << " x the runs'; the sharpest C_p sqrt(U)\n"
+         << "# at the target), then C_p " << pf.cp << "; C_r " << pf.c_r << " (rad per sqrt(U) and axis, from "
+         << pf.rot_epochs << " steps' rotation errors).\n";
     if (has_scale)
         yaml << "radius95_scale: " << scale << "\n";
     else
@@ -323,13 +409,21 @@ int runCalibrate(const CalibrateOptions& o) {
         writeAll(p.has_parent_path() ? p.parent_path().string() : ".", {{p.filename().string(), text}});
     };
     if (!o.json.empty()) {
+        auto finite = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
+        const nlohmann::ordered_json paper = {{"C_p", pf.cp},
+                                              {"C_t", pf.f_t * train[0].run_ct},
+                                              {"C_N", pf.f_n * train[0].run_cn},
+                                              {"C_t_factor", pf.f_t},
+                                              {"C_N_factor", pf.f_n},
+                                              {"C_r", finite(pf.c_r)},
+                                              {"rotation_epochs", pf.rot_epochs}};
         const nlohmann::ordered_json model = {{"C_p", cp},
                                               {"radius95_scale", has_scale ? nlohmann::ordered_json(scale) : nullptr},
                                               {"radius95_per_m", o.model == "drift" ? per_m : 0.0},
                                               {"radius95_floor_m", o.floor},
                                               {"radius95_moving_gain", o.model == "drift" ? gain : 0.0}};
         const nlohmann::ordered_json j = {{"target", o.target}, {"fit_epochs", need_cp.size()}, {"fit_runs", train.size()},
-                                          {"held_out_runs", test.size()}, {"model", model}, {"rows", rows}};
+                                          {"held_out_runs", test.size()}, {"model", model}, {"paper_refit", paper}, {"rows", rows}};
         write(o.json, j.dump(2) + "\n");
     }
     write(o.out, yaml.str());

@@ -105,8 +105,9 @@ int runDemo(const DemoOptions& o) {
     // The calibration study (issue 9): more drives of every scenario in default mode, other
     // seeds, 60 s each; `calibrate` fits the bounds on half the seeds and checks them on the
     // other half, then the other way round, so every drive is held out once.
-    const std::vector<int> seeds_a = o.quick ? std::vector<int>{2} : std::vector<int>{2, 3, 4};
-    const std::vector<int> seeds_b = o.quick ? std::vector<int>{3} : std::vector<int>{5, 6, 7};
+    // Seeds 13-18: default mode's shipped radius was fitted on seeds 1-12, so it is held out too.
+    const std::vector<int> seeds_a = o.quick ? std::vector<int>{13} : std::vector<int>{13, 14, 15};
+    const std::vector<int> seeds_b = o.quick ? std::vector<int>{14} : std::vector<int>{16, 17, 18};
     const double cal_s = o.quick ? quick_s : 60.0;
     auto calPairs = [&](const std::vector<int>& seeds, const std::string& flag) {  // --pair/--holdout R,E,G ...
         std::string args;

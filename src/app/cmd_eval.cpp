@@ -204,13 +204,13 @@ int runEval(const EvalOptions& o) {
 
     std::ostringstream csv;
     csv << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m,heading_deg,"
-           "est_e,est_n,est_u,gt_e,gt_n,gt_u\n"
+           "est_e,est_n,est_u,gt_e,gt_n,gt_u,rpe_trans_m,rpe_rot_deg\n"
         << std::setprecision(15);
     for (const eval::EpochError& e : r.epochs)
         csv << e.t << ',' << e.lateral << ',' << e.longitudinal << ',' << e.altitude << ','
             << e.horizontal << ',' << e.error_3d << ',' << e.heading * 180.0 / M_PI << ','
             << e.p_est.x() << ',' << e.p_est.y() << ',' << e.p_est.z() << ',' << e.p_gt.x() << ','
-            << e.p_gt.y() << ',' << e.p_gt.z() << '\n';
+            << e.p_gt.y() << ',' << e.p_gt.z() << ',' << e.rpe_trans << ',' << e.rpe_rot * 180.0 / M_PI << '\n';
 
     // The paper's Tables 2-7 layout; its "2D" is lateral + longitudinal, printed beside the
     // Euclidean horizontal error, never mixed.

@@ -137,7 +137,7 @@ double jsonNumber(const json& j, const std::string& key, const std::string& sub)
 static std::string calibrationSection(const std::vector<ReportCalibration>& fits, const std::vector<ReportScenario>& scenarios,
                                json& summary) {
     if (fits.empty()) return "";
-    static const char* const kModels[] = {"cp_sqrt_u_1", "cp_sqrt_u_fitted", "run_radius95", "drift"};
+    static const char* const kModels[] = {"cp_sqrt_u_1", "cp_sqrt_u_fitted", "cp_sqrt_u_refit", "run_radius95", "drift"};
     std::map<std::string, int> in_band;
     int rows_n = 0;
     json splits = json::array();
@@ -148,13 +148,16 @@ static std::string calibrationSection(const std::vector<ReportCalibration>& fits
          "drive is held out once. Each cell: the share of held-out epochs whose Euclidean 3D error the bound covers "
          "(the target is 90-97 %), and in brackets the bound's mean over the error's mean (above 1 it "
          "over-estimates, below 1 it under-estimates). The bounds: the paper's reliability C<sub>p</sub>&radic;U "
-         "(eq 4-10) with the paper's C<sub>p</sub> = 1 and with C<sub>p</sub> fitted; default mode's 95 % radius as "
-         "shipped (0.00333 &times; distance &times; exp(0.05 &times; mean moving vehicles per scan), fitted on 72 other "
-         "drives); and the same drift model refitted on the fit seeds. A drive's error is a drift, so within one "
+         "(eq 4-10) with the paper's C<sub>p</sub> = 1, with C<sub>p</sub> fitted, and with C<sub>t</sub>, "
+         "C<sub>N</sub> (eq 5-6: the pair that gives the sharpest bound at 95 % on the fit seeds) and then "
+         "C<sub>p</sub> fitted; default mode's 95 % radius as "
+         "shipped (0.00333 &times; distance &times; exp(0.05 &times; mean moving vehicles per scan), fitted on 72 "
+         "drives of seeds 1-12, so held out here as well); and the same drift model refitted on the fit seeds. A drive's error is a drift, so within one "
          "drive the epochs are not independent: coverage means something over many drives, not on one long "
          "drive (the table above).</p>\n<table><tr><th>scenario</th><th>fitted on seeds &rarr; held out</th>"
          "<th>epochs</th><th>C<sub>p</sub>&radic;U, C<sub>p</sub> = 1 (paper)</th><th>C<sub>p</sub>&radic;U, "
-         "C<sub>p</sub> fitted</th><th>95 % radius, shipped</th><th>95 % radius, refitted</th></tr>\n";
+         "C<sub>p</sub> fitted</th><th>C<sub>p</sub>&radic;U, C<sub>t</sub> C<sub>N</sub> C<sub>p</sub> fitted</th>"
+         "<th>95 % radius, shipped</th><th>95 % radius, refitted</th></tr>\n";
     auto cell = [](const json& row, const char* m) {
         const json& c = row["coverage"][m];
         const json& b = row["bound_over_error"][m];
@@ -186,6 +189,7 @@ static std::string calibrationSection(const std::vector<ReportCalibration>& fits
                               {"bound_over_error", row["bound_over_error"]}});
         }
         splits.push_back({{"fit_seeds", f.fit_seeds}, {"held_out_seeds", f.held_seeds}, {"model", j["model"]},
+                          {"paper_refit", j["paper_refit"]},
                           {"held_out", groups}, {"held_out_pooled", pooled}});
     }
     h << "<tr><th colspan='3'>held-out scenario rows within 90-97 %</th>";
@@ -198,7 +202,10 @@ static std::string calibrationSection(const std::vector<ReportCalibration>& fits
     h << "</tr>\n</table>\n<p>Fitted: ";
     for (const json& sp : splits) {
         const json& m = sp["model"];
+        const json& pr = sp["paper_refit"];
         h << "on seeds " << esc(sp["fit_seeds"].get<std::string>()) << ", C<sub>p</sub> " << num(m["C_p"], 3)
+          << " (with C<sub>t</sub> " << num(pr["C_t"], 3) << " and C<sub>N</sub> " << num(pr["C_N"], 4) << ": "
+          << num(pr["C_p"], 3) << "; C<sub>r</sub> " << num(pr["C_r"], 5) << " rad, from each step's rotation error)"
           << ", radius per metre " << num(m["radius95_per_m"], 5) << ", traffic gain " << num(m["radius95_moving_gain"], 3)
           << "; ";
     }

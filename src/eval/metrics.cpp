@@ -190,6 +190,8 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
             st += err.translation().squaredNorm();
             const double a = rotationError(err, Eigen::Isometry3d::Identity());
             sr += a * a;
+            r.epochs[i + 1].rpe_trans = err.translation().norm();
+            r.epochs[i + 1].rpe_rot = a;
         }
         const double n = double(E.size() - 1);
         r.rpe_trans_rmse_m = std::sqrt(st / n);

@@ -37,6 +37,8 @@ struct EpochError {
     double altitude = 0.0;      // signed, up
     double horizontal = 0.0;    // Euclidean 2D
     double error_3d = 0.0;      // eq 15
+    // Relative pose error from the previous epoch (0 at the first): translation and rotation.
+    double rpe_trans = 0.0, rpe_rot = 0.0;  // m, rad
 };
 
 struct Stats {
