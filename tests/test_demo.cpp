@@ -270,20 +270,22 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     EXPECT_EQ(jz["rows"][3]["name"], "group g1");
     EXPECT_EQ(jz["rows"][3]["set"], "held out, pooled");
     EXPECT_EQ(runCommand("calibrate --pair " + pair + " --out " + d.file("z.yaml") + " --json " + d.file("z.yaml")).exit_code, 2);
-    // The paper's model refitted whole: U = U_delta 1 + U_t (0 or 3, alternating), the error
-    // unrelated to U_t, so the sharpest C_p sqrt(U) drops U_t (C_t factor 0) and C_p is 0.9405
-    // again; C_N (U_N 0) stays the runs'. Each step turned 1 deg: C_r = (pi / 180) /
-    // sqrt(chi2_3(0.95) = 7.8147279) = 0.00624338 rad per sqrt(U).
+    // The paper's model refitted whole: 200 epochs, each error of the first file twice, once
+    // with U = U_delta 1 and once with U_t 1000 more. The error is unrelated to U_t, so the
+    // sharpest C_p sqrt(U) drops U_t (C_t factor 0: any factor >= 1/64 makes half the bounds
+    // 4x wider for a C_p at most 11 % smaller) and C_p is 0.9405 again (the 95 % quantile of
+    // the doubled errors); C_N (U_N 0) stays the runs'. Each step turned 1 deg: C_r = (pi /
+    // 180) / sqrt(chi2_3(0.95) = 7.8147279) = 0.00624338 rad per sqrt(U).
     {
         std::filesystem::create_directories(d.file("run3"));
         std::filesystem::create_directories(d.file("eval3"));
         std::ostringstream rel3, err3;
         rel3 << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction,distance_m\n";
         err3 << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m,rpe_rot_deg\n";
-        for (int i = 0; i < 100; ++i) {
-            const int ut = i % 2 ? 3 : 0;
+        for (int i = 0; i < 200; ++i) {
+            const int ut = i % 2 ? 1000 : 0;
             rel3 << 0.1 * i << ",1," << ut << ",0," << 1 + ut << ",1,2,1,1,0,1,4\n";
-            err3 << 0.1 * i << ",0,0,0,0," << 0.01 * ((i * 37) % 100) << ",1\n";
+            err3 << 0.1 * i << ",0,0,0,0," << 0.01 * (((i / 2) * 37) % 100) << ",1\n";
         }
         writeFile(d.file("run3/reliability.csv"), rel3.str());
         writeFile(d.file("eval3/errors.csv"), err3.str());
@@ -294,9 +296,9 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
         EXPECT_EQ(jp["C_t_factor"].get<double>(), 0.0) << jp;
         EXPECT_EQ(jp["C_N_factor"].get<double>(), 1.0) << jp;
         EXPECT_DOUBLE_EQ(jp["C_N"].get<double>(), 0.01);
-        EXPECT_DOUBLE_EQ(jp["C_p"].get<double>(), 0.9405);
+        EXPECT_NEAR(jp["C_p"].get<double>(), 0.9405, 1e-12);
         EXPECT_NEAR(jp["C_r"].get<double>(), 0.00624338, 1e-8);
-        EXPECT_EQ(jp["rotation_epochs"], 100);
+        EXPECT_EQ(jp["rotation_epochs"], 200);
         EXPECT_NE(readFile(d.file("p3.yaml")).find("# The paper's model refitted whole"), std::string::npos);
         // As the runs wrote it (factors 1), C_p sqrt(U) covers 95 % with C_p fitted, wider.
         const nlohmann::json row = nlohmann::json::parse(readFile(d.file("p3.json")))["rows"][0];

@@ -202,7 +202,7 @@ double paperU(const Joined& j, std::size_t i, double f_t, double f_n) {
 }
 
 // The paper's other coefficients refitted, for comparison with the published model: C_t and
-// C_N (eq 5-6) as factors of each run's own, the pair (from 0, 1/8 .. 8 in factors of 2) whose
+// C_N (eq 5-6) as factors of each run's own, the pair (from 0, 1/64 .. 1024 in factors of 2) whose
 // C_p sqrt(U), with C_p fitted at the target, has the least mean over the training epochs (the
 // sharpest bound at the same coverage); then C_p. C_r (eq 10, the rotation's standard
 // deviation per axis, C_r sqrt(U)): the target quantile of each step's rotation error over
@@ -226,8 +226,8 @@ PaperFit fitPaper(const std::vector<Joined>& runs, double target) {
     PaperFit best;
     double best_mean = 1e300;
     std::vector<double> factors = {1.0, 0.0};  // the runs' own first: it stays on a tie
-    for (double f = 0.125; f <= 8.0 + 1e-9; f *= 2.0)
-        if (f != 1.0) factors.push_back(f);
+    for (int k = -6; k <= 10; ++k)
+        if (k != 0) factors.push_back(std::ldexp(1.0, k));
     for (double f_t : factors)
         for (double f_n : factors) {
             std::vector<double> need, root;
