@@ -182,6 +182,8 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
         }
     }
     EXPECT_NE(html.find("<h2 id='calibration'>"), std::string::npos);
+    // The shipped radius in the text is the one the study's runs applied.
+    EXPECT_NE(html.find("shipped (0.00333 &times; distance &times; exp(0.050 &times;"), std::string::npos);
 
     // A second run reuses every step (cached by command line) and gives the same summary.
     const CommandResult again = runCommand("demo --quick --out " + d.file("demo"));

@@ -155,7 +155,9 @@ int runDemo(const DemoOptions& o) {
                         "calibrate" + calPairs(fit, "--pair") + calPairs(held, "--holdout") + " --out " +
                             quote(dir + "/model.yaml") + " --json " + quote(dir + "/calibrate.json"),
                         dir, "calibrate.json"});
-        calibration.push_back({seedList(fit), seedList(held), dir + "/calibrate.json", cal_s});
+        calibration.push_back({seedList(fit), seedList(held), dir + "/calibrate.json", cal_s,
+                               out + "/calibration/" + sim::presetNames().front() + "-s" + std::to_string(held.front()) +
+                                   "/run/run.json"});
     }
     std::size_t total = fits.size();
     for (const auto& w : work) total += w.size();

@@ -141,6 +141,8 @@ static std::string calibrationSection(const std::vector<ReportCalibration>& fits
     std::map<std::string, int> in_band;
     int rows_n = 0;
     json splits = json::array();
+    // The shipped radius as the study's runs applied it (graph::SlamConfig::forMode).
+    const json shipped = readJson(fits[0].run_json).value("config", json::object());
     std::ostringstream h;
     h << "<h2 id='calibration'>Calibrated uncertainty on held-out drives</h2>\n<p>More drives of each scenario in "
          "default mode (other seeds than above, " << num(fits[0].drive_s, 0) << " s each). <code>ndtslam calibrate</code> fits "
@@ -151,7 +153,8 @@ static std::string calibrationSection(const std::vector<ReportCalibration>& fits
          "(eq 4-10) with the paper's C<sub>p</sub> = 1, with C<sub>p</sub> fitted, and with C<sub>t</sub>, "
          "C<sub>N</sub> (eq 5-6: the pair that gives the sharpest bound at 95 % on the fit seeds) and then "
          "C<sub>p</sub> fitted; default mode's 95 % radius as "
-         "shipped (0.00333 &times; distance &times; exp(0.05 &times; mean moving vehicles per scan), fitted on 72 "
+         "shipped (" << num(shipped.value("radius95_per_m", json()), 5) << " &times; distance &times; exp("
+      << num(shipped.value("radius95_moving_gain", json()), 3) << " &times; mean moving vehicles per scan), fitted on 72 "
          "drives of seeds 1-12, so held out here as well); and the same drift model refitted on the fit seeds. A drive's error is a drift, so within one "
          "drive the epochs are not independent: coverage means something over many drives, not on one long "
          "drive (the table above).</p>\n<table><tr><th>scenario</th><th>fitted on seeds &rarr; held out</th>"

@@ -17,6 +17,7 @@ struct ReportScenario {
 struct ReportCalibration {
     std::string fit_seeds, held_seeds, json;
     double drive_s = 0.0;  // each drive's length
+    std::string run_json;  // one study drive's run.json: the radius it shipped with
 };
 
 // j[key] (or j[key][sub]) when it is a number, else NaN: for summary files whose fields may be
