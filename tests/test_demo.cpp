@@ -272,6 +272,7 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     EXPECT_EQ(jz["rows"][3]["name"], "group g1");
     EXPECT_EQ(jz["rows"][3]["set"], "held out, pooled");
     EXPECT_EQ(runCommand("calibrate --pair " + pair + " --out " + d.file("z.yaml") + " --json " + d.file("z.yaml")).exit_code, 2);
+    EXPECT_EQ(runCommand("calibrate --pair " + pair + " --out " + d.file("z.yaml") + " --json " + d.path + "/./z.yaml").exit_code, 2);
     // The paper's model refitted whole: 200 epochs, each error of the first file twice, once
     // with U = U_delta 1 and once with U_t 1000 more. The error is unrelated to U_t, so the
     // sharpest C_p sqrt(U) drops U_t (C_t factor 0: any factor >= 1/64 makes half the bounds
@@ -292,9 +293,9 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
         writeFile(d.file("run3/reliability.csv"), rel3.str());
         writeFile(d.file("eval3/errors.csv"), err3.str());
         const CommandResult p3 = runCommand("calibrate --pair " + d.file("run3") + "," + d.file("eval3") + " --out " +
-                                            d.file("p3.yaml") + " --json " + d.file("p3.json"));
+                                            d.file("p3.yaml") + " --json " + d.file("j/p3.json"));  // another folder
         ASSERT_EQ(p3.exit_code, 0) << p3.err;
-        const nlohmann::json jp = nlohmann::json::parse(readFile(d.file("p3.json")))["paper_refit"];
+        const nlohmann::json jp = nlohmann::json::parse(readFile(d.file("j/p3.json")))["paper_refit"];
         EXPECT_EQ(jp["C_t_factor"].get<double>(), 0.0) << jp;
         EXPECT_EQ(jp["C_N_factor"].get<double>(), 1.0) << jp;
         EXPECT_DOUBLE_EQ(jp["C_N"].get<double>(), 0.01);
@@ -303,7 +304,7 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
         EXPECT_EQ(jp["rotation_epochs"], 200);
         EXPECT_NE(readFile(d.file("p3.yaml")).find("# The paper's model refitted whole"), std::string::npos);
         // As the runs wrote it (factors 1), C_p sqrt(U) covers 95 % with C_p fitted, wider.
-        const nlohmann::json row = nlohmann::json::parse(readFile(d.file("p3.json")))["rows"][0];
+        const nlohmann::json row = nlohmann::json::parse(readFile(d.file("j/p3.json")))["rows"][0];
         EXPECT_DOUBLE_EQ(row["coverage"]["cp_sqrt_u_refit"].get<double>(), 0.95);
         EXPECT_LT(row["bound_over_error"]["cp_sqrt_u_refit"].get<double>(),
                   row["bound_over_error"]["cp_sqrt_u_fitted"].get<double>());

@@ -256,7 +256,8 @@ PaperFit fitPaper(const std::vector<Joined>& runs, double target) {
 int runCalibrate(const CalibrateOptions& o) {
     if (o.pairs.empty()) throw Error("--pair", "at least one RUN_DIR,EVAL_DIR is required");
     if (o.out.empty()) throw Error("--out", "is required");
-    if (!o.json.empty() && o.json == o.out) throw Error("--json", "must differ from --out");
+    if (!o.json.empty() && std::filesystem::path(o.json).lexically_normal() == std::filesystem::path(o.out).lexically_normal())
+        throw Error("--json", "must differ from --out");
     if (!(o.target > 0.0 && o.target < 1.0)) throw Error("--target", "must be a share in (0, 1)");
     if (!(o.floor >= 0.0)) throw Error("--floor", "must be >= 0 metres");
     if (o.model != "drift" && o.model != "graph") throw Error("--model", "expected drift or graph, got '" + o.model + "'");
@@ -404,10 +405,12 @@ int runCalibrate(const CalibrateOptions& o) {
          << "# graph's scaled radius.\n"
          << "radius95_per_m: " << (o.model == "drift" ? per_m : 0.0) << "\nradius95_floor_m: " << o.floor << "\n"
          << "radius95_moving_gain: " << (o.model == "drift" ? gain : 0.0) << "\n";
-    auto write = [](const std::string& file, const std::string& text) {
-        const std::filesystem::path p(file);
-        writeAll(p.has_parent_path() ? p.parent_path().string() : ".", {{p.filename().string(), text}});
+    auto folder = [](const std::string& f) {
+        const std::filesystem::path p(f);
+        return p.has_parent_path() ? p.parent_path().string() : std::string(".");
     };
+    auto leaf = [](const std::string& f) { return std::filesystem::path(f).filename().string(); };
+    std::string json_text;
     if (!o.json.empty()) {
         auto finite = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
         const nlohmann::ordered_json paper = {{"C_p", pf.cp},
@@ -424,9 +427,18 @@ int runCalibrate(const CalibrateOptions& o) {
                                               {"radius95_moving_gain", o.model == "drift" ? gain : 0.0}};
         const nlohmann::ordered_json j = {{"target", o.target}, {"fit_epochs", need_cp.size()}, {"fit_runs", train.size()},
                                           {"held_out_runs", test.size()}, {"model", model}, {"paper_refit", paper}, {"rows", rows}};
-        write(o.json, j.dump(2) + "\n");
+        json_text = j.dump(2) + "\n";
     }
-    write(o.out, yaml.str());
+    // One writeAll (all or nothing) when both files share a folder; else the JSON first, so
+    // that a failure leaves no model without its table.
+    std::vector<std::pair<std::string, std::string>> files = {{leaf(o.out), yaml.str()}};
+    if (!o.json.empty()) {
+        if (folder(o.json) == folder(o.out))
+            files.push_back({leaf(o.json), json_text});
+        else
+            writeAll(folder(o.json), {{leaf(o.json), json_text}});
+    }
+    writeAll(folder(o.out), files);
     std::cout << yaml.str() << "\n" << table.str();
     return 0;
 }
