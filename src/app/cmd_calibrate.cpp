@@ -63,9 +63,9 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
 struct Joined {
     std::string name, group;
     std::vector<double> err, sqrt_u, r95, dist, moving;
-    // eq 4-6's terms of U as the run computed them, and the rotation error of the step from the
+    // eq 5-6's terms of U as the run computed them, and the rotation error of the step from the
     // previous epoch (rad; NaN for evaluations written before that column).
-    std::vector<double> u_delta, u_t, u_n, rot;
+    std::vector<double> u_t, u_n, rot;
     double run_ct = 1.0, run_cn = 0.01;  // the run's C_t and C_N (run.json), the paper's defaults
     // The radius95_scale the run applied (run.json), 1 without one; 0 when the run's radius95_m
     // is the drift model's: it has no graph radius to scale.
@@ -100,7 +100,7 @@ Joined join(const std::string& pair) {
     if (f.size() < 2 || f.size() > 3 || f[0].empty() || f[1].empty())
         throw Error("--pair", "expected RUN_DIR,EVAL_DIR[,GROUP], got '" + pair + "'");
     const std::string run = f[0], ev = f[1];
-    auto rel = readColumns(run + "/reliability.csv", {"t", "U_delta", "U_t", "U_N", "U", "radius95_m", "distance_m"},
+    auto rel = readColumns(run + "/reliability.csv", {"t", "U_t", "U_N", "U", "radius95_m", "distance_m"},
                            {"moving_mean"});
     auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"}, {"rpe_rot_deg"});
     Joined j;
@@ -125,7 +125,6 @@ Joined join(const std::string& pair) {
         j.r95.push_back(rel["radius95_m"][k]);
         j.dist.push_back(rel["distance_m"][k]);
         j.moving.push_back(has_moving ? rel["moving_mean"][k] : 0.0);
-        j.u_delta.push_back(rel["U_delta"][k]);
         j.u_t.push_back(rel["U_t"][k]);
         j.u_n.push_back(rel["U_N"][k]);
         j.rot.push_back(has_rot ? err["rpe_rot_deg"][i] * M_PI / 180.0 : NAN);
@@ -195,10 +194,11 @@ double fitGain(const std::vector<Joined>& runs, double floor, double target) {
     return best;
 }
 
-// eq 7's U with C_t and C_N times the run's by the factors f_t and f_n (U as the run wrote it
-// at 1 and 1).
-double paperU(const Joined& j, std::size_t i, double f_t, double f_n) {
-    return j.sqrt_u[i] * j.sqrt_u[i] + (f_t - 1.0) * j.u_t[i] + (f_n - 1.0) * j.u_n[i];
+// sqrt of eq 7's U with C_t and C_N times the run's by the factors f_t and f_n (U as the run
+// wrote it at 1 and 1), kept above 1e-6 where a factor 0 leaves nothing.
+double paperRootU(const Joined& j, std::size_t i, double f_t, double f_n) {
+    const double u = j.sqrt_u[i] * j.sqrt_u[i] + (f_t - 1.0) * j.u_t[i] + (f_n - 1.0) * j.u_n[i];
+    return std::sqrt(std::max(u, 1e-12));
 }
 
 // The paper's other coefficients refitted, for comparison with the published model: C_t and
@@ -208,7 +208,9 @@ double paperU(const Joined& j, std::size_t i, double f_t, double f_n) {
 // deviation per axis, C_r sqrt(U)): the target quantile of each step's rotation error over
 // sqrt(U), divided by the square root of the chi-square quantile with 3 degrees of freedom.
 struct PaperFit {
-    double f_t = 1.0, f_n = 1.0, cp = 0.0, c_r = NAN;
+    double f_t = 1.0, f_n = 1.0;  // the factors
+    double c_t = 0.0, c_n = 0.0;  // C_t and C_N (the factors times the first run's)
+    double cp = 0.0, c_r = NAN;
     std::size_t rot_epochs = 0;
 };
 
@@ -230,24 +232,25 @@ PaperFit fitPaper(const std::vector<Joined>& runs, double target) {
         if (k != 0) factors.push_back(std::ldexp(1.0, k));
     for (double f_t : factors)
         for (double f_n : factors) {
-            std::vector<double> need, root;
+            std::vector<double> need;
+            double sum_root = 0.0;
             for (const Joined& j : runs)
                 for (std::size_t i = 0; i < j.err.size(); ++i) {
-                    const double r = std::sqrt(std::max(paperU(j, i, f_t, f_n), 1e-12));
+                    const double r = paperRootU(j, i, f_t, f_n);
                     need.push_back(j.err[i] / r);
-                    root.push_back(r);
+                    sum_root += r;
                 }
             const double cp = quantile(need, target);
-            double mean = 0.0;
-            for (double r : root) mean += cp * r / double(root.size());
+            const double mean = cp * sum_root / double(need.size());
             if (mean < best_mean * (1.0 - 1e-9)) best_mean = mean, best.f_t = f_t, best.f_n = f_n, best.cp = cp;
         }
-    if (best_mean == 1e300) return best;  // no epochs
+    best.c_t = best.f_t * runs.front().run_ct;
+    best.c_n = best.f_n * runs.front().run_cn;
     std::vector<double> need_r;
     for (const Joined& j : runs)
         for (std::size_t i = 0; i < j.err.size(); ++i)
             if (std::isfinite(j.rot[i]))
-                need_r.push_back(j.rot[i] / std::sqrt(std::max(paperU(j, i, best.f_t, best.f_n), 1e-12)));
+                need_r.push_back(j.rot[i] / paperRootU(j, i, best.f_t, best.f_n));
     best.rot_epochs = need_r.size();
     if (!need_r.empty()) best.c_r = quantile(need_r, target) / std::sqrt(chi2Quantile3(target));
     return best;
@@ -315,7 +318,7 @@ int runCalibrate(const CalibrateOptions& o) {
             const double e = j.err[i];
             ++c.n, c.e += e, c.u += j.sqrt_u[i];
             c.c1 += j.sqrt_u[i] >= e, c.c2 += cp * j.sqrt_u[i] >= e;
-            const double b3 = pf.cp * std::sqrt(std::max(paperU(j, i, pf.f_t, pf.f_n), 1e-12));
+            const double b3 = pf.cp * paperRootU(j, i, pf.f_t, pf.f_n);
             c.c3 += b3 >= e, c.u3 += b3;
             if (j.r95[i] > 0.0) {
                 ++c.n_r, c.r1 += j.r95[i] >= e, c.e_r += e, c.r += j.r95[i];
@@ -364,36 +367,39 @@ int runCalibrate(const CalibrateOptions& o) {
               << " | " << share(c.r1, c.n_r) << " | " << (c.graph && has_scale ? share(c.r2, c.n_r) : "-") << " | "
               << share(c.d, c.n_d) << " |\n";
     };
-    auto pooled = [&](const std::vector<Joined>& runs) {
+    // Each run counted once; the pooled and per-GROUP rows add up its counts.
+    std::vector<Count> train_counts, test_counts;
+    for (const auto& j : train) train_counts.push_back(count(j));
+    for (const auto& j : test) test_counts.push_back(count(j));
+    auto pooled = [](const std::vector<Count>& counts) {
         Count t;
-        for (const auto& j : runs) t += count(j);
+        for (const Count& c : counts) t += c;
         return t;
     };
-    for (const auto& j : train) row(j.name, "fit", count(j));
-    for (const auto& j : test) row(j.name, "held out", count(j));
-    if (train.size() > 1) row("all fitted runs", "fit, pooled", pooled(train));
-    if (test.size() > 1) row("all held-out runs", "held out, pooled", pooled(test));
+    for (std::size_t r = 0; r < train.size(); ++r) row(train[r].name, "fit", train_counts[r]);
+    for (std::size_t r = 0; r < test.size(); ++r) row(test[r].name, "held out", test_counts[r]);
+    if (train.size() > 1) row("all fitted runs", "fit, pooled", pooled(train_counts));
+    if (test.size() > 1) row("all held-out runs", "held out, pooled", pooled(test_counts));
     // Per GROUP (a scenario, say), pooled over its runs: fitted and held out apart.
-    auto groups = [&](const std::vector<Joined>& runs, const char* set) {
+    auto groups = [&](const std::vector<Joined>& runs, const std::vector<Count>& counts, const char* set) {
         std::vector<std::string> names;
         for (const auto& j : runs)
             if (!j.group.empty() && std::find(names.begin(), names.end(), j.group) == names.end()) names.push_back(j.group);
         for (const auto& g : names) {
-            std::vector<Joined> in;
-            for (const auto& j : runs)
-                if (j.group == g) in.push_back(j);
-            row("group " + g, set, pooled(in));
+            Count t;
+            for (std::size_t r = 0; r < runs.size(); ++r)
+                if (runs[r].group == g) t += counts[r];
+            row("group " + g, set, t);
         }
     };
-    groups(train, "fit, pooled");
-    groups(test, "held out, pooled");
+    groups(train, train_counts, "fit, pooled");
+    groups(test, test_counts, "held out, pooled");
     yaml << "# ndtslam calibrate: fitted so that the radius covers the 3D error in " << o.target * 100
          << " % of the training epochs\n# (" << need_cp.size() << " epochs from " << train.size()
          << " runs). Use with `ndtslam run --config`.\n"
          << std::setprecision(6) << "C_p: " << cp << "\n"
          << "# The paper's model refitted whole, for comparison (not applied: C_t and C_N change U, and\n"
-         << "# C_r, like C_p, weighs the graph's edges): C_t " << pf.f_t * train[0].run_ct << " and C_N "
-         << pf.f_n * train[0].run_cn << " (" << pf.f_t << " and " << pf.f_n << " x the runs'; the sharpest C_p sqrt(U)\n"
+         << "# C_r, like C_p, weighs the graph's edges): C_t " << pf.c_t << " and C_N " << pf.c_n << " (" << pf.f_t << " and " << pf.f_n << " x the runs'; the sharpest C_p sqrt(U)\n"
          << "# at the target), then C_p " << pf.cp << "; C_r " << pf.c_r << " (rad per sqrt(U) and axis, from "
          << pf.rot_epochs << " steps' rotation errors).\n";
     if (has_scale)
@@ -414,8 +420,8 @@ int runCalibrate(const CalibrateOptions& o) {
     if (!o.json.empty()) {
         auto finite = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; };
         const nlohmann::ordered_json paper = {{"C_p", pf.cp},
-                                              {"C_t", pf.f_t * train[0].run_ct},
-                                              {"C_N", pf.f_n * train[0].run_cn},
+                                              {"C_t", pf.c_t},
+                                              {"C_N", pf.c_n},
                                               {"C_t_factor", pf.f_t},
                                               {"C_N_factor", pf.f_n},
                                               {"C_r", finite(pf.c_r)},

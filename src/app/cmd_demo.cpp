@@ -109,11 +109,12 @@ int runDemo(const DemoOptions& o) {
     const std::vector<int> seeds_a = o.quick ? std::vector<int>{13} : std::vector<int>{13, 14, 15};
     const std::vector<int> seeds_b = o.quick ? std::vector<int>{14} : std::vector<int>{16, 17, 18};
     const double cal_s = o.quick ? quick_s : 60.0;
+    auto calDir = [&out](const std::string& name, int seed) { return out + "/calibration/" + name + "-s" + std::to_string(seed); };
     auto calPairs = [&](const std::vector<int>& seeds, const std::string& flag) {  // --pair/--holdout R,E,G ...
         std::string args;
         for (int seed : seeds)
             for (const std::string& name : sim::presetNames()) {
-                const std::string dir = out + "/calibration/" + name + "-s" + std::to_string(seed);
+                const std::string dir = calDir(name, seed);
                 args += " " + flag + " " + quote(dir + "/run") + "," + quote(dir + "/eval") + "," + name.substr(0, name.find('-'));
             }
         return args;
@@ -122,7 +123,7 @@ int runDemo(const DemoOptions& o) {
         for (int seed : *seeds)
             for (const std::string& name : sim::presetNames()) {
                 const std::string label = name + " seed " + std::to_string(seed);
-                const std::string dir = out + "/calibration/" + name + "-s" + std::to_string(seed);
+                const std::string dir = calDir(name, seed);
                 fs::create_directories(dir, ec);
                 std::ostringstream d;
                 d << cal_s;
@@ -156,8 +157,7 @@ int runDemo(const DemoOptions& o) {
                             quote(dir + "/model.yaml") + " --json " + quote(dir + "/calibrate.json"),
                         dir, "calibrate.json"});
         calibration.push_back({seedList(fit), seedList(held), dir + "/calibrate.json", cal_s,
-                               out + "/calibration/" + sim::presetNames().front() + "-s" + std::to_string(held.front()) +
-                                   "/run/run.json"});
+                               calDir(sim::presetNames().front(), held.front()) + "/run/run.json"});
     }
     std::size_t total = fits.size();
     for (const auto& w : work) total += w.size();
