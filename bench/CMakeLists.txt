@@ -25,3 +25,8 @@ add_executable(bench_skyplot skyplot.cpp)
 target_link_libraries(bench_skyplot PRIVATE ndtslam_urban)
 ndtslam_target_options(bench_skyplot)
 set_target_properties(bench_skyplot PROPERTIES OUTPUT_NAME skyplot)
+
+add_executable(bench_register_pairs register_pairs.cpp)
+target_link_libraries(bench_register_pairs PRIVATE ndtslam_uncertainty ndtslam_io)
+ndtslam_target_options(bench_register_pairs)
+set_target_properties(bench_register_pairs PROPERTIES OUTPUT_NAME register_pairs)

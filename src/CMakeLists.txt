@@ -7,7 +7,7 @@ ndtslam_target_options(ndtslam_core)
 
 # PCL stays private to io: nothing that links ndtslam_io sees PCL headers.
 add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp io/sequence.cpp
-            io/pointcloud2.cpp)
+            io/pointcloud2.cpp io/point_fields.cpp)
 target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES} ${GeographicLib_LIBRARIES})
 # ROS headers stay in the one file that reads bags.
 if(RosbagStorage_FOUND)
@@ -28,7 +28,8 @@ add_library(ndtslam_eval STATIC eval/metrics.cpp)
 target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
 ndtslam_target_options(ndtslam_eval)
 
-add_library(ndtslam_uncertainty STATIC uncertainty/paper_model.cpp uncertainty/degeneracy.cpp)
+add_library(ndtslam_uncertainty STATIC uncertainty/paper_model.cpp uncertainty/degeneracy.cpp
+            uncertainty/verdict.cpp)
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 

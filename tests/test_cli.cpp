@@ -40,6 +40,39 @@ TEST(Cli, RegisterPrintsOneJsonObjectCloseToGroundTruth) {
     EXPECT_GT(j["time_s"].get<double>(), 0.0);
 }
 
+// Defaults only, from identity: a pair 1 frame apart is right and says so; a pair 15 frames
+// (13 m) apart is beyond the schedule's reach, and the output says it cannot be trusted.
+TEST(Cli, RegisterDefaultsGiveAnHonestVerdict) {
+    const std::string seq = dataPath("kitti00/seq");
+    const io::Trajectory gt = io::readKittiPoses(seq + "/poses.txt", seq + "/calib.txt");
+    auto reg = [&](int s, int t) {
+        char a[64], b[64];
+        std::snprintf(a, sizeof a, "/velodyne/%06d.bin", s);
+        std::snprintf(b, sizeof b, "/velodyne/%06d.bin", t);
+        return runCommand("register '" + seq + a + "' '" + seq + b + "'");
+    };
+    const CommandResult near = reg(20, 21);
+    ASSERT_EQ(near.exit_code, 0) << near.err;
+    const nlohmann::json j = nlohmann::json::parse(near.out);
+    Eigen::Isometry3d T;
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) T.matrix()(a, b) = j["transform"][a][b].get<double>();
+    const Eigen::Isometry3d truth = gt[21].T.inverse() * gt[20].T;
+    EXPECT_LT(translationError(T, truth), 0.10);
+    EXPECT_TRUE(j["reliable"].get<bool>()) << j["verdict"];
+    EXPECT_EQ(near.err, "");
+
+    const CommandResult far = reg(15, 30);
+    ASSERT_EQ(far.exit_code, 0) << far.err;
+    const nlohmann::json f = nlohmann::json::parse(far.out);
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) T.matrix()(a, b) = f["transform"][a][b].get<double>();
+    ASSERT_GT(translationError(T, gt[30].T.inverse() * gt[15].T), 0.3);  // a real failure
+    EXPECT_FALSE(f["reliable"].get<bool>());
+    EXPECT_NE(far.err.find("warning"), std::string::npos) << far.err;
+    EXPECT_NE(far.err.find("not reliable"), std::string::npos) << far.err;
+}
+
 TEST(Cli, GuessIsAppliedInDegrees) {
     // A KITTI pair from a guess 0.5 m / 3 deg off: still converges to ground truth.
     const std::string s = dataPath("kitti00/000051.bin"), t = dataPath("kitti00/000050.bin");

@@ -191,7 +191,8 @@ TEST(Rosbag, TopicsAreListedAndChosen) {
     o.topic = "/other_points";
     auto seq = io::openBagSequence(multi, o);
     ASSERT_EQ(seq->size(), 3u);
-    EXPECT_EQ(seq->load(0).time.back(), 0.0f);  // this topic's time field holds zeros
+    // This topic's time field holds zeros: constant over the scan, it says nothing of the sweep.
+    EXPECT_FALSE(seq->load(0).hasTime());
     o.topic = "/velodyne_points";
     EXPECT_NEAR(io::openBagSequence(multi, o)->load(0).time.back(), (kPoints - 1) * 1e-4, 1e-6);
     o.topic = "/fix";

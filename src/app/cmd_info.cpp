@@ -41,7 +41,10 @@ int runInfo(const std::string& input, bool all_points, const std::string& topic)
         std::cout << input << ": " << info.format << ", " << info.points_in_file << " points ("
                   << info.dropped_nonfinite << " non-finite dropped)"
                   << (info.kitti_stride ? ", " + std::to_string(info.kitti_stride) + "-byte records" : "")
-                  << (c.hasIntensity() ? ", with intensity" : "") << "\n";
+                  << (c.hasIntensity() ? ", with intensity" : "")
+                  << (info.time_field.empty() ? "" : ", per-point time '" + info.time_field + "'")
+                  << (info.ring_field.empty() ? "" : ", ring '" + info.ring_field + "'") << "\n";
+        if (!info.time_note.empty()) std::cerr << "ndtslam: warning: " << input << ": " << info.time_note << "\n";
         return 0;
     } else {
         seq = openScans(input, topic);
@@ -64,7 +67,8 @@ int runInfo(const std::string& input, bool all_points, const std::string& topic)
         const PointCloud c = seq->load(i);
         std::cout << "  " << std::filesystem::path(seq->name(i)).filename().string() << "  t " << std::setprecision(3)
                   << seq->time(i) << "  " << c.size() << " points" << (c.hasIntensity() ? ", intensity" : "")
-                  << (c.hasTime() ? ", per-point time" : "") << "\n";
+                  << (c.hasTime() ? ", per-point time" : "")
+                  << (c.hasRing() ? ", ring" : "") << "\n";
     }
     return 0;
 }

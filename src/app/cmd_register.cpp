@@ -12,6 +12,7 @@
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/ndt/registration.hpp"
+#include "ndtslam/uncertainty/verdict.hpp"
 
 namespace ndtslam::app {
 
@@ -46,7 +47,9 @@ namespace {
 
 struct RegisterOptions {
     std::string source, target;
-    std::string resolution = "1.0";
+    std::string resolution = "8,4,2,1";
+    int coarse_stride = 4;
+    bool no_verify = false;
     std::string guess;
     std::string neighbors;
     int threads = 1;
@@ -113,10 +116,15 @@ int runRegister(const RegisterOptions& o) {
     PointCloud target = io::readPointCloud(o.target, {}, &tinfo);
     source = voxelDownsample(source, o.voxel);
     target = voxelDownsample(target, o.voxel);
-    cfg.resolution = res.back();
-    ndt::RegistrationResult r;
+    if (o.coarse_stride < 1) throw Error("--coarse-stride", "must be at least 1");
+    uncertainty::MatchConfig match;
+    match.ndt = cfg;
+    match.resolutions = res;
+    match.coarse_stride = o.coarse_stride;
+    match.verify = !o.no_verify;
+    uncertainty::Match m;
     try {
-        r = ndt::alignMultiResolution(source, target, guess, cfg, res);
+        m = uncertainty::matchClouds(source, target, guess, match);
     } catch (const Error& e) {
         // The matcher names the role ("target", "source"); the user wants the file.
         if (e.where() == "target") throw Error(o.target, e.problem());
@@ -124,6 +132,7 @@ int runRegister(const RegisterOptions& o) {
         throw;
     }
 
+    const ndt::RegistrationResult& r = m.result;
     nlohmann::ordered_json j;
     j["transform"] = toJson(r.T_target_source.matrix());
     const Eigen::Vector3d t = r.T_target_source.translation();
@@ -131,6 +140,16 @@ int runRegister(const RegisterOptions& o) {
     const Eigen::Vector3d rpy = rpyFromRotation(r.T_target_source.linear());
     j["rpy_deg"] = {rad2deg(rpy.x()), rad2deg(rpy.y()), rad2deg(rpy.z())};
     j["converged"] = r.converged;
+    j["reliable"] = m.verdict.reliable;
+    j["verdict"] = m.verdict.reliable ? "reliable" : m.verdict.reasonText();
+    j["inlier_fraction"] = m.verdict.inlier_fraction;
+    j["median_residual_m"] = m.verdict.median_residual_m;
+    j["conditioning"] = m.verdict.conditioning;
+    if (match.verify) {
+        j["second_start_m"] = m.verdict.second_start_m;
+        j["second_start_deg"] = m.verdict.second_start_deg;
+        j["verify_time_s"] = m.verify_time_s;
+    }
     j["iterations"] = r.iterations;
     j["evaluations"] = r.evaluations;
     j["time_s"] = r.time_s;
@@ -156,6 +175,9 @@ int runRegister(const RegisterOptions& o) {
         j["rotation_error_deg"] = rad2deg(rotationError(r.T_target_source, *gt));
     }
     std::cout << j.dump() << std::endl;
+    if (!m.verdict.reliable)
+        std::cerr << "ndtslam: warning: " << o.source << " -> " << o.target
+                  << ": the match is not reliable: " << m.verdict.reasonText() << "\n";
     return 0;
 }
 
@@ -167,7 +189,11 @@ Action addRegisterCommand(CLI::App& app) {
     sub->add_option("SOURCE", o->source, "scan to align (.pcd, .ply, KITTI .bin)")->required();
     sub->add_option("TARGET", o->target, "reference scan or map")->required();
     sub->add_option("--resolution", o->resolution,
-                    "NDT cell size in m, or a coarse-to-fine list such as 2,1 (default 1.0)");
+                    "NDT cell size in m, or a coarse-to-fine list (default 8,4,2,1)");
+    sub->add_option("--coarse-stride", o->coarse_stride,
+                    "levels coarser than the finest use every N-th source point (default 4)");
+    sub->add_flag("--no-verify", o->no_verify,
+                  "skip the second start from 1 m / 5 deg away that checks the result");
     sub->add_option("--guess", o->guess, "initial guess x,y,z,roll,pitch,yaw (m, deg)");
     sub->add_option("--neighbors", o->neighbors,
                     "cells scored per point: direct1|direct7|direct27|radius (default direct1)");

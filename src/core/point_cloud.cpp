@@ -10,19 +10,21 @@ namespace ndtslam {
 namespace {
 template <typename Keep>
 std::size_t filterInPlace(PointCloud& cloud, Keep keep) {
-    const bool with_i = cloud.hasIntensity(), with_t = cloud.hasTime();
+    const bool with_i = cloud.hasIntensity(), with_t = cloud.hasTime(), with_r = cloud.hasRing();
     std::size_t out = 0;
     for (std::size_t i = 0; i < cloud.points.size(); ++i) {
         if (!keep(cloud.points[i])) continue;
         cloud.points[out] = cloud.points[i];
         if (with_i) cloud.intensity[out] = cloud.intensity[i];
         if (with_t) cloud.time[out] = cloud.time[i];
+        if (with_r) cloud.ring[out] = cloud.ring[i];
         ++out;
     }
     const std::size_t dropped = cloud.points.size() - out;
     cloud.points.resize(out);
     if (with_i) cloud.intensity.resize(out);
     if (with_t) cloud.time.resize(out);
+    if (with_r) cloud.ring.resize(out);
     return dropped;
 }
 }  // namespace

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
+#include "point_fields.hpp"
 
 namespace ndtslam::io {
 
@@ -66,38 +67,59 @@ std::size_t fieldSize(std::uint8_t datatype) {
 }
 
 const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob,
-                                    std::initializer_list<const char*> names) {
-    for (const char* name : names)
+                                    const std::vector<std::string>& names) {
+    for (const std::string& name : names)
         for (const auto& f : blob.fields)
             if (f.name == name) return &f;
     return nullptr;
 }
 
-PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob, ReadInfo& info) {
+bool isIntegerField(std::uint8_t datatype) {
+    return datatype != pcl::PCLPointField::FLOAT32 && datatype != pcl::PCLPointField::FLOAT64;
+}
+
+PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob, double stamp,
+                    ReadInfo& info) {
     const pcl::PCLPointField* fx = findField(blob, {"x"});
     const pcl::PCLPointField* fy = findField(blob, {"y"});
     const pcl::PCLPointField* fz = findField(blob, {"z"});
     if (!fx || !fy || !fz) throw Error(path, "has no x, y, z fields");
-    const pcl::PCLPointField* fi = findField(blob, {"intensity", "scalar_intensity", "i", "reflectance"});
+    const pcl::PCLPointField* fi =
+        findField(blob, {"intensity", "scalar_intensity", "i", "reflectance"});
+    const pcl::PCLPointField* ft = findField(blob, detail::timeFieldNames());
+    const pcl::PCLPointField* fr = findField(blob, detail::ringFieldNames());
     const std::size_t n = std::size_t(blob.width) * blob.height;
     const std::size_t step = blob.point_step;
     if (n == 0) throw Error(path, "contains no points");
     if (step == 0 || blob.data.size() < n * step)
         throw Error(path, "truncated: header declares " + std::to_string(n) +
                               " points but the data holds fewer");
-    for (const pcl::PCLPointField* f : {fx, fy, fz, fi}) {
+    for (const pcl::PCLPointField* f : {fx, fy, fz, fi, ft, fr}) {
         if (f && (fieldSize(f->datatype) == 0 || f->offset + fieldSize(f->datatype) > step))
             throw Error(path, "field '" + f->name + "' has an invalid type or offset");
     }
     PointCloud cloud;
     cloud.reserve(n, fi != nullptr);
+    std::vector<double> seconds;
+    if (ft) seconds.reserve(n);
+    if (fr) cloud.ring.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint8_t* base = blob.data.data() + i * step;
         cloud.points.emplace_back(float(fieldValue(base + fx->offset, fx->datatype)),
                                   float(fieldValue(base + fy->offset, fy->datatype)),
                                   float(fieldValue(base + fz->offset, fz->datatype)));
         if (fi) cloud.intensity.push_back(float(fieldValue(base + fi->offset, fi->datatype)));
+        if (ft)
+            seconds.push_back(detail::timeValueSeconds(fieldValue(base + ft->offset, ft->datatype),
+                                                       isIntegerField(ft->datatype)));
+        if (fr) cloud.ring.push_back(std::uint16_t(fieldValue(base + fr->offset, fr->datatype)));
     }
+    if (ft) {
+        info.time_note =
+            detail::acceptTimes(seconds, ft->name, stamp, detail::kMaxSweepSpan_s, cloud.time);
+        if (cloud.hasTime()) info.time_field = ft->name;
+    }
+    if (fr) info.ring_field = fr->name;
     info.points_in_file = n;
     return cloud;
 }
@@ -194,7 +216,7 @@ void checkPcd(const std::string& path) {
     }
 }
 
-PointCloud readPcd(const std::string& path, ReadInfo& info) {
+PointCloud readPcd(const std::string& path, double stamp, ReadInfo& info) {
     checkPcd(path);
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
@@ -243,7 +265,7 @@ PointCloud readPcd(const std::string& path, ReadInfo& info) {
     }
     if (rc < 0) throw Error(path, "corrupt or truncated PCD data");
     info.format = "pcd";
-    return fromBlob(path, blob, info);
+    return fromBlob(path, blob, stamp, info);
 }
 
 // PCL's PLY parser reads past the end of a short file and trusts its header (found by
@@ -327,7 +349,7 @@ void checkPly(const std::string& path) {
     }
 }
 
-PointCloud readPly(const std::string& path, ReadInfo& info) {
+PointCloud readPly(const std::string& path, double stamp, ReadInfo& info) {
     checkPly(path);
     pcl::PCLPointCloud2 blob;
     pcl::PLYReader reader;
@@ -339,7 +361,7 @@ PointCloud readPly(const std::string& path, ReadInfo& info) {
     }
     if (rc < 0) throw Error(path, "corrupt or truncated PLY data");
     info.format = "ply";
-    return fromBlob(path, blob, info);
+    return fromBlob(path, blob, stamp, info);
 }
 
 PointCloud readKittiBin(const std::string& path, int stride, ReadInfo& info) {
@@ -397,8 +419,8 @@ PointCloud readPointCloud(const std::string& path, const ReadOptions& options, R
     checkReadableFile(path);
     ReadInfo local;
     PointCloud cloud;
-    if (ext == ".pcd") cloud = readPcd(path, local);
-    else if (ext == ".ply") cloud = readPly(path, local);
+    if (ext == ".pcd") cloud = readPcd(path, options.stamp, local);
+    else if (ext == ".ply") cloud = readPly(path, options.stamp, local);
     else cloud = readKittiBin(path, options.kitti_stride, local);
     local.dropped_nonfinite = dropNonFinite(cloud);
     if (cloud.empty()) throw Error(path, "contains no finite points");

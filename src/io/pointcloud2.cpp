@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "ndtslam/core/error.hpp"
+#include "point_fields.hpp"
 
 namespace ndtslam::io {
 
@@ -42,8 +43,9 @@ double readValue(const std::uint8_t* p, std::uint8_t t, bool swap) {
     }
 }
 
-const PointField2* findField(const std::vector<PointField2>& fields, std::initializer_list<const char*> names) {
-    for (const char* n : names)
+const PointField2* findField(const std::vector<PointField2>& fields,
+                             const std::vector<std::string>& names) {
+    for (const std::string& n : names)
         for (const auto& f : fields)
             if (f.name == n) return &f;
     return nullptr;
@@ -58,8 +60,9 @@ PointCloud decodePointCloud2(const PointCloud2View& m, double stamp, const std::
     const PointField2* fz = findField(m.fields, {"z"});
     if (!fx || !fy || !fz) throw Error(where, "PointCloud2 without x, y and z fields");
     const PointField2* fi = findField(m.fields, {"intensity", "i", "reflectivity"});
-    const PointField2* ft = findField(m.fields, {"time", "t", "timestamp", "time_stamp", "offset_time", "ts"});
-    for (const PointField2* f : {fx, fy, fz, fi, ft}) {
+    const PointField2* ft = findField(m.fields, detail::timeFieldNames());
+    const PointField2* fr = findField(m.fields, detail::ringFieldNames());
+    for (const PointField2* f : {fx, fy, fz, fi, ft, fr}) {
         if (!f) continue;
         const std::size_t s = typeSize(f->datatype);
         if (s == 0) throw Error(where, "field '" + f->name + "' has unknown datatype " + std::to_string(f->datatype));
@@ -78,10 +81,10 @@ PointCloud decodePointCloud2(const PointCloud2View& m, double stamp, const std::
     constexpr bool little = true;  // the platforms we build for
     const bool swap = m.is_bigendian == little;
     PointCloud c;
-    c.reserve(std::size_t(n), fi != nullptr, ft != nullptr);
+    c.reserve(std::size_t(n), fi != nullptr);
+    std::vector<double> seconds;
+    if (ft) seconds.reserve(std::size_t(n));
     std::size_t dropped = 0;
-    const bool abs_time = ft && ft->datatype == 8;  // decided per value below
-    const double t_scale = ft && isInteger(ft->datatype) ? 1e-9 : 1.0;
     for (std::uint32_t r = 0; r < m.height; ++r) {
         const std::uint8_t* row = m.data + std::size_t(r) * m.row_step;
         for (std::uint32_t k = 0; k < m.width; ++k) {
@@ -95,28 +98,22 @@ PointCloud decodePointCloud2(const PointCloud2View& m, double stamp, const std::
             }
             c.points.push_back(q);
             if (fi) c.intensity.push_back(float(readValue(p + fi->offset, fi->datatype, swap)));
-            if (ft) {
-                double v = readValue(p + ft->offset, ft->datatype, swap) * t_scale;
-                if (abs_time && std::abs(v) > 1e6) v -= stamp;
-                c.time.push_back(std::isfinite(v) ? float(v) : std::numeric_limits<float>::quiet_NaN());
-            }
+            if (ft)
+                seconds.push_back(detail::timeValueSeconds(
+                    readValue(p + ft->offset, ft->datatype, swap), isInteger(ft->datatype)));
+            if (fr) c.ring.push_back(std::uint16_t(readValue(p + fr->offset, fr->datatype, swap)));
         }
     }
-    std::string time_note;
-    if (ft && !c.time.empty()) {
-        const auto [lo, hi] = std::minmax_element(c.time.begin(), c.time.end());
-        const bool finite = std::all_of(c.time.begin(), c.time.end(), [](float v) { return std::isfinite(v); });
-        if (!finite || *hi - *lo > 1.0f || *lo < -1.0f || *hi > 1.0f) {
-            time_note = "time field '" + ft->name + "' ignored: its values are not within a 1 s sweep of the stamp";
-            c.time.clear();
-        }
-    }
+    const std::string time_note = ft ? detail::acceptTimes(seconds, ft->name, stamp,
+                                                           detail::kMaxSweepSpan_s, c.time)
+                                     : "";
     if (info) {
         info->points_in_message = std::size_t(n);
         info->dropped_nonfinite = dropped;
         info->intensity_field = fi ? fi->name : "";
         info->time_field = ft && c.hasTime() ? ft->name : "";
         info->time_note = time_note;
+        info->ring_field = fr && c.hasRing() ? fr->name : "";
     }
     return c;
 }

@@ -22,7 +22,11 @@ public:
     std::size_t size() const override { return files.size(); }
     double time(std::size_t i) const override { return times[i]; }
     std::string name(std::size_t i) const override { return files[i]; }
-    PointCloud load(std::size_t i) const override { return readPointCloud(files[i]); }
+    PointCloud load(std::size_t i) const override {
+        ReadOptions options;
+        options.stamp = times[i];
+        return readPointCloud(files[i], options);
+    }
 };
 
 std::vector<double> readTimes(const std::string& path) {
@@ -54,7 +58,9 @@ bool looksLikeBag(const std::string& path) {
     return f.gcount() == 9 && std::string(magic, 9) == "#ROSBAG V";
 }
 
-std::unique_ptr<ScanSequence> openSequence(const std::string& path) {
+namespace {
+
+std::unique_ptr<FolderSequence> listFolder(const std::string& path) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw Error(path, "no such file or folder");
     if (!fs::is_directory(path, ec))
@@ -102,6 +108,24 @@ std::unique_ptr<ScanSequence> openSequence(const std::string& path) {
     }
     for (std::size_t i = 0; i < seq->files.size(); ++i) seq->times.push_back(0.1 * double(i));
     seq->warnings.push_back(path + ": no times.txt and no times in the file names; assuming 10 Hz");
+    return seq;
+}
+
+}  // namespace
+
+std::unique_ptr<ScanSequence> openSequence(const std::string& path) {
+    std::unique_ptr<FolderSequence> seq = listFolder(path);
+    // The first scan tells which per-point fields the folder carries; a time field that cannot
+    // be used is said once here rather than per scan.
+    ReadOptions options;
+    options.stamp = seq->times.front();
+    ReadInfo info;
+    readPointCloud(seq->files.front(), options, &info);
+    if (!info.time_note.empty())
+        seq->warnings.push_back(seq->files.front() + ": " + info.time_note +
+                                " (scans are deskewed as if they had no times)");
+    seq->time_field = info.time_field;
+    seq->ring_field = info.ring_field;
     return seq;
 }
 

@@ -359,25 +359,34 @@ Derivatives Registration::evaluate(const PointCloud& source, const Eigen::Isomet
     return d;
 }
 
-double Registration::meanResidual(const PointCloud& source, const Eigen::Isometry3d& T) const {
+std::vector<double> Registration::residuals(const PointCloud& source,
+                                           const Eigen::Isometry3d& T) const {
     impl_->waitTree();
-    if (!impl_->kdtree || source.empty()) return 0.0;
-    double sum = 0.0;
+    std::vector<double> out;
+    if (!impl_->kdtree || source.empty()) return out;
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d t = T.translation();
     const std::size_t n = source.size();
     const std::size_t m = config_.residual_max_points > 0
                               ? std::min<std::size_t>(n, std::size_t(config_.residual_max_points))
                               : n;
+    out.reserve(m);
     for (std::size_t k = 0; k < m; ++k) {
         const std::size_t i = m == n ? k : (k * n) / m;  // even stride, deterministic
         const Eigen::Vector3f x = (R * source.points[i].cast<double>() + t).cast<float>();
         std::uint32_t idx = 0;
         float d2 = 0.0f;
         impl_->kdtree->knnSearch(x.data(), 1, &idx, &d2);
-        sum += std::sqrt(double(d2));
+        out.push_back(std::sqrt(double(d2)));
     }
-    return sum / double(m);
+    return out;
+}
+
+double Registration::meanResidual(const PointCloud& source, const Eigen::Isometry3d& T) const {
+    const std::vector<double> d = residuals(source, T);
+    double sum = 0.0;
+    for (double v : d) sum += v;
+    return d.empty() ? 0.0 : sum / double(d.size());
 }
 
 RegistrationResult Registration::align(const PointCloud& source,

@@ -16,11 +16,14 @@ struct PointCloud {
     // Empty, or per point the time of its measurement in seconds relative to the scan's time
     // stamp (negative before it): what motion-distortion correction needs.
     std::vector<float> time;
+    // Empty, or per point the laser (ring) that measured it, as the sensor numbers them.
+    std::vector<std::uint16_t> ring;
 
     std::size_t size() const { return points.size(); }
     bool empty() const { return points.empty(); }
     bool hasIntensity() const { return !intensity.empty() && intensity.size() == points.size(); }
     bool hasTime() const { return !time.empty() && time.size() == points.size(); }
+    bool hasRing() const { return !ring.empty() && ring.size() == points.size(); }
     void reserve(std::size_t n, bool with_intensity, bool with_time = false) {
         points.reserve(n);
         if (with_intensity) intensity.reserve(n);
@@ -31,6 +34,7 @@ struct PointCloud {
         points.push_back(from.points[i]);
         if (from.hasIntensity()) intensity.push_back(from.intensity[i]);
         if (from.hasTime()) time.push_back(from.time[i]);
+        if (from.hasRing()) ring.push_back(from.ring[i]);
     }
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "ndtslam/core/point_cloud.hpp"
@@ -10,6 +11,8 @@ struct ReadOptions {
     // KITTI .bin record size in bytes: 16 (x,y,z,intensity), 12 (x,y,z), or 0 = decide from the
     // file (size divisible by only one of them, else the 4th float is checked to be intensity).
     int kitti_stride = 0;
+    // The scan's time stamp (s), when known: absolute per-point times are taken relative to it.
+    double stamp = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ReadInfo {
@@ -17,10 +20,15 @@ struct ReadInfo {
     std::size_t points_in_file = 0;  // records in the file
     std::size_t dropped_nonfinite = 0;
     int kitti_stride = 0;  // stride used for KITTI files
+    std::string time_field;  // the per-point time field used (empty: none, or ignored)
+    std::string ring_field;  // the per-point ring field kept (empty: none)
+    std::string time_note;   // why a time field was ignored, if it was
 };
 
 // Reads .pcd (ascii, binary, binary_compressed), .ply (ascii, binary) or KITTI .bin by
-// extension. Non-finite points are dropped and counted. Throws ndtslam::Error naming the file
+// extension. PCD and PLY fields for per-point time and ring are read with the names and units
+// of the bag reader (io/pointcloud2.hpp), and a time field that cannot be one sweep's is
+// ignored (ReadInfo::time_note says why). Non-finite points are dropped and counted. Throws ndtslam::Error naming the file
 // for a missing, unreadable, truncated or corrupt file, an unknown extension, or no points.
 PointCloud readPointCloud(const std::string& path, const ReadOptions& options = {},
                           ReadInfo* info = nullptr);

@@ -29,6 +29,7 @@ struct PointCloud2Info {
     std::size_t points_in_message = 0;  // height x width
     std::size_t dropped_nonfinite = 0;  // NaN padding of organized clouds, invalid returns
     std::string intensity_field, time_field;  // empty when absent (or time unusable)
+    std::string ring_field;  // empty when absent
     std::string time_note;  // why a time field was ignored, if it was
 };
 
@@ -37,7 +38,9 @@ struct PointCloud2Info {
 // as seconds relative to `stamp` (the header's time): float32 and small float64 values are
 // seconds relative to the stamp (Velodyne, Hesai relative), float64 values above 1e6 are
 // absolute seconds (Hesai), integer values are nanoseconds (Ouster `t`, Livox `offset_time`).
-// A time field with values more than 1 s from the stamp is ignored (time_note says why).
+// A time field that is constant over the scan, spans more than 0.25 s (one sweep) or lies
+// further than that from the stamp is ignored (time_note says why). A ring field ("ring",
+// "channel", "laser_id" or "line") is kept per point.
 // Throws Error naming `where` for a layout that does not fit the data.
 PointCloud decodePointCloud2(const PointCloud2View& msg, double stamp, const std::string& where,
                              PointCloud2Info* info = nullptr);

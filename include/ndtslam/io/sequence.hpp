@@ -16,6 +16,8 @@ public:
     virtual std::string name(std::size_t i) const = 0;
     virtual PointCloud load(std::size_t i) const = 0;  // throws Error naming the file
     std::vector<std::string> warnings;
+    // Per-point fields of the first scan: the time field used and the ring field kept ("" none).
+    std::string time_field, ring_field;
 };
 
 // A folder: KITTI odometry layout (velodyne/*.bin, times.txt) or a folder of *.pcd / *.ply /

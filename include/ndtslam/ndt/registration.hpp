@@ -89,6 +89,9 @@ public:
                          bool hessian = true) const;
     // Eq 4: mean distance from each transformed source point to its nearest target point.
     double meanResidual(const PointCloud& source, const Eigen::Isometry3d& T) const;
+    // The distances behind it: of at most residual_max_points source points (an even stride),
+    // in source order. Empty when the target has no k-d tree (compute_residual off).
+    std::vector<double> residuals(const PointCloud& source, const Eigen::Isometry3d& T) const;
 
 private:
     struct Impl;

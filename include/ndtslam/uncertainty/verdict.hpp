@@ -1,0 +1,73 @@
+#pragma once
+#include <Eigen/Geometry>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ndtslam/core/point_cloud.hpp"
+#include "ndtslam/ndt/registration.hpp"
+
+namespace ndtslam::uncertainty {
+
+// Whether a match can be trusted, from evidence that needs no ground truth. `converged` only
+// says the optimiser met its stopping rule; a local minimum meets it too.
+struct VerdictConfig {
+    // Share of source points that fall in a target cell at the result (overlap).
+    double min_matched_fraction = 0.5;
+    // Second start: the same schedule again from the result moved by this offset (metres, half
+    // along x and half along y, and degrees of yaw). A spurious minimum (a stall at the guess, the wrong side of a
+    // corridor) is a basin the schedule does not return to from nearby.
+    double second_start_m = 1.0;
+    double second_start_deg = 5.0;
+    // The two starts agree when their results are this close.
+    double agree_m = 0.05;
+    double agree_deg = 0.25;
+    // Smallest / largest eigenvalue of the result's translation Hessian block: below it a
+    // direction is unconstrained (a featureless corridor) and the pose along it is a guess.
+    double min_conditioning = 1e-3;
+    // Source points closer than inlier_m to a target point, as a share of those sampled for
+    // eq 4's residual: a robust overlap (the mean residual follows the few far points).
+    double inlier_m = 0.3;
+    double min_inlier_fraction = 0.6;
+    double max_median_residual_m = 0.2;
+};
+
+struct Verdict {
+    bool reliable = false;
+    std::vector<std::string> reasons;  // why not reliable; empty when reliable
+    double second_start_m = std::numeric_limits<double>::quiet_NaN();    // disagreement
+    double second_start_deg = std::numeric_limits<double>::quiet_NaN();
+    double conditioning = 0.0;  // smallest / largest eigenvalue of the translation Hessian
+    double inlier_fraction = std::numeric_limits<double>::quiet_NaN();
+    double median_residual_m = std::numeric_limits<double>::quiet_NaN();
+    std::string reasonText() const;  // reasons joined by "; ", "" when reliable
+};
+
+// The verdict from the match itself, the nearest-neighbour distances of its source points
+// (Registration::residuals at the result; empty: not judged on them) and, when given, a
+// second start's result.
+Verdict judgeMatch(const ndt::RegistrationResult& match, const VerdictConfig& config,
+                   std::vector<double> residuals,
+                   const ndt::RegistrationResult* second_start = nullptr);
+
+// One-off scan matching as `ndtslam register` does it: a coarse-to-fine schedule from the
+// guess, then the verdict (with a second start when `verify`).
+struct MatchConfig {
+    ndt::NdtConfig ndt;  // the finest level's settings; its resolution is resolutions.back()
+    std::vector<double> resolutions = {4.0, 2.0, 1.0};
+    int coarse_stride = 1;  // levels coarser than the finest see every n-th source point
+    bool verify = true;
+    VerdictConfig verdict;
+};
+
+struct Match {
+    ndt::RegistrationResult result;
+    Verdict verdict;
+    double verify_time_s = 0.0;  // the second start (result.time_s is the match alone)
+};
+
+// Throws Error naming "source" or "target" for an empty cloud or a target with no cells.
+Match matchClouds(const PointCloud& source, const PointCloud& target,
+                  const Eigen::Isometry3d& guess, const MatchConfig& config);
+
+}  // namespace ndtslam::uncertainty
