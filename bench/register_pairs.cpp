@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
                                  int(m.result.converged), int(m.verdict.reliable),
                                  m.result.matched_fraction, m.result.mean_residual_m,
                                  m.verdict.second_start_m, m.verdict.second_start_deg,
-                                 m.verdict.inlier_fraction, m.verdict.median_residual_m,
+                                 m.result.inlier_fraction, m.result.median_residual_m,
                                  m.verdict.conditioning,
                                  m.verdict.reasonText().c_str());
             }

@@ -274,17 +274,21 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     std::getline(rel, header);
     EXPECT_EQ(header.rfind("t,U_delta,U_t,U_N,U,reliability_m,radius95_m", 0), 0u) << header;
     const std::vector<std::string> names = splitCsv(header);
-    ASSERT_EQ(names.size(), 18u) << header;
+    ASSERT_EQ(names.size(), 21u) << header;
     EXPECT_EQ(names[15], "distance_m");
     EXPECT_EQ(names[16], "moving_objects");
     EXPECT_EQ(names[17], "moving_mean");
+    EXPECT_EQ(names[18], "reliable");
+    // A good run (the eval below checks it against ground truth) flags no match.
+    EXPECT_EQ(j["unreliable_matches"].get<int>(), 0);
     // Default mode's radius: the drift model, 0.00333 m per metre x exp(0.05 x the mean of the
     // moving counts of the matched scans (all but the first) so far).
     int rows = 0;
     double moving_sum = 0.0, distance = 0.0;
     while (std::getline(rel, row)) {
         const std::vector<std::string> c = splitCsv(row);
-        ASSERT_EQ(c.size(), 18u) << row;
+        ASSERT_EQ(c.size(), 21u) << row;
+        EXPECT_EQ(c[18], "1") << row;
         if (rows > 0) moving_sum += std::stod(c[16]);
         const double mean = rows > 0 ? moving_sum / rows : 0.0;
         EXPECT_NEAR(std::stod(c[17]), mean, 1e-6) << row;

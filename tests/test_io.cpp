@@ -106,6 +106,49 @@ TEST(IO, AsciiPcdWithDoubleFields) {
     EXPECT_FALSE(c.hasIntensity());
 }
 
+// Per-point time and ring, as drivers write them into PCD: Velodyne's float `time` from the
+// sweep start, Hesai's absolute float64 `timestamp`, a constant field that must not be used.
+TEST(IO, PcdTimeAndRingFieldsFollowTheBagReadersRules) {
+    TempDir tmp;
+    auto pcd = [&](const std::string& name, const std::string& fields, const std::string& size,
+                   const std::string& type, const std::string& rows) {
+        writeFile(tmp.file(name), "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z " + fields +
+                                      "\nSIZE 4 4 4 " + size + "\nTYPE F F F " + type +
+                                      "\nCOUNT 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                                      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n" + rows);
+        io::ReadInfo info;
+        const PointCloud c = io::readPointCloud(tmp.file(name), {}, &info);
+        return std::make_pair(c, info);
+    };
+    const auto [v, vi] = pcd("velodyne.pcd", "time ring", "4 2", "F U",
+                             "1 0 0 0.0 5\n0 1 0 0.05 6\n-1 0 0 0.099 7\n");
+    ASSERT_TRUE(v.hasTime());
+    EXPECT_FLOAT_EQ(v.time[1], 0.05f);
+    ASSERT_TRUE(v.hasRing());
+    EXPECT_EQ(v.ring[2], 7);
+    EXPECT_EQ(vi.time_field, "time");
+    EXPECT_EQ(vi.ring_field, "ring");
+    EXPECT_EQ(vi.time_note, "");
+    // Absolute seconds (1.7e9): without a stamp, relative to the scan's first point.
+    const auto [h, hi] = pcd("hesai.pcd", "timestamp ring", "8 2", "F U",
+                             "1 0 0 1700000000.02 0\n0 1 0 1700000000.00 1\n-1 0 0 1700000000.08 2\n");
+    ASSERT_TRUE(h.hasTime());
+    EXPECT_NEAR(h.time[0], 0.02, 1e-6);
+    EXPECT_NEAR(h.time[2], 0.08, 1e-6);
+    // The same value on every point says nothing about the sweep: ignored, with the reason.
+    const auto [c, ci] = pcd("constant.pcd", "timestamp ring", "8 2", "F U",
+                             "1 0 0 1700000000.5 0\n0 1 0 1700000000.5 1\n-1 0 0 1700000000.5 2\n");
+    EXPECT_FALSE(c.hasTime());
+    EXPECT_TRUE(c.hasRing());
+    EXPECT_EQ(ci.time_field, "");
+    EXPECT_NE(ci.time_note.find("same value for every point"), std::string::npos) << ci.time_note;
+    // Two seconds apart: not one sweep.
+    const auto [w, wi] = pcd("wide.pcd", "time ring", "4 2", "F U",
+                             "1 0 0 0.0 0\n0 1 0 1.0 1\n-1 0 0 2.0 2\n");
+    EXPECT_FALSE(w.hasTime());
+    EXPECT_NE(wi.time_note.find("more than one sweep"), std::string::npos) << wi.time_note;
+}
+
 TEST(IO, KittiStrides) {
     // 16-byte stride (x y z intensity) from the KITTI 00 frames.
     io::ReadInfo i16;

@@ -97,31 +97,57 @@ TEST(Verdict, EachPieceOfEvidenceCanRefuse) {
     r.converged = true;
     r.matched_fraction = 0.9;
     r.hessian = Matrix6d::Identity();
-    const std::vector<double> close(100, 0.05);
+    r.inlier_distance_m = 0.3;
+    r.inlier_fraction = 0.9;
+    r.median_residual_m = 0.05;
     uncertainty::VerdictConfig c;
-    EXPECT_TRUE(uncertainty::judgeMatch(r, c, close).reliable);
+    EXPECT_TRUE(uncertainty::judgeMatch(r, c).reliable);
     // Each of these alone makes it unreliable.
     ndt::RegistrationResult stuck = r;
     stuck.converged = false;
-    EXPECT_FALSE(uncertainty::judgeMatch(stuck, c, close).reliable);
+    EXPECT_FALSE(uncertainty::judgeMatch(stuck, c).reliable);
     ndt::RegistrationResult apart = r;
     apart.matched_fraction = 0.3;
-    EXPECT_FALSE(uncertainty::judgeMatch(apart, c, close).reliable);
+    EXPECT_FALSE(uncertainty::judgeMatch(apart, c).reliable);
     ndt::RegistrationResult corridor = r;
     corridor.hessian(0, 0) = 1e-6;  // nothing constrains x
-    EXPECT_FALSE(uncertainty::judgeMatch(corridor, c, close).reliable);
-    std::vector<double> far(100, 0.05);
-    for (int k = 0; k < 60; ++k) far[std::size_t(k)] = 1.0;  // 40 % within 0.3 m, median 1 m
-    const uncertainty::Verdict v = uncertainty::judgeMatch(r, c, far);
-    EXPECT_FALSE(v.reliable);
-    EXPECT_DOUBLE_EQ(v.inlier_fraction, 0.4);
-    EXPECT_DOUBLE_EQ(v.median_residual_m, 1.0);
-    EXPECT_EQ(v.reasons.size(), 2u);
+    EXPECT_FALSE(uncertainty::judgeMatch(corridor, c).reliable);
+    ndt::RegistrationResult sparse = r;
+    sparse.inlier_fraction = 0.4;
+    EXPECT_FALSE(uncertainty::judgeMatch(sparse, c).reliable);
+    ndt::RegistrationResult distant = r;
+    distant.median_residual_m = 0.5;
+    EXPECT_FALSE(uncertainty::judgeMatch(distant, c).reliable);
     ndt::RegistrationResult elsewhere = r;
     elsewhere.T_target_source.translation() << 0.2, 0, 0;  // second start ends 20 cm away
-    const uncertainty::Verdict w = uncertainty::judgeMatch(r, c, close, &elsewhere);
+    const uncertainty::Verdict w = uncertainty::judgeMatch(r, c, &elsewhere);
     EXPECT_FALSE(w.reliable);
     EXPECT_NEAR(w.second_start_m, 0.2, 1e-12);
+    // Without residuals (compute_residual off) they are not judged.
+    ndt::RegistrationResult none = r;
+    none.inlier_distance_m = 0.0;
+    none.inlier_fraction = 0.0;
+    EXPECT_TRUE(uncertainty::judgeMatch(none, c).reliable);
+}
+
+// The residual statistics of a match: hand-made clouds with known nearest distances.
+TEST(Verdict, ResidualStatisticsOfAKnownOffset) {
+    PointCloud target, source;
+    for (int i = 0; i < 40; ++i)
+        for (int j = 0; j < 40; ++j)
+            target.points.emplace_back(0.5f * float(i), 0.5f * float(j), 0.0f);  // a plane
+    for (int k = 0; k < 100; ++k)  // 70 points 0.1 m above grid points, 30 at 1 m
+        source.points.emplace_back(0.5f * float(k % 40), 0.5f * float(k / 40 + 10),
+                                   k < 70 ? 0.1f : 1.0f);
+    ndt::NdtConfig c;
+    c.resolution = 2.0;
+    ndt::Registration reg(c);
+    reg.setTarget(target);
+    const std::vector<double> d = reg.residuals(source, Eigen::Isometry3d::Identity());
+    ASSERT_EQ(d.size(), 100u);
+    EXPECT_NEAR(d[0], 0.1, 1e-6);
+    EXPECT_NEAR(d[99], 1.0, 1e-6);
+    EXPECT_NEAR(reg.meanResidual(source, Eigen::Isometry3d::Identity()), 0.7 * 0.1 + 0.3 * 1.0, 1e-6);
 }
 
 }  // namespace

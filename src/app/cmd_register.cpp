@@ -142,8 +142,8 @@ int runRegister(const RegisterOptions& o) {
     j["converged"] = r.converged;
     j["reliable"] = m.verdict.reliable;
     j["verdict"] = m.verdict.reliable ? "reliable" : m.verdict.reasonText();
-    j["inlier_fraction"] = m.verdict.inlier_fraction;
-    j["median_residual_m"] = m.verdict.median_residual_m;
+    j["inlier_fraction"] = m.result.inlier_fraction;
+    j["median_residual_m"] = m.result.median_residual_m;
     j["conditioning"] = m.verdict.conditioning;
     if (match.verify) {
         j["second_start_m"] = m.verdict.second_start_m;

@@ -206,7 +206,7 @@ int runRun(const RunOptions& o) {
     traffic_csv << "t,vehicles,moving,parked,class\n" << std::setprecision(9);
     Progress progress(last - first, o.quiet);
     double load_ms = 0, pre_ms = 0, reg_ms = 0, map_ms = 0;
-    std::size_t keyframes = 0, degenerate_scans = 0, skipped_scans = 0;
+    std::size_t keyframes = 0, degenerate_scans = 0, skipped_scans = 0, unreliable = 0;
     // Loading and preparing a scan need no state: with 2+ threads the next scan is read and
     // preprocessed on another thread while this one is matched (same result as in order).
     struct Loaded {
@@ -244,6 +244,7 @@ int runRun(const RunOptions& o) {
         keyframes += s.keyframe ? 1 : 0;
         degenerate_scans += s.degenerate ? 1 : 0;
         skipped_scans += s.skipped ? 1 : 0;
+        unreliable += s.verdict.reliable ? 0 : 1;
         if (o.traffic) {
             std::vector<urban::Vehicle> v = urban::detectVehicles(scan, tcfg);
             if (i > first) urban::markMoving(v, prev_vehicles, s.T_prev_curr, s.t - prev_t, tcfg);
@@ -272,9 +273,13 @@ int runRun(const RunOptions& o) {
             if (!o.quiet) std::cerr << "ndtslam: warning: " << o.input << ": " << slam.priorNote() << "\n";
         }
     }
+    if (unreliable > 0 && !o.quiet)
+        std::cerr << "ndtslam: warning: " << o.input << ": " << unreliable << " of "
+                  << steps.size() << " matches are not reliable (reliability.csv, column reliable)\n";
     std::ostringstream tum, kitti, rel, loops;
     rel << "t,U_delta,U_t,U_N,U,reliability_m,radius95_m,iterations,converged,nvtl,matched_fraction,points,"
-           "degenerate,ratio_t,ratio_r,distance_m,moving_objects,moving_mean\n";
+           "degenerate,ratio_t,ratio_r,distance_m,moving_objects,moving_mean,reliable,"
+           "inlier_fraction,median_residual_m\n";
     rel << std::setprecision(9);
     for (std::size_t k = 0; k < steps.size(); ++k) {
         const odometry::OdometryStep& s = steps[k];
@@ -286,7 +291,8 @@ int runRun(const RunOptions& o) {
             << (k == 0 || s.registration.converged ? 1 : 0) << ',' << s.registration.nvtl << ','
             << s.registration.matched_fraction << ',' << s.points << ',' << (s.skipped ? 2 : s.degenerate ? 1 : 0)
             << ',' << s.ratio_t << ',' << s.ratio_r << ',' << slam.distance()[k] << ',' << s.moving_objects << ','
-            << slam.movingMean()[k] << '\n';
+            << slam.movingMean()[k] << ',' << int(s.verdict.reliable) << ','
+            << s.registration.inlier_fraction << ',' << s.registration.median_residual_m << '\n';
     }
     loops << "from_keyframe,to_keyframe,from_t,to_t,verified,accepted,residual_m,matched_fraction\n";
     std::size_t loops_accepted = 0;
@@ -311,6 +317,7 @@ int runRun(const RunOptions& o) {
     j["keyframes"] = keyframes;
     j["degenerate_scans"] = degenerate_scans;
     j["skipped_scans"] = skipped_scans;
+    j["unreliable_matches"] = unreliable;
     j["loops_accepted"] = loops_accepted;
     if (o.traffic) {
         j["traffic_mean_vehicles"] = vehicle_sum / double(scans);

@@ -473,7 +473,22 @@ RegistrationResult Registration::align(const PointCloud& source,
     r.hessian = cur.hessian;
     r.matched_fraction = double(cur.matched_points) / double(source.size());
     r.nvtl = cur.matched_points ? cur.nvtl_sum / double(cur.matched_points) : 0.0;
-    if (config_.compute_residual) r.mean_residual_m = meanResidual(source, T);
+    if (config_.compute_residual) {
+        std::vector<double> d = residuals(source, T);
+        if (!d.empty()) {
+            double sum = 0.0;
+            std::size_t inliers = 0;
+            for (double v : d) {
+                sum += v;
+                inliers += v < config_.inlier_distance_m;
+            }
+            r.mean_residual_m = sum / double(d.size());
+            r.inlier_distance_m = config_.inlier_distance_m;
+            r.inlier_fraction = double(inliers) / double(d.size());
+            std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
+            r.median_residual_m = d[d.size() / 2];
+        }
+    }
     return r;
 }
 

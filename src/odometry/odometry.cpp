@@ -47,6 +47,13 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
         c.ground.ndt_ground_band = 0.25;
         c.ground.ndt_ground_stride = 2;
         c.remove_moving = true;
+        // The local map is 0.4 m voxel centroids: a scan point on a surface lies about half a
+        // voxel from the nearest one (median 0.14-0.19 m on KITTI 00 0-100), and sparse
+        // HDL-32E maps leave far points without a cell or a close centroid (30 s simulated
+        // drives: median up to 0.43 m, 34 % inliers, 20 % of the points in cells).
+        c.verdict.max_median_residual_m = 0.5;
+        c.verdict.min_inlier_fraction = 0.3;
+        c.verdict.min_matched_fraction = 0.15;
     }
     return c;
 }
@@ -240,6 +247,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
         // Nothing to match (a sensor dropout, a scan of sky): carry on with the prediction;
         // the scan is neither a keyframe nor a reference.
         s.skipped = true;
+        s.verdict.reasons = {"fewer than 10 points: not matched, pose predicted"};
         s.T_prev_curr = velocity_;
         s.T_world_sensor = last_pose_ * velocity_;
         last_pose_ = s.T_world_sensor;
@@ -249,6 +257,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
 
     if (steps_ == 0) {  // the first scan defines the world frame
         s.keyframe = true;
+        s.verdict.reliable = true;
         addKeyframe(Eigen::Isometry3d::Identity(), cloud);
         last_keyframe_pose_ = Eigen::Isometry3d::Identity();
         if (config_.mode == Mode::Default) rebuildLocalMap();
@@ -321,6 +330,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
     matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
     s.register_ms = msSince(t0);
     s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
+    s.verdict = uncertainty::judgeMatch(s.registration, config_.verdict);
     const uncertainty::Degeneracy dg = uncertainty::degeneracy(s.plane_hessian, config_.degenerate);
     s.ratio_t = dg.ratio_t;
     s.ratio_r = dg.ratio_r;

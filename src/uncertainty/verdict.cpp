@@ -35,25 +35,18 @@ std::string Verdict::reasonText() const {
     return out;
 }
 
-void judgeResiduals(std::vector<double> d, const VerdictConfig& config, Verdict& v) {
-    if (d.empty()) return;
-    const auto inliers = std::count_if(d.begin(), d.end(), [&](double x) { return x < config.inlier_m; });
-    v.inlier_fraction = double(inliers) / double(d.size());
-    std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
-    v.median_residual_m = d[d.size() / 2];
-    if (v.inlier_fraction < config.min_inlier_fraction)
-        v.reasons.push_back("only " + fixed(100.0 * v.inlier_fraction, 0) + " % of the source points lie within " +
-                            fixed(config.inlier_m, 2) + " m of a target point (needs " +
-                            fixed(100.0 * config.min_inlier_fraction, 0) + " %)");
-    if (v.median_residual_m > config.max_median_residual_m)
-        v.reasons.push_back("median distance to the target " + fixed(v.median_residual_m, 2) +
-                            " m (at most " + fixed(config.max_median_residual_m, 2) + " m)");
-}
-
 Verdict judgeMatch(const ndt::RegistrationResult& match, const VerdictConfig& config,
-                   std::vector<double> residuals, const ndt::RegistrationResult* second_start) {
+                   const ndt::RegistrationResult* second_start) {
     Verdict v;
-    judgeResiduals(std::move(residuals), config, v);
+    const bool residuals = match.inlier_distance_m > 0.0;
+    if (residuals && match.inlier_fraction < config.min_inlier_fraction)
+        v.reasons.push_back("only " + fixed(100.0 * match.inlier_fraction, 0) +
+                            " % of the source points lie within " +
+                            fixed(match.inlier_distance_m, 2) + " m of a target point (needs " +
+                            fixed(100.0 * config.min_inlier_fraction, 0) + " %)");
+    if (residuals && match.median_residual_m > config.max_median_residual_m)
+        v.reasons.push_back("median distance to the target " + fixed(match.median_residual_m, 2) +
+                            " m (at most " + fixed(config.max_median_residual_m, 2) + " m)");
     if (!match.converged) v.reasons.push_back("the optimiser hit its iteration limit");
     if (match.matched_fraction < config.min_matched_fraction)
         v.reasons.push_back("only " + fixed(100.0 * match.matched_fraction, 0) +
@@ -86,8 +79,7 @@ Match matchClouds(const PointCloud& source, const PointCloud& target,
     Match m;
     m.result = ndt::alignLevels(levels, source, guess, config.coarse_stride);
     if (!config.verify) {
-        m.verdict = judgeMatch(m.result, config.verdict,
-                               levels.back()->residuals(source, m.result.T_target_source));
+        m.verdict = judgeMatch(m.result, config.verdict);
         return m;
     }
     // The offset is applied in the target frame, so that it moves the source the same way
@@ -98,8 +90,7 @@ Match matchClouds(const PointCloud& source, const PointCloud& target,
                        deg2rad(config.verdict.second_start_deg));
     const ndt::RegistrationResult second =
         ndt::alignLevels(levels, source, offset * m.result.T_target_source, config.coarse_stride);
-    m.verdict = judgeMatch(m.result, config.verdict,
-                           levels.back()->residuals(source, m.result.T_target_source), &second);
+    m.verdict = judgeMatch(m.result, config.verdict, &second);
     m.verify_time_s = second.time_s - second.target_time_s;
     return m;
 }

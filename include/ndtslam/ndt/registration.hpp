@@ -40,6 +40,9 @@ struct NdtConfig {
     // Eq 4's mean over at most this many source points (an even stride through the cloud; 0 =
     // all): a mean of 20k nearest-neighbour queries costs more than the match itself.
     int residual_max_points = 4000;
+    // A source point closer than this to a target point counts as an inlier (the result's
+    // inlier_fraction, a robust overlap: the mean residual follows the few far points).
+    double inlier_distance_m = 0.3;
 };
 
 // Result of one registration; frames in the name: T_target_source maps source points into the
@@ -54,6 +57,9 @@ struct RegistrationResult {
     double score = 0.0;          // sum over points and cells of -d1 exp(-d2/2 q'C q) (eq 3)
     double nvtl = 0.0;           // nearest voxel transformation likelihood
     double mean_residual_m = 0.0;  // eq 4, U_delta: mean distance to the nearest target point
+    double median_residual_m = 0.0;  // of the same distances
+    double inlier_fraction = 0.0;    // share of them below inlier_distance_m
+    double inlier_distance_m = 0.0;  // NdtConfig's; 0: no residuals computed
     double matched_fraction = 0.0; // share of source points that found a cell
     std::size_t num_source_points = 0;
     Matrix6d hessian = Matrix6d::Zero();  // of the cost -score at the optimum, [t, rotvec]

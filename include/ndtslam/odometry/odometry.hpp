@@ -13,6 +13,7 @@
 #include "ndtslam/odometry/ground.hpp"
 #include "ndtslam/uncertainty/degeneracy.hpp"
 #include "ndtslam/uncertainty/paper_model.hpp"
+#include "ndtslam/uncertainty/verdict.hpp"
 
 namespace ndtslam::odometry {
 
@@ -82,6 +83,8 @@ struct OdometryConfig {
     // z, roll and pitch from the road after each match (default mode; odometry/ground.hpp).
     GroundConfig ground;
     uncertainty::PaperModelConfig paper;
+    // Whether each match can be trusted (OdometryStep::verdict); it changes no pose.
+    uncertainty::VerdictConfig verdict;
     // The preset of each mode (the paper's: PCL-equivalent radius search, resolution 2 m,
     // PCL's default epsilon and step).
     static OdometryConfig forMode(Mode m);
@@ -93,6 +96,8 @@ struct OdometryStep {
     Eigen::Isometry3d T_prev_curr = Eigen::Isometry3d::Identity();  // relative motion (edge)
     ndt::RegistrationResult registration;  // of this scan's match (empty for the first scan)
     uncertainty::PaperUncertainty uncertainty;
+    // The match's verdict; the first scan (nothing to match) is reliable, a skipped one is not.
+    uncertainty::Verdict verdict;
     bool keyframe = false;
     bool reinitialized = false;  // the wide schedule was tried (poor first match)
     bool deskewed = false;       // motion distortion corrected (per-point times or azimuth)

@@ -25,9 +25,8 @@ struct VerdictConfig {
     // Smallest / largest eigenvalue of the result's translation Hessian block: below it a
     // direction is unconstrained (a featureless corridor) and the pose along it is a guess.
     double min_conditioning = 1e-3;
-    // Source points closer than inlier_m to a target point, as a share of those sampled for
-    // eq 4's residual: a robust overlap (the mean residual follows the few far points).
-    double inlier_m = 0.3;
+    // Share of source points closer than NdtConfig::inlier_distance_m to a target point, and
+    // the median of those distances (the result's inlier_fraction, median_residual_m).
     double min_inlier_fraction = 0.6;
     double max_median_residual_m = 0.2;
 };
@@ -38,16 +37,12 @@ struct Verdict {
     double second_start_m = std::numeric_limits<double>::quiet_NaN();    // disagreement
     double second_start_deg = std::numeric_limits<double>::quiet_NaN();
     double conditioning = 0.0;  // smallest / largest eigenvalue of the translation Hessian
-    double inlier_fraction = std::numeric_limits<double>::quiet_NaN();
-    double median_residual_m = std::numeric_limits<double>::quiet_NaN();
     std::string reasonText() const;  // reasons joined by "; ", "" when reliable
 };
 
-// The verdict from the match itself, the nearest-neighbour distances of its source points
-// (Registration::residuals at the result; empty: not judged on them) and, when given, a
-// second start's result.
+// The verdict from the match itself (its residuals need NdtConfig::compute_residual) and,
+// when given, a second start's result.
 Verdict judgeMatch(const ndt::RegistrationResult& match, const VerdictConfig& config,
-                   std::vector<double> residuals,
                    const ndt::RegistrationResult* second_start = nullptr);
 
 // One-off scan matching as `ndtslam register` does it: a coarse-to-fine schedule from the
