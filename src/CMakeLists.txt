@@ -33,7 +33,7 @@ add_library(ndtslam_uncertainty STATIC uncertainty/paper_model.cpp uncertainty/d
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 
-add_library(ndtslam_odometry STATIC odometry/odometry.cpp odometry/ground.cpp)
+add_library(ndtslam_odometry STATIC odometry/odometry.cpp odometry/ground.cpp odometry/sensor.cpp)
 target_link_libraries(ndtslam_odometry PUBLIC ndtslam_uncertainty ndtslam_ndt ndtslam_core)
 ndtslam_target_options(ndtslam_odometry)
 
@@ -58,7 +58,7 @@ add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp ap
                app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp
                app/cmd_info.cpp app/cmd_simulate.cpp
                app/cmd_demo.cpp app/report.cpp app/cmd_calibrate.cpp app/steps.cpp
-               app/cmd_batch.cpp)
+               app/cmd_batch.cpp app/sensor_choice.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban ndtslam_sim yaml-cpp CLI11::CLI11

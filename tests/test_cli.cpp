@@ -73,6 +73,32 @@ TEST(Cli, RegisterDefaultsGiveAnHonestVerdict) {
     EXPECT_NE(far.err.find("not reliable"), std::string::npos) << far.err;
 }
 
+// A KITTI folder with no flags: the sensor is guessed (KITTI's HDL-64E: clockwise deskew,
+// 0.22 deg vertical correction), and the result beats both no preset and the wrong spin.
+TEST(Cli, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
+    TempDir tmp;
+    const std::string seq = dataPath("kitti00/seq");
+    auto ate = [&](const std::string& flags, const std::string& name) {
+        const std::string out = tmp.file(name);
+        const CommandResult r = runCommand("run '" + seq + "' --quiet --out '" + out + "'" + flags);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        const CommandResult e = runCommand("eval --estimate '" + out + "/trajectory.tum' --gt '" +
+                                           seq + "/poses.txt' --gt-format kitti --gt-calib '" +
+                                           seq + "/calib.txt' --align se3 --out '" + out + "/eval'");
+        EXPECT_EQ(e.exit_code, 0) << e.err;
+        std::ifstream f(out + "/eval/summary.json");
+        return nlohmann::json::parse(f)["ate_rmse_m"].get<double>();
+    };
+    const double automatic = ate("", "auto");
+    std::ifstream f(tmp.file("auto") + "/run.json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["sensor"]["preset"], "kitti");
+    EXPECT_EQ(j["config"]["deskew"], "cw");
+    EXPECT_DOUBLE_EQ(j["config"]["vertical_correction_deg"].get<double>(), 0.22);
+    EXPECT_LT(automatic, ate(" --sensor none", "none"));
+    EXPECT_LT(automatic, ate(" --sensor none --deskew ccw --vertical-correction 0.22", "ccw"));
+}
+
 TEST(Cli, GuessIsAppliedInDegrees) {
     // A KITTI pair from a guess 0.5 m / 3 deg off: still converges to ground truth.
     const std::string s = dataPath("kitti00/000051.bin"), t = dataPath("kitti00/000050.bin");
@@ -428,7 +454,10 @@ TEST(Cli, RunClosesTheLoopOfAnOutAndBackDrive) {
     };
     for (int i = 0; i <= 30; ++i) add(i);
     for (int i = 29; i >= 0; --i) add(i);
-    const CommandResult r = runCommand("run " + tmp.file("seq") + " --quiet --out " + tmp.file("out"));
+    // The way back plays the scans backwards: their motion distortion is that of driving
+    // forward, which a deskew with the (reversed) estimated motion would double.
+    const CommandResult r =
+        runCommand("run " + tmp.file("seq") + " --sensor none --quiet --out " + tmp.file("out"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::ifstream f(tmp.file("out/run.json"));
     const nlohmann::json j = nlohmann::json::parse(f);

@@ -341,7 +341,7 @@ TEST(Rosbag, SimulatedBagEqualsItsFolder) {
         EXPECT_LT(c.time.front(), -0.049f);
         EXPECT_GT(c.time.back(), 0.049f);
     }
-    ASSERT_EQ(runCommand("run '" + sim + "' --out '" + d.file("rf") + "' --no-loops --quiet").exit_code, 0);
+    ASSERT_EQ(runCommand("run '" + sim + "' --deskew off --out '" + d.file("rf") + "' --no-loops --quiet").exit_code, 0);
     ASSERT_EQ(runCommand("run '" + bag + "' --deskew off --out '" + d.file("rb") + "' --no-loops --quiet").exit_code, 0);
     EXPECT_EQ(readFile(d.file("rf") + "/trajectory.tum"), readFile(d.file("rb") + "/trajectory.tum"));
     const auto fixes = io::readBagNavSatFix(bag, "/gnss/fix");

@@ -28,6 +28,7 @@
 #include "output.hpp"
 #include "progress.hpp"
 #include "run_config.hpp"
+#include "sensor_choice.hpp"
 
 namespace ndtslam::app {
 
@@ -48,6 +49,7 @@ struct RunOptions {
     std::size_t map_max_voxels = 4000000;
     double vertical_correction = 0.0;
     std::string deskew = "off";
+    std::string sensor = "auto";
     std::string edge_model = "paper";
     bool no_loops = false, remove_moving = false, keep_moving = false, no_ground = false;
     bool traffic = false;
@@ -160,6 +162,13 @@ int runRun(const RunOptions& o) {
                         "selects no scans (the input spans " + std::to_string(seq->time(seq->size() - 1) - seq->time(0)) + " s)");
     }
 
+    const odometry::UserSet user{given("--deskew") || yamlSets(o.config, "deskew"),
+                                 given("--vertical-correction") ||
+                                     yamlSets(o.config, "vertical_correction_deg"),
+                                 yamlSets(o.config, "max_range")};
+    const SensorChoice sensor = chooseSensor(o.sensor, seq->load(first), seq->kitti_layout, user, cfg);
+    if (!sensor.warning.empty() && !o.quiet)
+        std::cerr << "ndtslam: warning: " << o.input << ": " << sensor.warning << "\n";
     graph::Slam slam(scfg);
     // Old keyframe scans go to an anonymous file in the temporary folder ($TMPDIR), so memory
     // does not grow with the length of the drive.
@@ -313,6 +322,7 @@ int runRun(const RunOptions& o) {
     j["input"] = o.input;
     for (const auto& m : o.meta) j["meta"][m.substr(0, m.find('='))] = m.substr(m.find('=') + 1);
     j["config"] = nlohmann::ordered_json::parse(configToJson(scfg));
+    j["sensor"] = {{"preset", sensor.preset}, {"evidence", sensor.evidence}};
     j["scans"] = scans;
     j["keyframes"] = keyframes;
     j["degenerate_scans"] = degenerate_scans;
@@ -386,6 +396,10 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--map-voxel", o->map_voxel, "voxel of the saved map.pcd in m (default 0.2)");
     sub->add_option("--map-max-voxels", o->map_max_voxels,
                     "voxels of map.pcd held at once; a larger map is built in several passes (default 4000000)");
+    sub->add_option("--sensor", o->sensor,
+                    "auto | none | kitti | hdl64e | hdl32e | vlp16 | os1-64: deskew direction, "
+                    "vertical correction and range of the sensor; auto (default mode) guesses "
+                    "it from the first scan's ring count or elevations (run.json: sensor)");
     sub->add_option("--vertical-correction", o->vertical_correction,
                     "deg: lift each point's elevation angle (KITTI HDL-64E: 0.22)");
     sub->add_option("--deskew", o->deskew,

@@ -68,6 +68,7 @@ std::unique_ptr<FolderSequence> listFolder(const std::string& path) {
     auto seq = std::make_unique<FolderSequence>();
     std::string dir = path;
     if (fs::is_directory(fs::path(path) / "velodyne", ec)) dir = (fs::path(path) / "velodyne").string();
+    seq->kitti_layout = dir != path;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
         if (!e.is_regular_file()) continue;
         std::string ext = e.path().extension().string();
@@ -76,6 +77,7 @@ std::unique_ptr<FolderSequence> listFolder(const std::string& path) {
     }
     std::sort(seq->files.begin(), seq->files.end());
     if (seq->files.empty()) throw Error(path, "contains no .pcd, .ply or .bin scans");
+    seq->kitti_layout = seq->kitti_layout && fs::path(seq->files.front()).extension() == ".bin";
     const fs::path times_file = fs::path(path) / "times.txt";
     if (fs::exists(times_file, ec)) {
         seq->times = readTimes(times_file.string());

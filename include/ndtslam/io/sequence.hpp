@@ -18,6 +18,8 @@ public:
     std::vector<std::string> warnings;
     // Per-point fields of the first scan: the time field used and the ring field kept ("" none).
     std::string time_field, ring_field;
+    // A folder in the KITTI odometry layout (velodyne/*.bin): the scans are KITTI's.
+    bool kitti_layout = false;
 };
 
 // A folder: KITTI odometry layout (velodyne/*.bin, times.txt) or a folder of *.pcd / *.ply /
