@@ -84,7 +84,8 @@ TEST(Cli, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
         EXPECT_EQ(r.exit_code, 0) << r.err;
         const CommandResult e = runCommand("eval --estimate '" + out + "/trajectory.tum' --gt '" +
                                            seq + "/poses.txt' --gt-format kitti --gt-calib '" +
-                                           seq + "/calib.txt' --align se3 --out '" + out + "/eval'");
+                                           seq + "/calib.txt' --gt-times '" + seq +
+                                           "/times.txt' --align se3 --out '" + out + "/eval'");
         EXPECT_EQ(e.exit_code, 0) << e.err;
         std::ifstream f(out + "/eval/summary.json");
         return nlohmann::json::parse(f)["ate_rmse_m"].get<double>();
@@ -95,6 +96,15 @@ TEST(Cli, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
     EXPECT_EQ(j["sensor"]["preset"], "kitti");
     EXPECT_EQ(j["config"]["deskew"], "cw");
     EXPECT_DOUBLE_EQ(j["config"]["vertical_correction_deg"].get<double>(), 0.22);
+    // eval finds KITTI's format, calib.txt and times.txt from --gt alone.
+    const CommandResult e = runCommand("eval --estimate '" + tmp.file("auto") +
+                                       "/trajectory.tum' --gt '" + seq + "/poses.txt' --align se3 "
+                                       "--out '" + tmp.file("plain") + "'");
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    std::ifstream g(tmp.file("plain") + "/summary.json");
+    const nlohmann::json plain = nlohmann::json::parse(g);
+    EXPECT_EQ(plain["gt_format"], "kitti");
+    EXPECT_DOUBLE_EQ(plain["ate_rmse_m"].get<double>(), automatic);
     EXPECT_LT(automatic, ate(" --sensor none", "none"));
     EXPECT_LT(automatic, ate(" --sensor none --deskew ccw --vertical-correction 0.22", "ccw"));
 }

@@ -24,7 +24,7 @@ namespace {
 
 struct EvalOptions {
     std::string estimate, gt, out;
-    std::string est_format = "tum", gt_format = "tum";
+    std::string est_format = "tum", gt_format;  // gt_format "": decided from the file
     std::string gt_calib, gt_times, est_calib, est_times;
     std::string align = "initial";
     std::string at = "gt";
@@ -166,7 +166,35 @@ nlohmann::ordered_json statsJson(const eval::Stats& s) {
 }
 
 
-int runEval(const EvalOptions& o) {
+// KITTI poses.txt given as --gt: lines of 12 numbers. Its calib.txt (poses into the LiDAR
+// frame) and times.txt are taken from the same folder unless given, so that a KITTI folder
+// needs no flags.
+bool looksLikeKittiPoses(const std::string& path) {
+    std::ifstream f(path);
+    std::string line;
+    while (std::getline(f, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::vector<double> v;
+        return io::parseNumberLine(line, v) && v.size() == 12;
+    }
+    return false;
+}
+
+EvalOptions resolveGroundTruth(EvalOptions o) {
+    if (o.gt_format.empty())
+        o.gt_format = !io::looksLikeBag(o.gt) && looksLikeKittiPoses(o.gt) ? "kitti" : "tum";
+    if (o.gt_format != "kitti") return o;
+    const std::filesystem::path dir = std::filesystem::path(o.gt).parent_path();
+    std::error_code ec;
+    if (o.gt_calib.empty() && std::filesystem::exists(dir / "calib.txt", ec))
+        o.gt_calib = (dir / "calib.txt").string();
+    if (o.gt_times.empty() && std::filesystem::exists(dir / "times.txt", ec))
+        o.gt_times = (dir / "times.txt").string();
+    return o;
+}
+
+int runEval(const EvalOptions& options) {
+    const EvalOptions o = resolveGroundTruth(options);
     if (!o.compare.empty()) return runCompare(o.compare);
     if (o.estimate.empty()) throw Error("--estimate", "is required (or use --compare RUN...)");
     if (o.gt.empty()) throw Error("--gt", "is required");
@@ -251,6 +279,9 @@ int runEval(const EvalOptions& o) {
     j["epochs"] = r.epochs.size();
     j["duration_s"] = r.duration_s;
     j["alignment"] = o.align;
+    j["gt_format"] = o.gt_format;
+    if (!o.gt_calib.empty()) j["gt_calib"] = o.gt_calib;
+    if (!o.gt_times.empty()) j["gt_times"] = o.gt_times;
     j["gt_attitude"] = cfg.gt_attitude;
     j["lateral"] = statsJson(r.lateral);
     j["longitudinal"] = statsJson(r.longitudinal);
@@ -303,7 +334,8 @@ Action addEvalCommand(CLI::App& app) {
     sub->add_option("--out", o->out, "output folder (errors.csv, table.md/csv, summary.json)");
     sub->add_option("--compare", o->compare, "print one table across eval output folders");
     sub->add_option("--est-format", o->est_format, "tum|kitti (default tum)");
-    sub->add_option("--gt-format", o->gt_format, "tum|kitti|gnss-csv (default tum)");
+    sub->add_option("--gt-format", o->gt_format,
+                    "tum|kitti|gnss-csv (default: kitti when its lines hold 12 numbers, else tum)");
     sub->add_option("--gt-columns", o->gt_columns,
                     "gnss-csv fields, 0-based: time=0,lat=1,lon=2,h=3[,roll=,pitch=,heading=]; "
                     "lat=3-5 = degrees minutes seconds");
@@ -312,8 +344,10 @@ Action addEvalCommand(CLI::App& app) {
                     "pose of the GT body in the LiDAR frame x,y,z,roll,pitch,yaw (m, deg)");
     sub->add_option("--reliability", o->reliability,
                     "run's reliability.csv (or CSV t,radius_m): coverage of the 3D error");
-    sub->add_option("--gt-calib", o->gt_calib, "KITTI calib.txt: GT poses into the LiDAR frame");
-    sub->add_option("--gt-times", o->gt_times, "KITTI times.txt for the GT poses (else 10 Hz)");
+    sub->add_option("--gt-calib", o->gt_calib,
+                    "KITTI calib.txt: GT poses into the LiDAR frame (default: the one beside --gt)");
+    sub->add_option("--gt-times", o->gt_times,
+                    "KITTI times.txt for the GT poses (default: the one beside --gt, else 10 Hz)");
     sub->add_option("--est-calib", o->est_calib, "KITTI calib.txt for the estimate");
     sub->add_option("--est-times", o->est_times, "KITTI times.txt for the estimate");
     sub->add_option("--align", o->align, "initial (paper) | se3 (Umeyama) | none");
