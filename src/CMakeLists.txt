@@ -33,7 +33,8 @@ add_library(ndtslam_uncertainty STATIC uncertainty/paper_model.cpp uncertainty/d
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 
-add_library(ndtslam_odometry STATIC odometry/odometry.cpp odometry/ground.cpp odometry/sensor.cpp)
+add_library(ndtslam_odometry STATIC odometry/odometry.cpp odometry/ground.cpp odometry/sensor.cpp
+            odometry/vertical.cpp)
 target_link_libraries(ndtslam_odometry PUBLIC ndtslam_uncertainty ndtslam_ndt ndtslam_core)
 ndtslam_target_options(ndtslam_odometry)
 

@@ -105,6 +105,27 @@ TEST(Cli, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
     const nlohmann::json plain = nlohmann::json::parse(g);
     EXPECT_EQ(plain["gt_format"], "kitti");
     EXPECT_DOUBLE_EQ(plain["ate_rmse_m"].get<double>(), automatic);
+    // The level world: the same trajectory turned (no yaw) by the first pose, z along the
+    // first scan's road; the height diagnostic does not depend on the frame.
+    const CommandResult lv = runCommand("run '" + seq + "' --quiet --world-frame level --out '" +
+                                        tmp.file("level") + "'");
+    ASSERT_EQ(lv.exit_code, 0) << lv.err;
+    const io::Trajectory first = io::readTum(tmp.file("auto") + "/trajectory.tum");
+    const io::Trajectory level = io::readTum(tmp.file("level") + "/trajectory.tum");
+    ASSERT_EQ(first.size(), level.size());
+    const Eigen::Isometry3d L = level.front().T;
+    EXPECT_LT(L.translation().norm(), 1e-9);
+    EXPECT_GT(Eigen::AngleAxisd(L.linear()).angle(), deg2rad(0.1));  // the road is not level
+    // A tilt about a horizontal axis: no yaw.
+    EXPECT_LT(std::abs(Eigen::AngleAxisd(L.linear()).axis().z()), 1e-4);
+    for (std::size_t k = 0; k < first.size(); ++k)
+        EXPECT_LT(translationError(level[k].T, L * first[k].T), 1e-6) << k;
+    std::ifstream lj(tmp.file("level") + "/run.json");
+    const nlohmann::json lvj = nlohmann::json::parse(lj);
+    EXPECT_EQ(lvj["world_frame"], "level");
+    EXPECT_NEAR(lvj["vertical_consistency"]["off_road_m"].get<double>(),
+                j["vertical_consistency"]["off_road_m"].get<double>(), 1e-6);
+    EXPECT_EQ(runCommand("run '" + seq + "' --world-frame up --out '" + tmp.file("x") + "'").exit_code, 2);
     EXPECT_LT(automatic, ate(" --sensor none", "none"));
     EXPECT_LT(automatic, ate(" --sensor none --deskew ccw --vertical-correction 0.22", "ccw"));
 }

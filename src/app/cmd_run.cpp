@@ -23,6 +23,7 @@
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/graph/slam.hpp"
 #include "ndtslam/odometry/odometry.hpp"
+#include "ndtslam/odometry/vertical.hpp"
 #include "ndtslam/urban/moving_filter.hpp"
 #include "ndtslam/urban/traffic.hpp"
 #include "output.hpp"
@@ -50,6 +51,7 @@ struct RunOptions {
     double vertical_correction = 0.0;
     std::string deskew = "off";
     std::string sensor = "auto";
+    std::string world_frame = "first-scan";
     std::string edge_model = "paper";
     bool no_loops = false, remove_moving = false, keep_moving = false, no_ground = false;
     bool traffic = false;
@@ -72,7 +74,8 @@ struct MapStats {
 // voxels are held at once: when the map is larger it is built in several passes over the
 // keyframes, each pass a disjoint share of the voxels (VoxelCentroids' parts), appended to the
 // file as it goes. The result is the same set of centroids whatever the number of passes.
-MapStats writeMap(const std::string& path, const graph::Slam& slam, double voxel, std::size_t max_voxels) {
+MapStats writeMap(const std::string& path, const graph::Slam& slam, double voxel, std::size_t max_voxels,
+                  const Eigen::Isometry3d& world) {
     const odometry::Odometry& odo = slam.odometry();
     for (unsigned parts = 1;; parts *= 4) {
         io::PcdStreamWriter writer(path);
@@ -81,13 +84,35 @@ MapStats writeMap(const std::string& path, const graph::Slam& slam, double voxel
             VoxelCentroids acc(voxel, part, parts);
             for (std::size_t k = 0; k < odo.numKeyframes() && !overflow; ++k) {
                 if (!odo.hasKeyframeCloud(k)) continue;
-                acc.add(odo.keyframeCloud(k), slam.graph().pose(int(k)));
+                acc.add(odo.keyframeCloud(k), world * slam.graph().pose(int(k)));
                 overflow = acc.size() > max_voxels && parts < (1u << 20);
             }
             if (!overflow) writer.append(acc.centroids());
         }
         if (!overflow) return {writer.finish(), parts};
     }
+}
+
+// The output world: the first scan's frame, or with `level` that frame turned (no yaw) so that
+// z is the first scan's road normal. GNSS priors make it ENU already.
+Eigen::Isometry3d outputWorld(const std::string& frame, bool enu,
+                              const std::optional<Eigen::Vector3d>& first_road) {
+    Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
+    if (frame != "level" || enu) return world;
+    if (!first_road) throw Error("--world-frame", "level: no road found in the first scan");
+    world.linear() = odometry::levelRotation(*first_road);
+    return world;
+}
+
+nlohmann::ordered_json verticalJson(const std::vector<Eigen::Isometry3d>& poses,
+                                    const std::vector<std::optional<Eigen::Vector3d>>& roads) {
+    const odometry::VerticalConsistency v = odometry::verticalConsistency(poses, roads);
+    return {{"steps", v.scans},
+            {"distance_m", v.distance_m},
+            {"off_road_m", v.off_road_m},
+            {"off_road_per_100m", v.distance_m > 0.0 ? 100.0 * v.off_road_m / v.distance_m : 0.0},
+            {"mean_angle_deg", v.mean_angle_deg},
+            {"max_abs_angle_deg", v.max_abs_angle_deg}};
 }
 
 int runRun(const RunOptions& o) {
@@ -130,6 +155,10 @@ int runRun(const RunOptions& o) {
         std::cout << configToYaml(scfg);
         return 0;
     }
+    if (o.world_frame != "first-scan" && o.world_frame != "level")
+        throw Error("--world-frame", "expected first-scan or level, got '" + o.world_frame + "'");
+    if (o.world_frame == "level" && !o.gnss_topic.empty())
+        throw Error("--world-frame", "level cannot be combined with --gnss-topic (the world is ENU)");
     if (o.input.empty()) throw Error("INPUT", "a sequence folder is required");
     for (const auto& m : o.meta)
         if (m.find('=') == std::string::npos || m.front() == '=')
@@ -207,6 +236,7 @@ int runRun(const RunOptions& o) {
     std::size_t ground_scans = 0;
     std::ostringstream odo_tum, traffic_csv;
     std::vector<odometry::OdometryStep> steps;
+    std::vector<std::optional<Eigen::Vector3d>> roads;
     if (!(o.traffic_radius > 0.0)) throw Error("--traffic-radius", "must be positive metres");
     urban::TrafficConfig tcfg;
     tcfg.radius = o.traffic_radius;
@@ -221,6 +251,7 @@ int runRun(const RunOptions& o) {
     struct Loaded {
         PointCloud scan;
         odometry::PreparedScan prepared;
+        std::optional<Eigen::Vector3d> road;  // the scan's road normal (sensor frame)
         double load_ms = 0.0;
     };
     auto fetch = [&seq, &slam](std::size_t i) {
@@ -229,6 +260,7 @@ int runRun(const RunOptions& o) {
         l.scan = seq->load(i);
         l.load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         l.prepared = slam.odometry().prepare(l.scan);
+        l.road = odometry::roadNormal(l.scan);
         return l;
     };
     const std::launch policy = cfg.ndt.num_threads > 1 ? std::launch::async : std::launch::deferred;
@@ -265,6 +297,7 @@ int runRun(const RunOptions& o) {
             prev_vehicles = std::move(v);
             prev_t = s.t;
         }
+        roads.push_back(cur.road);
         s.registration.hessian.setZero();  // not needed past this point
         s.plane_hessian.setZero();
         steps.push_back(s);
@@ -274,7 +307,8 @@ int runRun(const RunOptions& o) {
     const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
     slam.finish();
     // With GNSS priors the world is ENU: the chained odometry is moved there too.
-    for (const auto& s : steps) odo_tum << io::tumLine(s.t, slam.T_world_odom() * s.T_world_sensor);
+    const Eigen::Isometry3d world = outputWorld(o.world_frame, slam.priorsUsed() > 0, roads.front());
+    for (const auto& s : steps) odo_tum << io::tumLine(s.t, world * slam.T_world_odom() * s.T_world_sensor);
     if (!o.gnss_topic.empty()) {
         gnss_json["priors_used"] = slam.priorsUsed();
         if (!slam.priorNote().empty()) {
@@ -292,8 +326,8 @@ int runRun(const RunOptions& o) {
     rel << std::setprecision(9);
     for (std::size_t k = 0; k < steps.size(); ++k) {
         const odometry::OdometryStep& s = steps[k];
-        tum << io::tumLine(s.t, slam.optimized()[k]);
-        kitti << io::kittiLine(slam.optimized()[k]);
+        tum << io::tumLine(s.t, world * slam.optimized()[k]);
+        kitti << io::kittiLine(world * slam.optimized()[k]);
         const auto& u = s.uncertainty;
         rel << s.t << ',' << u.U_delta << ',' << u.U_t << ',' << u.U_N << ',' << u.U << ','
             << u.reliability_m << ',' << slam.radius95()[k] << ',' << s.registration.iterations << ','
@@ -315,7 +349,7 @@ int runRun(const RunOptions& o) {
     std::filesystem::create_directories(o.out, ec);
     if (!std::filesystem::is_directory(o.out, ec)) throw Error(o.out, "cannot create output folder");
     const std::string staged = o.out + "/.map.pcd.staged";
-    const MapStats map = writeMap(staged, slam, o.map_voxel, o.map_max_voxels);
+    const MapStats map = writeMap(staged, slam, o.map_voxel, o.map_max_voxels, world);
     const std::size_t scans = last - first;
     const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     nlohmann::ordered_json j;
@@ -335,7 +369,8 @@ int runRun(const RunOptions& o) {
         j["traffic_radius_m"] = tcfg.radius;
     }
     j["loop_candidates"] = slam.loops().size();
-    j["world_frame"] = slam.priorsUsed() > 0 ? "enu" : "first scan";
+    j["world_frame"] = slam.priorsUsed() > 0 ? "enu" : o.world_frame == "level" ? "level" : "first scan";
+    j["vertical_consistency"] = verticalJson(slam.optimized(), roads);
     if (!gnss_json.is_null()) j["gnss"] = gnss_json;
     if (cfg.remove_moving) j["moving_points_removed_per_scan"] = moving_removed / double(scans);
     if (cfg.ground.enabled && cfg.mode == odometry::Mode::Default) j["ground_scans"] = ground_scans;
@@ -400,6 +435,9 @@ Action addRunCommand(CLI::App& app) {
                     "auto | none | kitti | hdl64e | hdl32e | vlp16 | os1-64: deskew direction, "
                     "vertical correction and range of the sensor; auto (default mode) guesses "
                     "it from the first scan's ring count or elevations (run.json: sensor)");
+    sub->add_option("--world-frame", o->world_frame,
+                    "first-scan (default, as evo and KITTI tools expect) | level: z along the "
+                    "first scan's road normal");
     sub->add_option("--vertical-correction", o->vertical_correction,
                     "deg: lift each point's elevation angle (KITTI HDL-64E: 0.22)");
     sub->add_option("--deskew", o->deskew,

@@ -1,0 +1,44 @@
+#pragma once
+// Ground-truth-free evidence about the height of a trajectory. A car does not leave its road:
+// the motion from one scan to the next lies in the plane of the road under it. A pose whose
+// height drifts against its rotation (the ground term or NDT moving z while pitch stays)
+// climbs out of the road that its own scan sees.
+#include <Eigen/Geometry>
+#include <optional>
+#include <vector>
+
+#include "ndtslam/core/point_cloud.hpp"
+
+namespace ndtslam::odometry {
+
+struct RoadConfig {
+    double min_range = 3.0, max_range = 20.0;  // m, horizontal, around the sensor
+    double cell = 2.0;   // m: columns whose lowest points are taken as road
+    double band = 0.15;  // m: a column's road points lie this close above its lowest
+    int stride = 2;      // every n-th scan point
+    int min_points = 200;
+};
+
+// The unit normal (z > 0) of the road plane under the sensor, in the sensor frame: a least-
+// squares plane through the lowest points of each column, refitted without points more than
+// 10 cm off. Empty when fewer than min_points road points are found.
+std::optional<Eigen::Vector3d> roadNormal(const PointCloud& scan, const RoadConfig& config = {});
+
+// The rotation without yaw that turns `normal` into +z (the first scan's road as level).
+Eigen::Matrix3d levelRotation(const Eigen::Vector3d& normal);
+
+struct VerticalConsistency {
+    std::size_t scans = 0;          // steps with a road normal on both ends that moved
+    double distance_m = 0.0;        // travelled over those steps
+    double off_road_m = 0.0;        // sum over steps of the motion along the road normal
+    double mean_angle_deg = 0.0;    // mean of asin(n . d): the motion's climb out of the road
+    double max_abs_angle_deg = 0.0;
+};
+
+// From the trajectory and each scan's road normal (sensor frame; empty where none was found).
+// Steps shorter than min_step_m are skipped (a car at rest).
+VerticalConsistency verticalConsistency(const std::vector<Eigen::Isometry3d>& T_world_sensor,
+                                        const std::vector<std::optional<Eigen::Vector3d>>& normals,
+                                        double min_step_m = 0.05);
+
+}  // namespace ndtslam::odometry
