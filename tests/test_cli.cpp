@@ -130,6 +130,38 @@ TEST(Cli, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
     EXPECT_LT(automatic, ate(" --sensor none --deskew ccw --vertical-correction 0.22", "ccw"));
 }
 
+// A scan from another place in the middle of a drive (KITTI 07 among KITTI 00's frames): its
+// match cannot be right, and run says so in run.json, reliability.csv and on stderr.
+TEST(Cli, RunFlagsAMatchThatCannotBeRight) {
+    TempDir tmp;
+    std::filesystem::create_directories(tmp.file("seq/velodyne"));
+    for (int i = 15; i <= 25; ++i) {
+        char src[32], dst[32];
+        std::snprintf(src, sizeof src, "%06d.bin", i);
+        std::snprintf(dst, sizeof dst, "%06d.bin", i - 15);
+        const std::string from = i == 20 ? dataPath("kitti07_keyframes/000002/points.bin")
+                                         : dataPath("kitti00/seq/velodyne/") + src;
+        std::filesystem::copy_file(from, tmp.file("seq/velodyne/") + dst);
+    }
+    const CommandResult r = runCommand("run '" + tmp.file("seq") + "' --out '" + tmp.file("out") + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("not reliable"), std::string::npos) << r.err;
+    std::ifstream f(tmp.file("out/run.json"));
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_GE(j["unreliable_matches"].get<int>(), 1);
+    std::ifstream rel(tmp.file("out/reliability.csv"));
+    std::string line;
+    std::getline(rel, line);
+    const std::vector<std::string> names = splitCsv(line);
+    const auto col = std::size_t(std::find(names.begin(), names.end(), "reliable") - names.begin());
+    ASSERT_LT(col, names.size());
+    std::vector<std::string> flags;
+    while (std::getline(rel, line)) flags.push_back(splitCsv(line)[col]);
+    ASSERT_EQ(flags.size(), 11u);
+    EXPECT_EQ(flags[5], "0");  // the foreign scan
+    for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(flags[k], "1") << k;
+}
+
 TEST(Cli, GuessIsAppliedInDegrees) {
     // A KITTI pair from a guess 0.5 m / 3 deg off: still converges to ground truth.
     const std::string s = dataPath("kitti00/000051.bin"), t = dataPath("kitti00/000050.bin");

@@ -60,7 +60,7 @@ TEST_F(KittiPairs, DefaultScheduleConvergesFromIdentityUpTo3p5Metres) {
 }
 
 // Gross failures: pairs too far apart for the schedule (stalls near identity) and true motions
-// composed with guesses 2-10 m / 10-90 deg off. None of the wrong results may be called
+// composed with guesses 2-10 m / 10-180 deg off. None of the wrong results may be called
 // reliable; the right ones should be.
 TEST_F(KittiPairs, NoGrossFailureIsCalledReliable) {
     int wrong = 0, right = 0, right_reliable = 0;
@@ -86,6 +86,7 @@ TEST_F(KittiPairs, NoGrossFailureIsCalledReliable) {
         judge(i, i + 2, t * poseFromXYZRPY(1.6, 1.2, 0, 0, 0, deg2rad(10)));
         judge(i, i + 2, t * poseFromXYZRPY(4.0, 3.0, 0, 0, 0, deg2rad(30)));
         judge(i, i + 2, t * poseFromXYZRPY(8.0, 6.0, 0, 0, 0, deg2rad(90)));
+        judge(i, i + 2, t * poseFromXYZRPY(2.0, -3.0, 0, 0, 0, deg2rad(180)));
     }
     EXPECT_GE(wrong, 8);  // the set must contain failures to judge
     ASSERT_GE(right, 5);

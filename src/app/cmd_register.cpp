@@ -45,10 +45,16 @@ std::vector<double> parseNumberList(const std::string& option, const std::string
 
 namespace {
 
+std::string joinNumbers(const std::vector<double>& v) {
+    std::ostringstream out;
+    for (std::size_t k = 0; k < v.size(); ++k) out << (k ? "," : "") << v[k];
+    return out.str();
+}
+
 struct RegisterOptions {
     std::string source, target;
-    std::string resolution = "8,4,2,1";
-    int coarse_stride = 4;
+    std::string resolution = joinNumbers(uncertainty::MatchConfig{}.resolutions);
+    int coarse_stride = uncertainty::MatchConfig{}.coarse_stride;
     bool no_verify = false;
     std::string guess;
     std::string neighbors;
@@ -189,9 +195,10 @@ Action addRegisterCommand(CLI::App& app) {
     sub->add_option("SOURCE", o->source, "scan to align (.pcd, .ply, KITTI .bin)")->required();
     sub->add_option("TARGET", o->target, "reference scan or map")->required();
     sub->add_option("--resolution", o->resolution,
-                    "NDT cell size in m, or a coarse-to-fine list (default 8,4,2,1)");
+                    "NDT cell size in m, or a coarse-to-fine list (default " + o->resolution + ")");
     sub->add_option("--coarse-stride", o->coarse_stride,
-                    "levels coarser than the finest use every N-th source point (default 4)");
+                    "levels coarser than the finest use every N-th source point (default " +
+                        std::to_string(o->coarse_stride) + ")");
     sub->add_flag("--no-verify", o->no_verify,
                   "skip the second start from 1 m / 5 deg away that checks the result");
     sub->add_option("--guess", o->guess, "initial guess x,y,z,roll,pitch,yaw (m, deg)");

@@ -49,8 +49,11 @@ Verdict judgeMatch(const ndt::RegistrationResult& match, const VerdictConfig& co
 // guess, then the verdict (with a second start when `verify`).
 struct MatchConfig {
     ndt::NdtConfig ndt;  // the finest level's settings; its resolution is resolutions.back()
-    std::vector<double> resolutions = {4.0, 2.0, 1.0};
-    int coarse_stride = 1;  // levels coarser than the finest see every n-th source point
+    // From identity on KITTI 00 pairs 1-4 frames (0.8-3.4 m) apart, 8,4,2,1 with every 4th
+    // point on the coarse levels lands 98 % within 10 cm / 0.5 deg, one 1 m level 31 %
+    // (bench/register_pairs), and costs less than the 1 m level alone on pairs 1 frame apart.
+    std::vector<double> resolutions = {8.0, 4.0, 2.0, 1.0};
+    int coarse_stride = 4;  // levels coarser than the finest see every n-th source point
     bool verify = true;
     VerdictConfig verdict;
 };
