@@ -105,6 +105,18 @@ TEST(Cli, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
     const nlohmann::json plain = nlohmann::json::parse(g);
     EXPECT_EQ(plain["gt_format"], "kitti");
     EXPECT_DOUBLE_EQ(plain["ate_rmse_m"].get<double>(), automatic);
+    // The same in KITTI's own layout: dataset/poses/00.txt, dataset/sequences/00/calib.txt.
+    std::filesystem::create_directories(tmp.file("dataset/poses"));
+    std::filesystem::create_directories(tmp.file("dataset/sequences/00"));
+    std::filesystem::copy_file(seq + "/poses.txt", tmp.file("dataset/poses/00.txt"));
+    for (const char* name : {"calib.txt", "times.txt"})
+        std::filesystem::copy_file(seq + "/" + name, tmp.file("dataset/sequences/00/") + name);
+    const CommandResult in_layout = runCommand(
+        "eval --estimate '" + tmp.file("auto") + "/trajectory.tum' --gt '" +
+        tmp.file("dataset/poses/00.txt") + "' --align se3 --out '" + tmp.file("layout") + "'");
+    ASSERT_EQ(in_layout.exit_code, 0) << in_layout.err;
+    std::ifstream kl(tmp.file("layout") + "/summary.json");
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(kl)["ate_rmse_m"].get<double>(), automatic);
     // The level world: the same trajectory turned (no yaw) by the first pose, z along the
     // first scan's road; the height diagnostic does not depend on the frame.
     const CommandResult lv = runCommand("run '" + seq + "' --quiet --world-frame level --out '" +

@@ -166,9 +166,9 @@ nlohmann::ordered_json statsJson(const eval::Stats& s) {
 }
 
 
-// KITTI poses.txt given as --gt: lines of 12 numbers. Its calib.txt (poses into the LiDAR
-// frame) and times.txt are taken from the same folder unless given, so that a KITTI folder
-// needs no flags.
+// KITTI poses given as --gt: lines of 12 numbers. Their calib.txt (poses into the LiDAR frame)
+// and times.txt are found beside them or in KITTI's layout unless given, so that a KITTI
+// folder needs no flags.
 bool looksLikeKittiPoses(const std::string& path) {
     std::ifstream f(path);
     std::string line;
@@ -184,12 +184,17 @@ EvalOptions resolveGroundTruth(EvalOptions o) {
     if (o.gt_format.empty())
         o.gt_format = !io::looksLikeBag(o.gt) && looksLikeKittiPoses(o.gt) ? "kitti" : "tum";
     if (o.gt_format != "kitti") return o;
-    const std::filesystem::path dir = std::filesystem::path(o.gt).parent_path();
+    // Beside the poses, or KITTI's own layout: dataset/poses/NN.txt, dataset/sequences/NN/.
+    const std::filesystem::path gt(o.gt);
+    const std::filesystem::path dirs[] = {
+        gt.parent_path(), gt.parent_path().parent_path() / "sequences" / gt.stem()};
     std::error_code ec;
-    if (o.gt_calib.empty() && std::filesystem::exists(dir / "calib.txt", ec))
-        o.gt_calib = (dir / "calib.txt").string();
-    if (o.gt_times.empty() && std::filesystem::exists(dir / "times.txt", ec))
-        o.gt_times = (dir / "times.txt").string();
+    for (const std::filesystem::path& dir : dirs) {
+        if (o.gt_calib.empty() && std::filesystem::exists(dir / "calib.txt", ec))
+            o.gt_calib = (dir / "calib.txt").string();
+        if (o.gt_times.empty() && std::filesystem::exists(dir / "times.txt", ec))
+            o.gt_times = (dir / "times.txt").string();
+    }
     return o;
 }
 
