@@ -2,6 +2,7 @@
 #include "ndtslam/odometry/vertical.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <unordered_map>
 
 #include "ndtslam/core/se3.hpp"

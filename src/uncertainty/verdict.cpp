@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/core/se3.hpp"
