@@ -284,3 +284,35 @@ TEST(Sim, CreepingStartFollowedWithoutTheGroundInNdt) {
     EXPECT_GT(with_ground, 0.8 * truth.translation().norm());  // the stall, so that this keeps measuring something
     EXPECT_LT(without, 0.3);
 }
+
+// A calibration error of the lasers' elevations moves every reported point by exactly that
+// angle in elevation and nothing else; the rays, and so the ranges, stay those of the truth.
+TEST(Sim, ElevationBiasTurnsEachPointByItsAngleOnly) {
+    sim::ScenarioConfig c = shortPreset("exp5-suburban-normal", 0.2);
+    const sim::Scenario truth = sim::makeScenario(c);
+    c.lidar.elevation_bias_deg = -0.22;
+    const sim::Scenario biased = sim::makeScenario(c);
+    const PointCloud a = sim::LidarSimulator(truth).scan(1), b = sim::LidarSimulator(biased).scan(1);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(a.size(), 10000u);
+    for (std::size_t i = 0; i < a.size(); i += 97) {
+        const Eigen::Vector3d p = a.points[i].cast<double>(), q = b.points[i].cast<double>();
+        EXPECT_NEAR(p.norm(), q.norm(), 1e-4);
+        EXPECT_NEAR(std::atan2(p.y(), p.x()), std::atan2(q.y(), q.x()), 1e-5);
+        const double ep = std::asin(p.z() / p.norm()), eq = std::asin(q.z() / q.norm());
+        EXPECT_NEAR(rad2deg(eq - ep), -0.22, 1e-3) << i;
+    }
+}
+
+// A mount tilted up towards the vehicle's front: the vehicle's forward axis lies that far below
+// the sensor's horizontal plane.
+TEST(Sim, MountPitchTiltsTheSensorAboutTheVehiclesLateralAxis) {
+    sim::ScenarioConfig c = shortPreset("exp5-suburban-normal", 0.2);
+    c.lidar.mount_pitch_deg = 1.5;
+    const sim::Scenario sc = sim::makeScenario(c);
+    const Eigen::Vector3d forward = sc.T_vehicle_lidar.linear().transpose() * Eigen::Vector3d::UnitX();
+    EXPECT_NEAR(rad2deg(std::asin(forward.z())), -1.5, 1e-9);
+    EXPECT_NEAR(sc.T_vehicle_lidar.translation().z(), c.lidar.mount_height, 1e-12);
+    // The lateral axis stays horizontal.
+    EXPECT_NEAR((sc.T_vehicle_lidar.linear().transpose() * Eigen::Vector3d::UnitY()).z(), 0.0, 1e-12);
+}

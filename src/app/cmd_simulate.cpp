@@ -21,6 +21,7 @@ struct SimulateOptions {
     std::uint64_t seed = 1;
     double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
+    double mount_pitch = 0.0, elevation_bias = 0.0;
 };
 
 // The drive as a ROS1 bag, as a recorder on the car would write it: /velodyne_points
@@ -73,6 +74,10 @@ int runSimulate(const SimulateOptions& o) {
         c.duration = o.duration;
     }
     c.lidar.distortion = !o.no_distortion;
+    if (!(std::abs(o.mount_pitch) <= 10.0)) throw Error("--mount-pitch", "must be within +-10 deg");
+    c.lidar.mount_pitch_deg = o.mount_pitch;
+    if (!(std::abs(o.elevation_bias) <= 2.0)) throw Error("--elevation-bias", "must be within +-2 deg");
+    c.lidar.elevation_bias_deg = o.elevation_bias;
     const sim::Scenario sc = sim::makeScenario(c);
     Progress progress(std::size_t(sc.scans()), o.quiet);
     sim::writeSimulation(sc, o.out, !o.no_scans, [&](int done, int) { progress.update(std::size_t(done)); });
@@ -99,6 +104,10 @@ Action addSimulateCommand(CLI::App& app) {
     sub->add_option("--seed", o->seed, "random seed (default 1): same seed, same files");
     sub->add_option("--duration", o->duration, "seconds (default: the paper's duration)");
     sub->add_flag("--no-distortion", o->no_distortion, "every firing at the sweep's mid time");
+    sub->add_option("--mount-pitch", o->mount_pitch,
+                    "deg: the sensor tilted about the vehicle's lateral axis (+ up towards the front; default 0)");
+    sub->add_option("--elevation-bias", o->elevation_bias,
+                    "deg: added to every laser's reported elevation (a calibration error; default 0)");
     sub->add_flag("--no-scans", o->no_scans,
                   "leave out velodyne/ (~1 MB a scan): `ndtslam run` ray casts the scans again");
     sub->add_option("--bag", o->bag,

@@ -1,8 +1,8 @@
 // Road normals of scans and the consistency of a trajectory's height with them.
 #include "ndtslam/odometry/vertical.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <unordered_map>
 
 #include "ndtslam/core/se3.hpp"
@@ -16,24 +16,8 @@ std::int64_t columnKey(double x, double y, double cell) {
     return (i << 32) ^ (j & 0xffffffff);
 }
 
-// Least-squares plane z = a x + b y + c through the points; false when degenerate.
-bool fitPlane(const std::vector<Eigen::Vector3d>& p, Eigen::Vector3d& abc) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& q : p) {
-        const Eigen::Vector3d r(q.x(), q.y(), 1.0);
-        A += r * r.transpose();
-        b += r * q.z();
-    }
-    Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
-    if (ldlt.info() != Eigen::Success || !(std::abs(A.determinant()) > 1e-9)) return false;
-    abc = ldlt.solve(b);
-    return abc.allFinite();
-}
-
-}  // namespace
-
-std::optional<Eigen::Vector3d> roadNormal(const PointCloud& scan, const RoadConfig& c) {
+// The scan's road points: the lowest of each column within the ring, and those close above.
+std::vector<Eigen::Vector3d> roadPoints(const PointCloud& scan, const RoadConfig& c) {
     std::unordered_map<std::int64_t, double> lowest;
     const std::size_t stride = std::size_t(std::max(1, c.stride));
     auto inRing = [&](const Eigen::Vector3f& q) {
@@ -53,14 +37,42 @@ std::optional<Eigen::Vector3d> roadNormal(const PointCloud& scan, const RoadConf
         if (double(q.z()) <= lowest[columnKey(q.x(), q.y(), c.cell)] + c.band)
             road.push_back(q.cast<double>());
     }
-    Eigen::Vector3d abc;
-    if (road.size() < std::size_t(c.min_points) || !fitPlane(road, abc)) return std::nullopt;
-    // Walls' feet and kerbs are the lowest of their columns too: refit without them.
-    std::vector<Eigen::Vector3d> kept;
-    for (const Eigen::Vector3d& q : road)
-        if (std::abs(q.z() - (abc.x() * q.x() + abc.y() * q.y() + abc.z())) < 0.10) kept.push_back(q);
-    if (kept.size() < std::size_t(c.min_points) || !fitPlane(kept, abc)) return std::nullopt;
-    return Eigen::Vector3d(-abc.x(), -abc.y(), 1.0).normalized();
+    return road;
+}
+
+// Least-squares plane z = a x + b y + c, refitted once without the points more than 10 cm off
+// (walls' feet and kerbs are the lowest of their columns too).
+std::optional<Eigen::Vector3d> fitGround(const std::vector<Eigen::Vector3d>& road, int min_points) {
+    std::vector<const Eigen::Vector3d*> use;
+    for (const Eigen::Vector3d& q : road) use.push_back(&q);
+    Eigen::Vector3d x;
+    for (int pass = 0; pass < 2; ++pass) {
+        if (use.size() < std::size_t(min_points)) return std::nullopt;
+        Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d b = Eigen::Vector3d::Zero();
+        for (const Eigen::Vector3d* q : use) {
+            const Eigen::Vector3d r(q->x(), q->y(), 1.0);
+            A += r * r.transpose();
+            b += r * q->z();
+        }
+        const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+        if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return std::nullopt;
+        x = ldlt.solve(b);
+        if (!x.allFinite()) return std::nullopt;
+        std::vector<const Eigen::Vector3d*> kept;
+        for (const Eigen::Vector3d* q : use)
+            if (std::abs(q->z() - (x.x() * q->x() + x.y() * q->y() + x.z())) < 0.10) kept.push_back(q);
+        use.swap(kept);
+    }
+    return x;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> roadNormal(const PointCloud& scan, const RoadConfig& c) {
+    const auto abc = fitGround(roadPoints(scan, c), c.min_points);
+    if (!abc) return std::nullopt;
+    return Eigen::Vector3d(-(*abc)[0], -(*abc)[1], 1.0).normalized();
 }
 
 Eigen::Matrix3d levelRotation(const Eigen::Vector3d& normal) {

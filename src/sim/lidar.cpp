@@ -70,7 +70,8 @@ struct LidarSimulator::Impl {
     RTCScene city = nullptr;
     std::vector<RTCScene> prototypes;
     float reflectivity[3] = {0, 0, 0};  // ground, structures, props
-    std::vector<double> sin_e, cos_e;
+    std::vector<double> sin_e, cos_e;  // of the rays
+    std::vector<double> sin_r, cos_r;  // of the elevations the points report
 
     explicit Impl(const Scenario& s) : sc(s) {
         device = rtcNewDevice(nullptr);
@@ -104,6 +105,9 @@ struct LidarSimulator::Impl {
                                                                (L.lasers > 1 ? double(i) / (L.lasers - 1) : 0.0));
             sin_e.push_back(std::sin(e));
             cos_e.push_back(std::cos(e));
+            const double reported = e + deg2rad(L.elevation_bias_deg);
+            sin_r.push_back(std::sin(reported));
+            cos_r.push_back(std::cos(reported));
         }
     }
     ~Impl() {
@@ -205,7 +209,9 @@ PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
                 const float refl = rh.hit.instID[0] == 0 ? impl_->reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
                 Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
                 const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
-                pts[idx] = (range * ds).cast<float>();
+                const Eigen::Vector3d dr(impl_->cos_r[std::size_t(i)] * cp, impl_->cos_r[std::size_t(i)] * sp,
+                                         impl_->sin_r[std::size_t(i)]);
+                pts[idx] = (range * dr).cast<float>();
                 inten[idx] = float(refl * (0.4 + 0.6 * cosi));
             }
         }

@@ -201,7 +201,10 @@ Scenario makeScenario(const ScenarioConfig& cfg) {
     const CityConfig cc = cityPreset(cfg.urbanization);
     const double route = cfg.speed_max * cfg.duration * 1.2 + 400.0;
     sc.city = generateCity(cc, hash64(cfg.seed, std::uint64_t(cfg.urbanization) + 11), route);
-    sc.T_vehicle_lidar = poseFromXYZRPY(0, 0, cfg.lidar.mount_height, 0, 0, deg2rad(cfg.lidar.mount_yaw_deg));
+    // The mount's yaw, then a tilt about the vehicle's lateral axis (+: tilted up towards the
+    // vehicle's front, whose forward axis then lies below the sensor's horizontal plane).
+    sc.T_vehicle_lidar = poseFromXYZRPY(0, 0, cfg.lidar.mount_height, 0, -deg2rad(cfg.lidar.mount_pitch_deg), 0) *
+                         poseFromXYZRPY(0, 0, 0, 0, 0, deg2rad(cfg.lidar.mount_yaw_deg));
     Rng rng(hash64(cfg.seed, std::uint64_t(cfg.urbanization) + 11, cfg.dense_traffic ? 2 : 1));
     driveProfile(sc, rng);
     const auto& types = vehicleTypes();

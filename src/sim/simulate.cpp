@@ -65,7 +65,9 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
     j["lidar"] = {{"model", "HDL-32E"}, {"lasers", l.lasers}, {"elevation_deg", {l.elevation_min_deg, l.elevation_max_deg}},
                   {"firings", l.firings}, {"rate_hz", l.rate_hz}, {"range_m", {l.min_range, l.max_range}},
                   {"range_noise_m", l.range_noise}, {"dropout", l.dropout}, {"mount_height_m", l.mount_height},
-                  {"mount_yaw_deg", l.mount_yaw_deg}, {"distortion", l.distortion},
+                  {"mount_yaw_deg", l.mount_yaw_deg}, {"mount_pitch_deg", l.mount_pitch_deg},
+                  {"elevation_bias_deg", l.elevation_bias_deg},
+                  {"distortion", l.distortion},
                   {"spin", "clockwise from -x; time stamp = middle of the sweep"}};
     return j;
 }
@@ -192,6 +194,8 @@ ScenarioConfig readScenarioConfig(const std::string& dir) {
         c.seed = j.at("seed").get<std::uint64_t>();
         c.duration = j.at("duration_s").get<double>();
         c.lidar.distortion = j.at("lidar").at("distortion").get<bool>();
+        c.lidar.mount_pitch_deg = j.at("lidar").value("mount_pitch_deg", 0.0);
+        c.lidar.elevation_bias_deg = j.at("lidar").value("elevation_bias_deg", 0.0);
         return c;
     } catch (const nlohmann::json::exception& e) {
         throw Error(path, std::string("not a valid scenario.json: ") + e.what());

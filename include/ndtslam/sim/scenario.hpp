@@ -19,6 +19,12 @@ struct LidarConfig {
     double dropout = 0.01;       // share of returns lost at random
     double mount_height = 1.9;   // m above the ground contact point of the vehicle
     double mount_yaw_deg = 180.0;  // x pointing backwards
+    // Tilt of the sensor about the vehicle's lateral axis (+: up towards the vehicle's front):
+    // a sensor that is not mounted level, as on most real cars.
+    double mount_pitch_deg = 0.0;
+    // Added to every laser's elevation in the points reported (the rays stay true): an
+    // intrinsic calibration error, such as the 0.22 deg that KITTI's recordings lack.
+    double elevation_bias_deg = 0.0;
     bool distortion = true;      // false: every firing at the scan's mid time (no motion blur)
 };
 
