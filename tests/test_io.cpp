@@ -142,6 +142,11 @@ TEST(IO, PcdTimeAndRingFieldsFollowTheBagReadersRules) {
     EXPECT_TRUE(c.hasRing());
     EXPECT_EQ(ci.time_field, "");
     EXPECT_NE(ci.time_note.find("same value for every point"), std::string::npos) << ci.time_note;
+    // A ring field whose values cannot be ring numbers is not kept.
+    const auto [r, ri] = pcd("badring.pcd", "time ring", "4 4", "F F",
+                             "1 0 0 0.0 1\n0 1 0 0.05 -3\n-1 0 0 0.09 2.5\n");
+    EXPECT_FALSE(r.hasRing());
+    EXPECT_EQ(ri.ring_field, "");
     // Two seconds apart: not one sweep.
     const auto [w, wi] = pcd("wide.pcd", "time ring", "4 2", "F U",
                              "1 0 0 0.0 0\n0 1 0 1.0 1\n-1 0 0 2.0 2\n");

@@ -103,6 +103,7 @@ PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob, do
     std::vector<double> seconds;
     if (ft) seconds.reserve(n);
     if (fr) cloud.ring.reserve(n);
+    bool ring_ok = true;
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint8_t* base = blob.data.data() + i * step;
         cloud.points.emplace_back(float(fieldValue(base + fx->offset, fx->datatype)),
@@ -112,14 +113,15 @@ PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob, do
         if (ft)
             seconds.push_back(detail::timeValueSeconds(fieldValue(base + ft->offset, ft->datatype),
                                                        isIntegerField(ft->datatype)));
-        if (fr) cloud.ring.push_back(std::uint16_t(fieldValue(base + fr->offset, fr->datatype)));
+        if (fr) ring_ok = detail::pushRing(cloud.ring, fieldValue(base + fr->offset, fr->datatype)) && ring_ok;
     }
+    if (!ring_ok) cloud.ring.clear();
     if (ft) {
         info.time_note =
             detail::acceptTimes(seconds, ft->name, stamp, detail::kMaxSweepSpan_s, cloud.time);
         if (cloud.hasTime()) info.time_field = ft->name;
     }
-    if (fr) info.ring_field = fr->name;
+    if (fr && cloud.hasRing()) info.ring_field = fr->name;
     info.points_in_file = n;
     return cloud;
 }

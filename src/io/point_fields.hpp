@@ -2,6 +2,7 @@
 // Rules shared by every reader of per-point fields (PCD, PLY, PointCloud2 in bags): which
 // field names mean time and ring, and when a time field can be used for deskewing.
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,14 @@ constexpr double kMaxSweepSpan_s = 0.25;
 // Raw time values to seconds: integer fields hold nanoseconds (Ouster `t`, Livox `offset_time`).
 inline double timeValueSeconds(double raw, bool integer_field) {
     return integer_field ? raw * 1e-9 : raw;
+}
+
+// Appends a ring number; false when the value cannot be one (negative, fractional, NaN or
+// above 65535): a reader keeps rings only when every point has one.
+inline bool pushRing(std::vector<std::uint16_t>& rings, double raw) {
+    const bool ok = raw >= 0.0 && raw <= 65535.0 && raw == std::floor(raw);
+    rings.push_back(ok ? std::uint16_t(raw) : std::uint16_t(0));
+    return ok;
 }
 
 // Turns raw per-point times (seconds) into times relative to `stamp`, in place, or explains in

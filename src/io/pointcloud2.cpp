@@ -84,6 +84,7 @@ PointCloud decodePointCloud2(const PointCloud2View& m, double stamp, const std::
     c.reserve(std::size_t(n), fi != nullptr);
     std::vector<double> seconds;
     if (ft) seconds.reserve(std::size_t(n));
+    bool ring_ok = true;
     std::size_t dropped = 0;
     for (std::uint32_t r = 0; r < m.height; ++r) {
         const std::uint8_t* row = m.data + std::size_t(r) * m.row_step;
@@ -101,9 +102,10 @@ PointCloud decodePointCloud2(const PointCloud2View& m, double stamp, const std::
             if (ft)
                 seconds.push_back(detail::timeValueSeconds(
                     readValue(p + ft->offset, ft->datatype, swap), isInteger(ft->datatype)));
-            if (fr) c.ring.push_back(std::uint16_t(readValue(p + fr->offset, fr->datatype, swap)));
+            if (fr) ring_ok = detail::pushRing(c.ring, readValue(p + fr->offset, fr->datatype, swap)) && ring_ok;
         }
     }
+    if (!ring_ok) c.ring.clear();
     const std::string time_note = ft ? detail::acceptTimes(seconds, ft->name, stamp,
                                                            detail::kMaxSweepSpan_s, c.time)
                                      : "";

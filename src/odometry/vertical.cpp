@@ -11,14 +11,15 @@ namespace ndtslam::odometry {
 
 namespace {
 
-std::int64_t columnKey(double x, double y, double cell) {
-    const auto i = std::int64_t(std::floor(x / cell)), j = std::int64_t(std::floor(y / cell));
-    return (i << 32) ^ (j & 0xffffffff);
+std::uint64_t columnKey(double x, double y, double cell) {
+    const auto i = std::uint64_t(std::int64_t(std::floor(x / cell)));
+    const auto j = std::uint64_t(std::int64_t(std::floor(y / cell)));
+    return (i << 32) ^ (j & 0xffffffffu);
 }
 
 // The scan's road points: the lowest of each column within the ring, and those close above.
 std::vector<Eigen::Vector3d> roadPoints(const PointCloud& scan, const RoadConfig& c) {
-    std::unordered_map<std::int64_t, double> lowest;
+    std::unordered_map<std::uint64_t, double> lowest;
     const std::size_t stride = std::size_t(std::max(1, c.stride));
     auto inRing = [&](const Eigen::Vector3f& q) {
         const double r = std::hypot(double(q.x()), double(q.y()));
