@@ -59,7 +59,8 @@ add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp ap
                app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp
                app/cmd_info.cpp app/cmd_simulate.cpp
                app/cmd_demo.cpp app/report.cpp app/cmd_calibrate.cpp app/steps.cpp
-               app/cmd_batch.cpp app/sensor_choice.cpp)
+               app/cmd_batch.cpp app/sensor_choice.cpp
+               app/run_world.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban ndtslam_sim yaml-cpp CLI11::CLI11
