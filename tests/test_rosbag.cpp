@@ -193,8 +193,15 @@ TEST(Rosbag, TopicsAreListedAndChosen) {
     ASSERT_EQ(seq->size(), 3u);
     // This topic's time field holds zeros: constant over the scan, it says nothing of the sweep.
     EXPECT_FALSE(seq->load(0).hasTime());
+    // Said once, in the sequence's warnings (the library prints nothing).
+    ASSERT_EQ(seq->warnings.size(), 1u);
+    EXPECT_NE(seq->warnings[0].find("same value for every point"), std::string::npos) << seq->warnings[0];
+    EXPECT_EQ(seq->time_field, "");
     o.topic = "/velodyne_points";
-    EXPECT_NEAR(io::openBagSequence(multi, o)->load(0).time.back(), (kPoints - 1) * 1e-4, 1e-6);
+    const auto velodyne = io::openBagSequence(multi, o);
+    EXPECT_NEAR(velodyne->load(0).time.back(), (kPoints - 1) * 1e-4, 1e-6);
+    EXPECT_TRUE(velodyne->warnings.empty());
+    EXPECT_EQ(velodyne->time_field, "time");
     o.topic = "/fix";
     EXPECT_THROW(io::openBagSequence(multi, o), Error);  // wrong type
 }

@@ -216,7 +216,22 @@ public:
     std::string name(std::size_t i) const override {
         return path_ + ":" + topic_ + "#" + std::to_string(i);
     }
-    PointCloud load(std::size_t i) const override {
+    PointCloud load(std::size_t i) const override { return decode(i, nullptr); }
+
+    // The first scan tells which per-point fields the topic carries; a time field that cannot
+    // be used is said once, in the warnings, rather than per scan.
+    void describeFields() {
+        PointCloud2Info info;
+        decode(0, &info);
+        if (!info.time_note.empty())
+            warnings.push_back(path_ + ": " + info.time_note +
+                               " (scans are deskewed as if they had no times)");
+        time_field = info.time_field;
+        ring_field = info.ring_field;
+    }
+
+private:
+    PointCloud decode(std::size_t i, PointCloud2Info* info) const {
         return guarded(name(i), [&] {
             const auto msg = messages_[i].instantiate<sensor_msgs::PointCloud2>();
             if (!msg) throw Error(name(i), "is not a sensor_msgs/PointCloud2");
@@ -229,23 +244,15 @@ public:
             for (const auto& f : msg->fields) v.fields.push_back({f.name, f.offset, f.datatype, f.count});
             v.data = msg->data.data();
             v.data_size = msg->data.size();
-            PointCloud2Info info;
-            PointCloud c = decodePointCloud2(v, times_[i], name(i), &info);
-            if (!info.time_note.empty() && !time_warned_) {
-                time_warned_ = true;
-                std::fprintf(stderr, "ndtslam: warning: %s: %s\n", path_.c_str(), info.time_note.c_str());
-            }
-            return c;
+            return decodePointCloud2(v, times_[i], name(i), info);
         });
     }
 
-private:
     std::string path_, topic_;
     mutable rosbag::Bag bag_;
     std::unique_ptr<rosbag::View> view_;
     std::vector<rosbag::MessageInstance> messages_;
     std::vector<double> times_;
-    mutable bool time_warned_ = false;
 };
 
 }  // namespace
@@ -278,7 +285,11 @@ std::vector<BagTopic> bagTopics(const std::string& path) {
 }
 
 std::unique_ptr<ScanSequence> openBagSequence(const std::string& path, const BagScanOptions& options) {
-    return guarded(path, [&] { return std::unique_ptr<ScanSequence>(new BagSequence(path, options)); });
+    return guarded(path, [&] {
+        auto seq = std::make_unique<BagSequence>(path, options);
+        seq->describeFields();
+        return std::unique_ptr<ScanSequence>(std::move(seq));
+    });
 }
 
 namespace {
