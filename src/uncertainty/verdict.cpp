@@ -51,7 +51,7 @@ Verdict judgeMatch(const ndt::RegistrationResult& match, const VerdictConfig& co
     if (!match.converged) v.reasons.push_back("the optimiser hit its iteration limit");
     if (match.matched_fraction < config.min_matched_fraction)
         v.reasons.push_back("only " + fixed(100.0 * match.matched_fraction, 0) +
-                            " % of the source points overlap the target (needs " +
+                            " % of the source points fall in a target cell (needs " +
                             fixed(100.0 * config.min_matched_fraction, 0) + " %)");
     v.conditioning = translationConditioning(match.hessian);
     if (v.conditioning < config.min_conditioning)
