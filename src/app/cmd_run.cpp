@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <sys/resource.h>
 
@@ -170,10 +171,11 @@ int runRun(const RunOptions& o) {
                         "selects no scans (the input spans " + std::to_string(seq->time(seq->size() - 1) - seq->time(0)) + " s)");
     }
 
-    const odometry::UserSet user{given("--deskew") || yamlSets(o.config, "deskew"),
+    const std::set<std::string> yaml = yamlKeys(o.config);
+    const odometry::UserSet user{given("--deskew") || yaml.count("deskew") > 0,
                                  given("--vertical-correction") ||
-                                     yamlSets(o.config, "vertical_correction_deg"),
-                                 yamlSets(o.config, "max_range")};
+                                     yaml.count("vertical_correction_deg") > 0,
+                                 yaml.count("max_range") > 0};
     const SensorChoice sensor = chooseSensor(o.sensor, seq->load(first), seq->kitti_layout, user, cfg);
     if (!sensor.warning.empty() && !o.quiet)
         std::cerr << "ndtslam: warning: " << o.input << ": " << sensor.warning << "\n";

@@ -37,11 +37,14 @@ SensorChoice chooseSensor(const std::string& name, const PointCloud& first_scan,
     return c;
 }
 
-bool yamlSets(const std::string& path, const std::string& key) {
-    if (path.empty()) return false;
+std::set<std::string> yamlKeys(const std::string& path) {
+    std::set<std::string> keys;
+    if (path.empty()) return keys;
     // applyYamlConfig has read and checked the file before this is asked.
     const YAML::Node root = YAML::LoadFile(path);
-    return root.IsMap() && root[key].IsDefined();
+    if (root.IsMap())
+        for (const auto& kv : root) keys.insert(kv.first.as<std::string>());
+    return keys;
 }
 
 }  // namespace ndtslam::app

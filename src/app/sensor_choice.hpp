@@ -1,4 +1,5 @@
 #pragma once
+#include <set>
 #include <string>
 
 #include "ndtslam/core/point_cloud.hpp"
@@ -19,7 +20,7 @@ SensorChoice chooseSensor(const std::string& name, const PointCloud& first_scan,
                           bool kitti_layout, const odometry::UserSet& user,
                           odometry::OdometryConfig& config);
 
-// Whether the YAML file at `path` ("" for none) sets `key` at its top level.
-bool yamlSets(const std::string& path, const std::string& key);
+// The top-level keys the YAML file at `path` sets (none for "").
+std::set<std::string> yamlKeys(const std::string& path);
 
 }  // namespace ndtslam::app

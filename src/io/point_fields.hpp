@@ -35,12 +35,12 @@ inline bool pushRing(std::vector<std::uint16_t>& rings, double raw) {
     return ok;
 }
 
-// Turns raw per-point times (seconds) into times relative to `stamp`, in place, or explains in
-// the returned note why they cannot be used (and clears them). Values above 1e6 s are absolute
+// Turns raw per-point times (seconds) into `out`, times relative to `stamp`, or explains in the
+// returned note why they cannot be used (`out` is left empty then). Values above 1e6 s are absolute
 // (Hesai): relative to `stamp` when it is finite and they lie within max_span_s of it, else to
 // the scan's first point. A field that is constant over the scan says nothing about the
 // sweep; one that spans more than max_span_s is not one sweep.
-std::string acceptTimes(std::vector<double>& seconds, const std::string& field, double stamp,
+std::string acceptTimes(const std::vector<double>& seconds, const std::string& field, double stamp,
                         double max_span_s, std::vector<float>& out);
 
 }  // namespace ndtslam::io::detail

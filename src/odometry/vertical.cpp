@@ -20,7 +20,7 @@ std::uint64_t columnKey(double x, double y, double cell) {
 // The scan's road points: the lowest of each column within the ring, and those close above.
 std::vector<Eigen::Vector3d> roadPoints(const PointCloud& scan, const RoadConfig& c) {
     std::unordered_map<std::uint64_t, double> lowest;
-    const std::size_t stride = std::size_t(std::max(1, c.stride));
+    const std::size_t stride = std::max<std::size_t>(1, scan.size() / std::max<std::size_t>(1, c.max_points));
     auto inRing = [&](const Eigen::Vector3f& q) {
         const double r = std::hypot(double(q.x()), double(q.y()));
         return r >= c.min_range && r <= c.max_range && q.allFinite();

@@ -28,8 +28,9 @@ struct ReadInfo {
 // Reads .pcd (ascii, binary, binary_compressed), .ply (ascii, binary) or KITTI .bin by
 // extension. PCD and PLY fields for per-point time and ring are read with the names and units
 // of the bag reader (io/pointcloud2.hpp), and a time field that cannot be one sweep's is
-// ignored (ReadInfo::time_note says why). Non-finite points are dropped and counted. Throws ndtslam::Error naming the file
-// for a missing, unreadable, truncated or corrupt file, an unknown extension, or no points.
+// ignored (ReadInfo::time_note says why). Non-finite points are dropped and counted. Throws
+// ndtslam::Error naming the file for a missing, unreadable, truncated or corrupt file, an
+// unknown extension, or no points.
 PointCloud readPointCloud(const std::string& path, const ReadOptions& options = {},
                           ReadInfo* info = nullptr);
 

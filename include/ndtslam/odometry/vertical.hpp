@@ -15,7 +15,9 @@ struct RoadConfig {
     double min_range = 3.0, max_range = 20.0;  // m, horizontal, around the sensor
     double cell = 2.0;   // m: columns whose lowest points are taken as road
     double band = 0.15;  // m: a column's road points lie this close above its lowest
-    int stride = 2;      // every n-th scan point
+    // At most this many scan points are looked at (an even stride): a full-resolution 64-ring
+    // scan holds 120k, and the plane needs a few hundred.
+    std::size_t max_points = 15000;
     int min_points = 200;
 };
 

@@ -15,8 +15,8 @@ struct VerdictConfig {
     // Share of source points that fall in a target cell at the result (overlap).
     double min_matched_fraction = 0.5;
     // Second start: the same schedule again from the result moved by this offset (metres, half
-    // along x and half along y, and degrees of yaw). A spurious minimum (a stall at the guess, the wrong side of a
-    // corridor) is a basin the schedule does not return to from nearby.
+    // along x and half along y, and degrees of yaw). A spurious minimum (a stall at the guess,
+    // the wrong side of a corridor) is a basin the schedule does not return to from nearby.
     double second_start_m = 1.0;
     double second_start_deg = 5.0;
     // The two starts agree when their results are this close.
