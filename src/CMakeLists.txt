@@ -7,7 +7,7 @@ ndtslam_target_options(ndtslam_core)
 
 # PCL stays private to io: nothing that links ndtslam_io sees PCL headers.
 add_library(ndtslam_io STATIC io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp io/sequence.cpp
-            io/pointcloud2.cpp io/point_fields.cpp)
+            io/pointcloud2.cpp io/point_fields.cpp io/reliability_csv.cpp io/files.cpp)
 target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${PCL_LIBRARIES} ${GeographicLib_LIBRARIES})
 # ROS headers stay in the one file that reads bags.
 if(RosbagStorage_FOUND)
@@ -55,15 +55,20 @@ target_link_libraries(ndtslam_sim PUBLIC ndtslam_urban ndtslam_io ndtslam_core
 target_include_directories(ndtslam_sim SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 ndtslam_target_options(ndtslam_sim)
 
+# The front door: odometry, graph and loops over a scan source, and the run's outputs.
+add_library(ndtslam_pipeline STATIC pipeline/pipeline.cpp pipeline/outputs.cpp pipeline/sensor_choice.cpp)
+target_link_libraries(ndtslam_pipeline PUBLIC ndtslam_graph ndtslam_odometry ndtslam_urban ndtslam_io ndtslam_core
+                      PRIVATE nlohmann_json::nlohmann_json)
+ndtslam_target_options(ndtslam_pipeline)
+
 add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
                app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp
                app/cmd_info.cpp app/cmd_simulate.cpp
                app/cmd_demo.cpp app/report.cpp app/cmd_calibrate.cpp app/steps.cpp
-               app/cmd_batch.cpp app/sensor_choice.cpp
-               app/run_world.cpp)
+               app/cmd_batch.cpp)
 set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ndtslam_cli PRIVATE ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban ndtslam_sim yaml-cpp CLI11::CLI11
+target_link_libraries(ndtslam_cli PRIVATE ndtslam_pipeline ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry ndtslam_graph ndtslam_urban ndtslam_sim yaml-cpp CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_cli)
 target_compile_definitions(ndtslam_cli PRIVATE NDTSLAM_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

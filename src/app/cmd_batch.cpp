@@ -21,6 +21,7 @@
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
+#include "ndtslam/io/files.hpp"
 #include "output.hpp"
 #include "report.hpp"
 #include "run_config.hpp"
@@ -264,7 +265,7 @@ json runEntry(const Entry& e, const std::string& out, Runner& runner, const std:
     fs::create_directories(dir, ec);
     if (ec) throw Error(dir, "cannot create folder: " + ec.message());
     const std::string hash = hexHash(e, build);
-    if (!e.config_yaml.empty()) writeAll(dir, {{"config.yaml", e.config_yaml}});
+    if (!e.config_yaml.empty()) io::writeFilesAtomically(dir, {{"config.yaml", e.config_yaml}});
     json j;
     j["name"] = e.name;
     j["index"] = e.index;
@@ -288,7 +289,7 @@ json runEntry(const Entry& e, const std::string& out, Runner& runner, const std:
     if (j["status"] == "ok" && all_cached) j["status"] = "skipped";  // complete from an earlier run
     if (!j.contains("exit_code")) j["exit_code"] = 0;
     j["seconds"] = seconds;
-    writeAll(dir, {{"entry.json", j.dump(2) + "\n"}});
+    io::writeFilesAtomically(dir, {{"entry.json", j.dump(2) + "\n"}});
     return j;
 }
 
@@ -435,7 +436,7 @@ json aggregate(const std::vector<Entry>& entries, const std::string& out, const 
     j["by_urbanization"] = by_u;
     j["by_traffic"] = by_t;
     j["failures"] = failures;
-    writeAll(out, {{"batch.json", j.dump(2) + "\n"}, {"batch.md", md.str()}});
+    io::writeFilesAtomically(out, {{"batch.json", j.dump(2) + "\n"}, {"batch.md", md.str()}});
     return j;
 }
 
@@ -487,7 +488,7 @@ int submitSlurm(const BatchOptions& o, const std::vector<Entry>& entries) {
                   << dir << "/aggregate.sbatch\n";
         return 0;
     }
-    writeAll(dir, {{"array.sbatch", array.str()}, {"aggregate.sbatch", agg.str()}});
+    io::writeFilesAtomically(dir, {{"array.sbatch", array.str()}, {"aggregate.sbatch", agg.str()}});
     int rc = 0;
     const std::string id = runCapture("sbatch --parsable " + quote(dir + "/array.sbatch") + " 2>&1", rc);
     if (rc != 0 || id.empty()) throw Error("sbatch", "could not submit the array job: " + id);

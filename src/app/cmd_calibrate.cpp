@@ -15,6 +15,8 @@
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/files.hpp"
+#include "ndtslam/io/reliability_csv.hpp"
 #include "output.hpp"
 
 namespace ndtslam::app {
@@ -100,8 +102,12 @@ Joined join(const std::string& pair) {
     if (f.size() < 2 || f.size() > 3 || f[0].empty() || f[1].empty())
         throw Error("--pair", "expected RUN_DIR,EVAL_DIR[,GROUP], got '" + pair + "'");
     const std::string run = f[0], ev = f[1];
-    auto rel = readColumns(run + "/reliability.csv", {"t", "U_t", "U_N", "U", "radius95_m", "distance_m"},
-                           {"moving_mean"});
+    const std::string rel_path = run + "/reliability.csv";
+    std::vector<std::string> missing;
+    const std::vector<io::ReliabilityRow> rel = io::readReliabilityCsv(rel_path, &missing);
+    for (const char* need : {"U_t", "U_N", "U", "radius95_m", "distance_m"})
+        if (std::find(missing.begin(), missing.end(), need) != missing.end())
+            throw Error(rel_path, std::string("has no column '") + need + "'");
     auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"}, {"rpe_rot_deg"});
     Joined j;
     j.name = run;
@@ -112,21 +118,20 @@ Joined join(const std::string& pair) {
     const bool has_rot = err.count("rpe_rot_deg") > 0;
     if (f.size() == 3) j.group = f[2];
     std::size_t k = 0;
-    const auto& tr = rel["t"];
-    const bool has_moving = rel.count("moving_mean") > 0;
     for (std::size_t i = 0; i < err["t"].size(); ++i) {
         const double t = err["t"][i];
-        while (k + 1 < tr.size() && tr[k] < t - 1e-6) ++k;
+        while (k + 1 < rel.size() && rel[k].t < t - 1e-6) ++k;
         // Every matched epoch (U > 0); each model counts those where it gives a radius, as
         // `eval` does: the graph's where radius95_m > 0, the drift model's where it is > 0.
-        if (std::abs(tr[k] - t) > 1e-6 || !(rel["U"][k] > 0.0)) continue;
+        const io::ReliabilityRow& r = rel[k];
+        if (std::abs(r.t - t) > 1e-6 || !(r.U > 0.0)) continue;
         j.err.push_back(err["error_3d_m"][i]);
-        j.sqrt_u.push_back(std::sqrt(rel["U"][k]));
-        j.r95.push_back(rel["radius95_m"][k]);
-        j.dist.push_back(rel["distance_m"][k]);
-        j.moving.push_back(has_moving ? rel["moving_mean"][k] : 0.0);
-        j.u_t.push_back(rel["U_t"][k]);
-        j.u_n.push_back(rel["U_N"][k]);
+        j.sqrt_u.push_back(std::sqrt(r.U));
+        j.r95.push_back(r.radius95_m);
+        j.dist.push_back(r.distance_m);
+        j.moving.push_back(r.moving_mean);  // 0 for runs written before that column
+        j.u_t.push_back(r.U_t);
+        j.u_n.push_back(r.U_N);
         j.rot.push_back(has_rot ? err["rpe_rot_deg"][i] * M_PI / 180.0 : NAN);
     }
     if (j.err.empty()) throw Error(pair, "no common epochs with U > 0 (run and eval of the same drive?)");
@@ -442,9 +447,9 @@ int runCalibrate(const CalibrateOptions& o) {
         if (folder(o.json) == folder(o.out))
             files.push_back({leaf(o.json), json_text});
         else
-            writeAll(folder(o.json), {{leaf(o.json), json_text}});
+            io::writeFilesAtomically(folder(o.json), {{leaf(o.json), json_text}});
     }
-    writeAll(folder(o.out), files);
+    io::writeFilesAtomically(folder(o.out), files);
     std::cout << yaml.str() << "\n" << table.str();
     return 0;
 }

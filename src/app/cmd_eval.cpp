@@ -16,6 +16,8 @@
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/io/files.hpp"
+#include "ndtslam/io/reliability_csv.hpp"
 #include "output.hpp"
 
 namespace ndtslam::app {
@@ -83,47 +85,22 @@ int runCompare(const std::vector<std::string>& runs) {
     return 0;
 }
 
-// Radii per epoch: `ndtslam run`'s reliability.csv (columns found by name: t, reliability_m,
-// radius95_m) or any "t,radius_m" CSV (the second column is the reliability).
+// Radii per epoch: `ndtslam run`'s reliability.csv (reliability_m, and radius95_m when the
+// file has it) or any "t,radius_m" CSV.
 struct ReliabilityInput {
     std::vector<double> t, reliability, radius95;
 };
 
 ReliabilityInput readReliability(const std::string& path) {
-    std::ifstream f(path);
-    if (!f) throw Error(path, "cannot open reliability file");
+    std::vector<std::string> missing;
+    const std::vector<io::ReliabilityRow> rows = io::readReliabilityCsv(path, &missing);
+    const bool has95 = std::find(missing.begin(), missing.end(), "radius95_m") == missing.end();
     ReliabilityInput in;
-    std::string line;
-    int col_t = 0, col_rel = 1, col_95 = -1;
-    for (int no = 1; std::getline(f, line); ++no) {
-        if (line.empty() || line[0] == '#') continue;
-        // Fields split once; empty ones (a radius not computed) read as missing.
-        const std::vector<std::string> fields = splitFields(line);
-        auto num = [&](int c, double& out) {
-            if (c < 0 || c >= int(fields.size())) return false;
-            char* end = nullptr;
-            out = std::strtod(fields[std::size_t(c)].c_str(), &end);
-            return end != fields[std::size_t(c)].c_str() && std::isfinite(out);
-        };
-        double first = 0.0;
-        if (no == 1 && !num(0, first)) {  // header: look the columns up by name
-            for (int c = 0; c < int(fields.size()); ++c) {
-                if (fields[std::size_t(c)] == "t") col_t = c;
-                if (fields[std::size_t(c)] == "reliability_m") col_rel = c;
-                if (fields[std::size_t(c)] == "radius95_m") col_95 = c;
-            }
-            continue;
-        }
-        double tv = 0, rv = 0, r95 = 0;
-        if (!num(col_t, tv) || !num(col_rel, rv))
-            throw Error(path + ":" + std::to_string(no), "expected 't,radius_m'");
-        if (!in.t.empty() && !(tv > in.t.back()))
-            throw Error(path + ":" + std::to_string(no), "time does not increase");
-        in.t.push_back(tv);
-        in.reliability.push_back(rv);
-        if (col_95 >= 0) in.radius95.push_back(num(col_95, r95) ? r95 : NAN);
+    for (const io::ReliabilityRow& r : rows) {
+        in.t.push_back(r.t);
+        in.reliability.push_back(r.reliability_m);
+        if (has95) in.radius95.push_back(r.radius95_m);
     }
-    if (in.t.empty()) throw Error(path, "no reliability rows");
     return in;
 }
 
@@ -319,7 +296,7 @@ int runEval(const EvalOptions& options) {
     j["kitti_r_err_deg_per_100m"] =
         r.kitti_r_err_deg_per_100m ? nlohmann::ordered_json(*r.kitti_r_err_deg_per_100m) : nullptr;
 
-    writeAll(o.out, {{"errors.csv", csv.str()},
+    io::writeFilesAtomically(o.out, {{"errors.csv", csv.str()},
                      {"table.md", md.str()},
                      {"table.csv", tcsv.str()},
                      {"summary.json", j.dump(2) + "\n"}});

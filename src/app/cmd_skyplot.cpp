@@ -14,6 +14,7 @@
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/urban/buildings_io.hpp"
+#include "ndtslam/io/files.hpp"
 #include "output.hpp"
 
 namespace ndtslam::app {
@@ -167,7 +168,7 @@ int runSkyplot(const SkyplotOptions& o) {
         {"skyplot.csv", scsv.str()}, {"urbanization.csv", ucsv.str()},
         {"summary.json", j.dump(2) + "\n"}, {"skyplot.svg", skyplotSvg(sum, sc.azimuth_step_deg, title.str())}};
     if (rx.size() > 1) files.push_back({"urbanization.svg", routeSvg(times, u, sc.sparse_max_deg, sc.suburban_max_deg)});
-    writeAll(o.out, files);
+    io::writeFilesAtomically(o.out, files);
     std::cout << "urbanization " << std::fixed << std::setprecision(2) << mean_u << " deg: "
               << j["class"].get<std::string>() << " (" << b.size() << " buildings, " << u.size() << " epochs)\n";
     return 0;

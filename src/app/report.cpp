@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/files.hpp"
+#include "ndtslam/io/reliability_csv.hpp"
 #include "output.hpp"
 
 namespace ndtslam::app {
@@ -298,8 +300,8 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
                             warnings)
                  << "</div>\n";
             for (const auto& [mode, file, rel, col, relname] :
-                 {std::tuple{"paper mode", P, RP, 6, "reliability C_p sqrt(U)"},
-                  std::tuple{"default mode", D, RD, 7, "95 % radius"}}) {
+                 {std::tuple{"paper mode", P, RP, io::reliabilityColumn("reliability_m"), "reliability C_p sqrt(U)"},
+                  std::tuple{"default mode", D, RD, io::reliabilityColumn("radius95_m"), "95 % radius"}}) {
                 const std::string tag = id + (std::string(mode) == "paper mode" ? "-p" : "-d");
                 body << "<div class='fig'><p>Errors over time, " << mode << " (Figure 7)</p>"
                      << gnuplot(tmp, tag + "-err",
@@ -523,7 +525,7 @@ json writeReport(const std::string& dir, const std::vector<ReportScenario>& scen
         html << "</ul>";
     }
     html << "</body></html>\n";
-    writeAll(dir, {{"report.html", html.str()}, {"summary.json", summary.dump(2) + "\n"}});
+    io::writeFilesAtomically(dir, {{"report.html", html.str()}, {"summary.json", summary.dump(2) + "\n"}});
     std::error_code ec;
     fs::remove_all(tmp, ec);
     return summary;

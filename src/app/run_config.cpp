@@ -266,4 +266,14 @@ void validateConfig(const graph::SlamConfig& c, const std::string& source) {
          "gnss_max_gap/gnss_min_spread/gnss_up_sigma_deg", "must be positive");
 }
 
+std::set<std::string> yamlKeys(const std::string& path) {
+    std::set<std::string> keys;
+    if (path.empty()) return keys;
+    // applyYamlConfig has read and checked the file before this is asked.
+    const YAML::Node root = YAML::LoadFile(path);
+    if (root.IsMap())
+        for (const auto& kv : root) keys.insert(kv.first.as<std::string>());
+    return keys;
+}
+
 }  // namespace ndtslam::app

@@ -1,4 +1,5 @@
 #pragma once
+#include <set>
 #include <string>
 
 #include "ndtslam/graph/slam.hpp"
@@ -32,5 +33,8 @@ std::string configToJson(const graph::SlamConfig& config);
 // Throws Error naming the field (as in the YAML) for a value out of its range; `source` is the
 // config file or "" when the values came from flags only.
 void validateConfig(const graph::SlamConfig& config, const std::string& source);
+
+// The top-level keys the YAML file at `path` sets (none for "").
+std::set<std::string> yamlKeys(const std::string& path);
 
 }  // namespace ndtslam::app

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
@@ -129,6 +130,45 @@ std::unique_ptr<ScanSequence> openSequence(const std::string& path) {
     seq->time_field = info.time_field;
     seq->ring_field = info.ring_field;
     return seq;
+}
+
+}  // namespace ndtslam::io
+
+namespace ndtslam::io {
+
+std::unique_ptr<ScanSequence> openScans(const std::string& input, const std::string& topic) {
+    std::error_code ec;
+    const std::string ext = std::filesystem::path(input).extension().string();
+    if (looksLikeBag(input) || (ext == ".bag" && !std::filesystem::is_directory(input, ec))) {
+        BagScanOptions b;
+        b.topic = topic;
+        return openBagSequence(input, b);
+    }
+    if (!topic.empty()) throw Error("--topic", "applies to ROS bags only; " + input + " is not one");
+    return openSequence(input);
+}
+
+}  // namespace ndtslam::io
+
+namespace ndtslam::io {
+
+MemorySequence::MemorySequence(std::vector<PointCloud> scans, std::vector<double> times,
+                               std::vector<std::string> names)
+    : scans_(std::move(scans)), times_(std::move(times)), names_(std::move(names)) {
+    if (times_.size() != scans_.size())
+        throw Error("scans", std::to_string(scans_.size()) + " scans but " + std::to_string(times_.size()) + " times");
+    if (!names_.empty() && names_.size() != scans_.size())
+        throw Error("scans", std::to_string(scans_.size()) + " scans but " + std::to_string(names_.size()) + " names");
+    for (std::size_t i = 1; i < times_.size(); ++i)
+        if (!(times_[i] > times_[i - 1])) throw Error("scan " + std::to_string(i), "time does not increase");
+    if (!scans_.empty()) {
+        time_field = scans_.front().hasTime() ? "time" : "";
+        ring_field = scans_.front().hasRing() ? "ring" : "";
+    }
+}
+
+std::string MemorySequence::name(std::size_t i) const {
+    return names_.empty() ? "scan " + std::to_string(i) : names_.at(i);
 }
 
 }  // namespace ndtslam::io

@@ -1,12 +1,9 @@
-#include "sensor_choice.hpp"
+#include "ndtslam/pipeline/pipeline.hpp"
 
-#include <yaml-cpp/yaml.h>
+namespace ndtslam::pipeline {
 
-namespace ndtslam::app {
-
-SensorChoice chooseSensor(const std::string& name, const PointCloud& first_scan,
-                          bool kitti_layout, const odometry::UserSet& user,
-                          odometry::OdometryConfig& config) {
+SensorChoice chooseSensor(const std::string& name, const PointCloud& first_scan, bool kitti_layout,
+                          const odometry::UserSet& user, odometry::OdometryConfig& config) {
     SensorChoice c;
     if (name == "none") {
         c.evidence = "--sensor none";
@@ -37,14 +34,4 @@ SensorChoice chooseSensor(const std::string& name, const PointCloud& first_scan,
     return c;
 }
 
-std::set<std::string> yamlKeys(const std::string& path) {
-    std::set<std::string> keys;
-    if (path.empty()) return keys;
-    // applyYamlConfig has read and checked the file before this is asked.
-    const YAML::Node root = YAML::LoadFile(path);
-    if (root.IsMap())
-        for (const auto& kv : root) keys.insert(kv.first.as<std::string>());
-    return keys;
-}
-
-}  // namespace ndtslam::app
+}  // namespace ndtslam::pipeline

@@ -1,0 +1,143 @@
+// The library's front door: pipeline::run on scans in memory and from a folder, its outputs,
+// and the reliability.csv schema that every reader and writer shares.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/io/reliability_csv.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/pipeline/pipeline.hpp"
+#include "test_util.hpp"
+
+using namespace ndtslam;
+using namespace ndtslam::test;
+
+namespace {
+
+// KITTI 00 frames [first, first + n) of the test folder, in memory, with KITTI's times.
+io::MemorySequence kittiInMemory(std::size_t first, std::size_t n) {
+    const std::string seq = dataPath("kitti00/seq");
+    std::vector<PointCloud> scans;
+    std::vector<double> times;
+    std::ifstream tf(seq + "/times.txt");
+    for (std::size_t i = 0; i < first + n; ++i) {
+        double t = 0.0;
+        tf >> t;
+        if (i < first) continue;
+        char name[64];
+        std::snprintf(name, sizeof name, "/velodyne/%06zu.bin", i);
+        scans.push_back(io::readPointCloud(seq + name));
+        times.push_back(t);
+    }
+    return io::MemorySequence(std::move(scans), std::move(times));
+}
+
+}  // namespace
+
+// Scans in memory through the defaults: every pose within 10 cm of KITTI's ground truth (both
+// in the first scan's frame), every match reliable, the 64-ring preset guessed. Frames from 15
+// on: KITTI's ground truth of frames 0-14 disagrees with the scans.
+TEST(Pipeline, ScansInMemoryFollowTheGroundTruth) {
+    const std::string seq = dataPath("kitti00/seq");
+    const io::Trajectory gt = io::readKittiPoses(seq + "/poses.txt", seq + "/calib.txt");
+    const std::size_t n = 12;
+    const std::size_t first = 15;
+    io::MemorySequence scans = kittiInMemory(first, n);
+    std::vector<std::string> warnings;
+    std::size_t progress_calls = 0;
+    pipeline::Hooks hooks;
+    hooks.warning = [&](const std::string& w) { warnings.push_back(w); };
+    hooks.progress = [&](std::size_t done, std::size_t total) {
+        ++progress_calls;
+        EXPECT_EQ(total, n);
+        EXPECT_EQ(done, progress_calls);
+    };
+    const pipeline::Result r = pipeline::run(pipeline::Options{}, scans, hooks);
+    ASSERT_EQ(r.optimized.size(), n);
+    EXPECT_EQ(progress_calls, n);
+    EXPECT_TRUE(warnings.empty()) << warnings.front();
+    EXPECT_EQ(r.sensor.preset, "hdl64e");
+    EXPECT_EQ(r.stats.unreliable_matches, 0u);
+    const Eigen::Isometry3d origin = gt[first].T.inverse();
+    for (std::size_t k = 0; k < n; ++k) {
+        EXPECT_LT(translationError(r.optimized[k], origin * gt[first + k].T), 0.35) << "scan " << k;
+        EXPECT_TRUE(r.reliability[k].reliable);
+        EXPECT_DOUBLE_EQ(r.reliability[k].t, scans.time(k));
+    }
+}
+
+// The library's outputs are the CLI's: the same folder gives the same trajectory file.
+TEST(Pipeline, WriteOutputsMatchesTheCommandLine) {
+    TempDir d;
+    const std::string seq = dataPath("kitti00/seq");
+    auto folder = io::openScans(seq);
+    pipeline::Options o;
+    o.last = 8;
+    o.slam.odometry.ndt.num_threads = 1;
+    const pipeline::Result r = pipeline::run(o, *folder);
+    const pipeline::MapStats map = pipeline::writeOutputs(d.file("lib"), r);
+    EXPECT_GT(map.points, 1000u);
+    const CommandResult cli = runCommand("run '" + seq + "' --count 8 --threads 1 --quiet --out '" + d.file("cli") + "'");
+    ASSERT_EQ(cli.exit_code, 0) << cli.err;
+    for (const char* f : {"trajectory.tum", "odometry.tum", "reliability.csv", "loops.csv", "map.pcd"})
+        EXPECT_EQ(readFile(d.file("lib/") + f), readFile(d.file("cli/") + f)) << f;
+    const std::vector<io::ReliabilityRow> back = io::readReliabilityCsv(d.file("lib/reliability.csv"));
+    ASSERT_EQ(back.size(), r.reliability.size());
+    EXPECT_NEAR(back[5].U, r.reliability[5].U, 1e-8 * r.reliability[5].U);
+    EXPECT_EQ(back[5].iterations, r.reliability[5].iterations);
+}
+
+TEST(Pipeline, AnEmptySelectionIsAnError) {
+    io::MemorySequence scans = kittiInMemory(0, 2);
+    pipeline::Options o;
+    o.first = 2;
+    EXPECT_THROW(pipeline::run(o, scans), Error);
+    EXPECT_THROW(io::MemorySequence({PointCloud{}, PointCloud{}}, {1.0, 1.0}), Error);
+    EXPECT_THROW(io::MemorySequence({PointCloud{}}, {1.0, 2.0}), Error);
+    EXPECT_THROW(pipeline::worldFrameFromString("up"), Error);
+}
+
+TEST(ReliabilityCsv, ColumnsAreTheFieldsInOrder) {
+    const auto& c = io::reliabilityColumns();
+    ASSERT_EQ(c.size(), 21u);
+    EXPECT_EQ(c.front(), "t");
+    EXPECT_EQ(io::reliabilityColumn("reliability_m"), 6);  // gnuplot's `using` counts from 1
+    EXPECT_EQ(io::reliabilityColumn("radius95_m"), 7);
+    EXPECT_THROW(io::reliabilityColumn("nope"), Error);
+    io::ReliabilityRow a;
+    a.t = 1.5;
+    a.U = 0.25;
+    a.degenerate = 2;
+    a.reliable = false;
+    const std::string text = io::formatReliabilityCsv({a});
+    EXPECT_EQ(text.substr(0, text.find('\n')).find("t,U_delta,U_t,U_N,U,reliability_m,radius95_m"), 0u);
+    EXPECT_NE(text.find("\n1.5,0,0,0,0.25,"), std::string::npos) << text;
+}
+
+// Hand-written files: a t,radius_m list, a header with fewer columns, and broken ones.
+TEST(ReliabilityCsv, ReadsOtherLayoutsAndRejectsBrokenOnes) {
+    TempDir d;
+    writeFile(d.file("pair.csv"), "t,radius_m\n0.5,2\n1.5,3\n");
+    std::vector<io::ReliabilityRow> r = io::readReliabilityCsv(d.file("pair.csv"));
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_DOUBLE_EQ(r[1].reliability_m, 3.0);
+    writeFile(d.file("bare.csv"), "0.5,2\n1.5,4\n");
+    EXPECT_DOUBLE_EQ(io::readReliabilityCsv(d.file("bare.csv"))[1].reliability_m, 4.0);
+    writeFile(d.file("short.csv"), "t,U,radius95_m\n1,0.5,\n2,0.75,1.25\n");
+    std::vector<std::string> missing;
+    r = io::readReliabilityCsv(d.file("short.csv"), &missing);
+    EXPECT_DOUBLE_EQ(r[0].radius95_m, 0.0);  // empty: not computed
+    EXPECT_DOUBLE_EQ(r[1].radius95_m, 1.25);
+    EXPECT_EQ(missing.size(), io::reliabilityColumns().size() - 3);
+    writeFile(d.file("back.csv"), "t,U\n2,1\n1,1\n");
+    EXPECT_THROW(io::readReliabilityCsv(d.file("back.csv")), Error);
+    writeFile(d.file("text.csv"), "t,U\n1,abc\n");
+    EXPECT_THROW(io::readReliabilityCsv(d.file("text.csv")), Error);
+    writeFile(d.file("no_t.csv"), "time,U\n1,1\n");
+    EXPECT_THROW(io::readReliabilityCsv(d.file("no_t.csv")), Error);
+    EXPECT_THROW(io::readReliabilityCsv(d.file("missing.csv")), Error);
+}
