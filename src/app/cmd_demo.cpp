@@ -19,10 +19,6 @@
 #include "report.hpp"
 #include "steps.hpp"
 
-#ifndef NDTSLAM_DATA_DIR
-#define NDTSLAM_DATA_DIR ""
-#endif
-
 namespace ndtslam::app {
 
 namespace fs = std::filesystem;
@@ -30,7 +26,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct DemoOptions {
-    std::string out = "demo-out", data = NDTSLAM_DATA_DIR;
+    std::string out = "demo-out", data = dataFolder();
     bool quick = false, quiet = false;
     int jobs = 2;
 };
@@ -61,6 +57,8 @@ std::vector<Step> sequenceSteps(const std::string& name, const std::string& dir,
 
 int runDemo(const DemoOptions& o) {
     if (o.jobs < 1 || o.jobs > 64) throw Error("--jobs", "must be 1-64");
+    if (o.data.empty())
+        throw Error("--data", "no share/ndtslam/data beside the program or one folder up: give the data folder");
     const std::string published = o.data + "/paper/published_tables.csv";
     const std::string kitti = o.data + "/kitti00/seq";
     if (!fs::is_directory(kitti) || !fs::is_regular_file(published))
@@ -207,7 +205,7 @@ Action addDemoCommand(CLI::App& app) {
     sub->add_option("--out", o->out, "output folder (default demo-out); steps already there are reused");
     sub->add_flag("--quick", o->quick, "20 s per scenario instead of the paper's durations");
     sub->add_option("--jobs", o->jobs, "sequences processed at once (default 2)");
-    sub->add_option("--data", o->data, "ndtslam's data folder (default: the source tree's tests/data)");
+    sub->add_option("--data", o->data, "ndtslam's data folder (default: share/ndtslam/data beside the program or one folder up)");
     sub->add_flag("--quiet", o->quiet, "no progress lines");
     return [o] { return runDemo(*o); };
 }

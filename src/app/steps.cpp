@@ -29,6 +29,14 @@ std::string selfPath() {
     return std::string(buf, std::size_t(n));
 }
 
+std::string dataFolder() {
+    std::error_code ec;
+    const fs::path exe = fs::path(selfPath()).parent_path();
+    for (const fs::path& d : {exe / "share/ndtslam/data", exe.parent_path() / "share/ndtslam/data"})
+        if (fs::is_directory(d, ec)) return fs::canonical(d, ec).string();
+    return "";
+}
+
 std::string readText(const std::string& p) {
     std::ifstream f(p);
     std::stringstream ss;

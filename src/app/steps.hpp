@@ -9,6 +9,9 @@ namespace ndtslam::app {
 std::string quote(const std::string& s);
 // This executable's path (/proc/self/exe).
 std::string selfPath();
+// The data the demo reads: share/ndtslam/data beside the executable (the build tree) or one
+// folder up (an installation); "" when neither exists.
+std::string dataFolder();
 // A whole text file ("" when missing).
 std::string readText(const std::string& path);
 

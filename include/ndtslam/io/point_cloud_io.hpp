@@ -34,6 +34,9 @@ struct ReadInfo {
 PointCloud readPointCloud(const std::string& path, const ReadOptions& options = {},
                           ReadInfo* info = nullptr);
 
+// False in a build without PCL: PCD and PLY files then cannot be read or written.
+bool pcdPlySupported();
+
 enum class PcdFormat { Ascii, Binary, BinaryCompressed };
 
 // Writes a PCD (fields x y z [intensity]) through a temporary file renamed into place.
