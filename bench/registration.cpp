@@ -14,7 +14,7 @@ using namespace ndtslam;
 
 namespace {
 
-// Settings at which PCL itself reaches the ground truth (issue 2, section 5).
+// Settings at which PCL itself reaches the ground truth.
 constexpr double kRes = 2.0, kEps = 1e-4, kStep = 0.1;
 constexpr int kIters = 35;
 

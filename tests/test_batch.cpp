@@ -1,4 +1,4 @@
-// `ndtslam batch` (issue 10), locally: a failing drive is recorded and the rest finish, a second
+// `ndtslam batch`, locally: a failing drive is recorded and the rest finish, a second
 // run skips finished drives, manifest errors name the entry and field before any work.
 #include <gtest/gtest.h>
 

@@ -211,7 +211,7 @@ TEST(LoopClosure, VerifiesARevisitAndRejectsAnotherPlace) {
     EXPECT_FALSE(bad.ok) << bad.registration.mean_residual_m << " " << bad.registration.matched_fraction;
 }
 
-// Degenerate scenes (issue 8), hand-built: 32,000 rays a scan in random directions within
+// Degenerate scenes, hand-built: 32,000 rays a scan in random directions within
 // -15..+15 deg of elevation (1 cm range noise) cast against planes.
 namespace {
 struct Plane {

@@ -1,4 +1,4 @@
-// Hostile inputs (issue 8): files that lie, break off or hold garbage, and options out of range,
+// Hostile inputs: files that lie, break off or hold garbage, and options out of range,
 // against every command. Each must exit 2 with one line on stderr that names the file or the
 // option, and leave no output behind.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// ROS1 bags (issue 7): PointCloud2 layouts decoded exactly, bag errors named, ground truth
+// ROS1 bags: PointCloud2 layouts decoded exactly, bag errors named, ground truth
 // from NavSatFix / Odometry, and the simulator's bag equal to its folder.
 #include <gtest/gtest.h>
 

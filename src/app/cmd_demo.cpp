@@ -100,7 +100,7 @@ int runDemo(const DemoOptions& o) {
         work.push_back(sequenceSteps("kitti00", dir, kitti, gt, " --vertical-correction 0.22", nullptr, nullptr));
         report.push_back({"kitti00", dir, false});
     }
-    // The calibration study (issue 9): more drives of every scenario in default mode, other
+    // The calibration study: more drives of every scenario in default mode, other
     // seeds, 60 s each; `calibrate` fits the bounds on half the seeds and checks them on the
     // other half, then the other way round, so every drive is held out once.
     // Seeds 13-18: default mode's shipped radius was fitted on seeds 1-12, so it is held out too.

@@ -58,13 +58,11 @@ SlamConfig SlamConfig::forMode(odometry::Mode m) {
     SlamConfig c;
     c.odometry = odometry::OdometryConfig::forMode(m);
     // Default mode's 95 % radius is the drift model with the traffic term, as `calibrate
-    // --floor 0` fitted it on 72 simulated 60 s drives (2026-12-15: 6 scenarios x seeds 1-12,
-    // the scenario as GROUP; every scenario within 92.5-96.8 % in sample). Per scenario it is
-    // closer to 95 % than the graph's scaled radius: on 8 random halves (6 seeds fitted, 6 held
-    // out) 5.25 of 6 scenarios within 90-97 % against 1.6 (README, calibrate). The graph's
-    // marginal covariance with eq 8-10's edges is ~160x too wide for default mode's errors; its
-    // scale, refitted on the 72 drives, is for `radius95_per_m: 0`. Paper mode keeps the
-    // paper's model as it is.
+    // --floor 0` fits it on 72 simulated 60 s drives (6 scenarios x seeds 1-12, the scenario
+    // as GROUP). Per scenario it is closer to 95 % than the graph's scaled radius on held-out
+    // drives (`ndtslam calibrate --holdout`). The graph's marginal covariance with eq 8-10's
+    // edges is ~160x too wide for default mode's errors; its scale, refitted on the 72 drives,
+    // is for `radius95_per_m: 0`. Paper mode keeps the paper's model as it is.
     if (m == odometry::Mode::Default) {
         c.radius95_scale = 0.00675;
         c.radius95_per_m = 0.00333;
@@ -141,8 +139,7 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
         // an odometry chain is already at its optimum, so this only costs after a loop. A solve
         // costs in proportion to the graph, so the interval grows with it (at least
         // optimize_every, at most a twentieth of the keyframes): the total cost stays linear in
-        // the length of the drive instead of quadratic (measured: 38 -> 17 scans/s after 23,000
-        // scans of a 34,000-scan drive with a solve every 10 keyframes).
+        // the length of the drive instead of quadratic.
         const int interval = std::max(config_.optimize_every, k / 20);
         if (config_.optimize_every > 0 && loops_pending_ && k - last_optimized_ >= interval) {
             const auto t2 = std::chrono::steady_clock::now();

@@ -232,8 +232,7 @@ void Registration::setTarget(const PointCloud& target) {
         impl_->target_points = target.points;
         impl_->adaptor.pts = &impl_->target_points;
         // Leaves of 48 points: the tree is rebuilt at every keyframe and queried by at most
-        // residual_max_points points, so a shallower tree pays (KITTI 00 0-100, default mode:
-        // local map 3.2 -> 2.4 ms a scan, matching unchanged; 128 was slower to query).
+        // residual_max_points points, so a shallow tree, quick to build, pays (bench/).
         if (impl_->arena) {
             Impl* im = impl_.get();
             im->tree_pending = true;

@@ -50,13 +50,6 @@ int Rng::integer(int lo, int hi) {
 }
 
 // ---------------------------------------------------------------- presets
-Urbanization urbanizationFromString(const std::string& s) {
-    if (s == "sparse") return Urbanization::Sparse;
-    if (s == "suburban" || s == "sub-urban") return Urbanization::Suburban;
-    if (s == "dense") return Urbanization::Dense;
-    throw Error("urbanization", "expected sparse, suburban or dense, got '" + s + "'");
-}
-
 std::string toString(Urbanization u) {
     switch (u) {
         case Urbanization::Sparse: return "sparse";

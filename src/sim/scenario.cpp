@@ -68,7 +68,6 @@ double Scenario::egoS(double t) const {
     return knot_s[i] + f * (knot_s[i + 1] - knot_s[i]);
 }
 
-double Scenario::egoSpeed(double t) const { return (egoS(t + 0.05) - egoS(t - 0.05)) / 0.1; }
 
 Eigen::Isometry3d Scenario::poseOnRoute(double s, double lateral, bool reversed) const {
     double h = 0.0;

@@ -1,5 +1,5 @@
 #!/bin/sh
-# `ndtslam batch --slurm` end to end on a real single-node Slurm started here (issue 10):
+# `ndtslam batch --slurm` end to end on a real single-node Slurm started here:
 # munged, slurmctld and slurmd from Debian's packages with a slurm.conf in a temp folder, run
 # as root. The same manifest runs locally and through Slurm; the aggregated tables must be
 # identical. Only the daemons started here are stopped. Exit 77 (ctest: skipped) with the

@@ -53,7 +53,6 @@ public:
     // With position priors the gauge is theirs: no pose is held constant any more.
     void addPositionPrior(const PositionPrior& p);  // throws Error like addEdge
     void addUpPrior(const UpPrior& p);
-    std::size_t numPositionPriors() const { return priors_.size(); }
     // Moves every node by T (world' = T world), e.g. onto the frame of position priors.
     void transformAll(const Eigen::Isometry3d& T);
     std::size_t numNodes() const { return poses_.size(); }

@@ -53,10 +53,10 @@ struct OdometryConfig {
     std::vector<double> first_resolutions = {8.0, 4.0, 2.0, 1.0};  // first step: no motion estimate
     // In the every-step schedule (`resolutions`), levels coarser than the finest match every
     // coarse_stride-th scan point only: they just bring the pose into the finest level's basin.
-    // Default mode uses 4: on KITTI 00 0-100 register 9.0 -> 6.1 ms a scan at the same ATE
-    // (1.54 m), and 18 simulated drives agree within 0.065 m (README). The finest level sees
-    // every point (a stride of 2 there lost one of the 18), and so does the wide schedule: with
-    // 4 its 8 m level missed two of the KITTI 07 keyframe steps (8 and 15 m off).
+    // Default mode uses 4: matching costs a third less at the same ATE on KITTI 00 0-100 and
+    // on simulated drives. The finest level sees every point (a stride of 2 there lost a
+    // simulated drive), and so does the wide schedule: with 4 its 8 m level misses KITTI 07
+    // keyframe steps.
     int coarse_stride = 1;
     // A step whose share of source points in cells falls below this fraction of the recent
     // typical share (moving average) is re-tried with first_resolutions. Relative, because the

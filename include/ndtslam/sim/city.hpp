@@ -29,7 +29,6 @@ std::uint64_t hash64(std::uint64_t a, std::uint64_t b = 0, std::uint64_t c = 0);
 double hashUniform(std::uint64_t h);  // [0, 1)
 
 enum class Urbanization { Sparse, Suburban, Dense };
-Urbanization urbanizationFromString(const std::string& s);
 std::string toString(Urbanization u);
 
 // The city's shape for one urbanization level. Defaults are filled by cityPreset(); every field

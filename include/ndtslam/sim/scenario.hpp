@@ -77,7 +77,6 @@ struct Scenario {
     Eigen::Isometry3d T_vehicle_lidar = Eigen::Isometry3d::Identity();
 
     double egoS(double t) const;
-    double egoSpeed(double t) const;
     // Pose of a vehicle frame (x forward, z up, origin on the ground) at arc length s and
     // lateral offset (left of the route), following the ground's slope.
     Eigen::Isometry3d poseOnRoute(double s, double lateral, bool reversed) const;
