@@ -148,3 +148,28 @@ TEST(Defaults, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
     EXPECT_LT(automatic, ate(" --sensor none", "none"));
     EXPECT_LT(automatic, ate(" --sensor none --deskew ccw --vertical-correction 0.22", "ccw"));
 }
+
+// Paper mode is the paper's pipeline: consecutive NDT edges only (no loop closure) and the
+// match's pose as it is (no remapping of weak directions); flags turn either back on.
+TEST(Defaults, PaperModeClosesNoLoopsAndRemapsNothing) {
+    const std::string seq = dataPath("kitti00/seq");
+    auto config = [&](const std::string& flags) {
+        const CommandResult r = runCommand("run '" + seq + "' --print-config " + flags);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return r.out;
+    };
+    const std::string paper = config("--mode paper");
+    EXPECT_NE(paper.find("\nloops: false\n"), std::string::npos) << paper;
+    EXPECT_NE(paper.find("\nremap_degenerate: false\n"), std::string::npos);
+    const std::string def = config("");
+    EXPECT_NE(def.find("\nloops: true\n"), std::string::npos);
+    EXPECT_NE(def.find("\nremap_degenerate: true\n"), std::string::npos);
+    const std::string back = config("--mode paper --loops --remap-degenerate");
+    EXPECT_NE(back.find("\nloops: true\n"), std::string::npos);
+    EXPECT_NE(back.find("\nremap_degenerate: true\n"), std::string::npos);
+    EXPECT_EQ(runCommand("run '" + seq + "' --loops --no-loops --print-config").exit_code, 2);
+    // A YAML file that switches to paper mode gets paper mode's loop setting too.
+    TempDir tmp;
+    writeFile(tmp.file("p.yaml"), "mode: paper\n");
+    EXPECT_NE(config("--config '" + tmp.file("p.yaml") + "'").find("\nloops: false\n"), std::string::npos);
+}

@@ -41,7 +41,7 @@ struct RunOptions {
     std::string sensor = "auto";
     std::string world_frame = "first-scan";
     std::string edge_model = "paper";
-    bool no_loops = false, remove_moving = false, keep_moving = false, no_ground = false;
+    bool loops = false, no_loops = false, remap_degenerate = false, remove_moving = false, keep_moving = false, no_ground = false;
     bool traffic = false;
     double traffic_radius = urban::TrafficConfig{}.radius;
     bool given(const char* flag) const { return cli->count(flag) > 0; }
@@ -75,7 +75,10 @@ graph::SlamConfig slamConfig(const RunOptions& o) {
         else throw Error("--deskew", "expected off, times, cw or ccw, got '" + o.deskew + "'");
     }
     if (o.given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
+    if (o.loops && o.no_loops) throw Error("--loops", "cannot be combined with --no-loops");
+    if (o.loops) scfg.loop.enabled = true;
     if (o.no_loops) scfg.loop.enabled = false;
+    if (o.remap_degenerate) scfg.odometry.remap_degenerate = true;
     if (o.remove_moving && o.keep_moving) throw Error("--remove-moving", "cannot be combined with --keep-moving");
     if (o.remove_moving) scfg.odometry.remove_moving = true;
     if (o.keep_moving) scfg.odometry.remove_moving = false;
@@ -232,7 +235,10 @@ Action addRunCommand(CLI::App& app) {
     sub->add_option("--edge-model", o->edge_model,
                     "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed | "
                     "geometry (eq 9's level, the scan's plane-Hessian shape)");
-    sub->add_flag("--no-loops", o->no_loops, "disable loop closure");
+    sub->add_flag("--loops", o->loops, "paper mode: close loops too (default mode does; the paper's graph has none)");
+    sub->add_flag("--no-loops", o->no_loops, "default mode: no loop closure");
+    sub->add_flag("--remap-degenerate", o->remap_degenerate,
+                  "paper mode: keep the prediction along directions a scan leaves weak (default mode does)");
     sub->add_flag("--no-ground", o->no_ground,
                   "default mode: keep NDT's height, roll and pitch (no ground term from the road)");
     sub->add_flag("--remove-moving", o->remove_moving,

@@ -75,6 +75,7 @@ std::vector<std::pair<std::string, Field>> fields(graph::SlamConfig& c) {
     f.push_back({"coarse_stride", scalar(o.coarse_stride)});
     f.push_back({"reinit_min_matched", scalar(o.reinit_min_matched)});
     f.push_back({"remove_moving", scalar(o.remove_moving)});
+    f.push_back({"remap_degenerate", scalar(o.remap_degenerate)});
     f.push_back({"degenerate_ratio_t", scalar(o.degenerate.t)});
     f.push_back({"degenerate_ratio_r", scalar(o.degenerate.r)});
     f.push_back({"min_points", scalar(o.min_points)});
@@ -141,6 +142,7 @@ void switchMode(graph::SlamConfig& c, odometry::Mode m) {
     c.radius95_per_m = preset.radius95_per_m;
     c.radius95_floor_m = preset.radius95_floor_m;
     c.radius95_moving_gain = preset.radius95_moving_gain;
+    c.loop.enabled = preset.loop.enabled;
 }
 
 std::string configToYaml(const graph::SlamConfig& config) {

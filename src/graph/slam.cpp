@@ -63,6 +63,8 @@ SlamConfig SlamConfig::forMode(odometry::Mode m) {
     // drives (`ndtslam calibrate --holdout`). The graph's marginal covariance with eq 8-10's
     // edges is ~160x too wide for default mode's errors; its scale, refitted on the 72 drives,
     // is for `radius95_per_m: 0`. Paper mode keeps the paper's model as it is.
+    // The paper's graph holds consecutive NDT edges only: loop closure is ours.
+    if (m == odometry::Mode::Paper) c.loop.enabled = false;
     if (m == odometry::Mode::Default) {
         c.radius95_scale = 0.00675;
         c.radius95_per_m = 0.00333;

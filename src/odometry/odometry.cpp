@@ -33,6 +33,7 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
         c.resolutions = {2.0};
         c.first_resolutions = {2.0};
         c.ground.enabled = false;
+        c.remap_degenerate = false;
     } else {
         c.ndt.transformation_epsilon = 1e-3;
         c.voxel = 0.4;
@@ -335,7 +336,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
     s.ratio_t = dg.ratio_t;
     s.ratio_r = dg.ratio_r;
     s.degenerate = s.degenerate || dg.degenerate;
-    if (dg.degenerate && steps_ >= 2) {
+    if (dg.degenerate && config_.remap_degenerate && steps_ >= 2) {
         // A tunnel: where the scan cannot tell, go on with constant velocity.
         s.T_world_sensor = uncertainty::remapDegenerate(s.T_world_sensor, last_pose_ * velocity_, s.plane_hessian,
                                                         config_.degenerate);

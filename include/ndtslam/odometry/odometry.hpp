@@ -47,6 +47,9 @@ struct OdometryConfig {
     // detector: points of vehicles that moved since the previous scan are dropped). Nothing
     // happens without a filter. On in default mode (forMode).
     bool remove_moving = false;
+    // Where the scan's plane Hessian leaves a direction weak (a tunnel), keep the prediction's
+    // pose along it (uncertainty::remapDegenerate). Not in the paper: off in paper mode.
+    bool remap_degenerate = true;
     // Registration.
     ndt::NdtConfig ndt;
     std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
