@@ -68,7 +68,7 @@ PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob, do
     const pcl::PCLPointField* fz = findField(blob, {"z"});
     if (!fx || !fy || !fz) throw Error(path, "has no x, y, z fields");
     const pcl::PCLPointField* fi =
-        findField(blob, {"intensity", "scalar_intensity", "i", "reflectance"});
+        findField(blob, detail::intensityFieldNames());
     const pcl::PCLPointField* ft = findField(blob, detail::timeFieldNames());
     const pcl::PCLPointField* fr = findField(blob, detail::ringFieldNames());
     const std::size_t n = std::size_t(blob.width) * blob.height;

@@ -14,6 +14,11 @@ inline const std::vector<std::string>& timeFieldNames() {
                                                    "offset_time", "ts"};
     return names;
 }
+inline const std::vector<std::string>& intensityFieldNames() {
+    static const std::vector<std::string> names = {"intensity", "i", "scalar_intensity", "reflectance",
+                                                   "reflectivity"};
+    return names;
+}
 inline const std::vector<std::string>& ringFieldNames() {
     static const std::vector<std::string> names = {"ring", "channel", "laser_id", "line"};
     return names;

@@ -59,7 +59,7 @@ PointCloud decodePointCloud2(const PointCloud2View& m, double stamp, const std::
     const PointField2* fy = findField(m.fields, {"y"});
     const PointField2* fz = findField(m.fields, {"z"});
     if (!fx || !fy || !fz) throw Error(where, "PointCloud2 without x, y and z fields");
-    const PointField2* fi = findField(m.fields, {"intensity", "i", "reflectivity"});
+    const PointField2* fi = findField(m.fields, detail::intensityFieldNames());
     const PointField2* ft = findField(m.fields, detail::timeFieldNames());
     const PointField2* fr = findField(m.fields, detail::ringFieldNames());
     for (const PointField2* f : {fx, fy, fz, fi, ft, fr}) {

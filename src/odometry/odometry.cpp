@@ -34,6 +34,7 @@ OdometryConfig OdometryConfig::forMode(Mode m) {
         c.first_resolutions = {2.0};
         c.ground.enabled = false;
         c.remap_degenerate = false;
+        c.deskew_times = false;  // the paper does not deskew; --deskew times turns it on
     } else {
         c.ndt.transformation_epsilon = 1e-3;
         c.voxel = 0.4;
