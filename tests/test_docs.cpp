@@ -96,3 +96,43 @@ TEST(Docs, LinesFitOneHundredColumns) {
     for (std::string l; std::getline(readme, l);) ++lines;
     EXPECT_LE(lines, 160);
 }
+
+// The README's and docs' ```sh blocks run as written (from the repository root; here in a
+// temporary folder, with the paths into the repository made absolute).
+TEST(Docs, ShellBlocksRunAsWritten) {
+    TempDir d;
+    const std::string root = sourcePath("");
+    int commands = 0;
+    for (const char* page : {"README.md", "docs/formats.md", "docs/method.md", "docs/development.md"}) {
+        std::istringstream in(readFile(sourcePath(page)));
+        std::string line, command;
+        bool block = false;
+        while (std::getline(in, line)) {
+            if (line.rfind("```", 0) == 0) {
+                block = line == "```sh";
+                continue;
+            }
+            if (!block) continue;
+            command += line;
+            if (!command.empty() && command.back() == '\\') {
+                command.pop_back();
+                continue;
+            }
+            if (command.rfind("build/ndtslam ", 0) != 0) {
+                command.clear();
+                continue;
+            }
+            std::string args = command.substr(std::string("build/ndtslam ").size());
+            const std::string data = root + "/tests/data/";
+            for (std::size_t at = args.find("tests/data/"); at != std::string::npos;
+                 at = args.find("tests/data/", at + data.size()))
+                args.replace(at, 11, data);
+            const CommandResult r = runCommand("--version >/dev/null && cd '" + d.path + "' && '" + binaryPath() +
+                                               "' " + args);
+            EXPECT_EQ(r.exit_code, 0) << page << ": " << command << "\n" << r.err;
+            ++commands;
+            command.clear();
+        }
+    }
+    EXPECT_GE(commands, 3);
+}
