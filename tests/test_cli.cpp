@@ -279,6 +279,35 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     EXPECT_TRUE(s["coverage"].is_number());
     EXPECT_TRUE(s["coverage_95"].is_number());  // keyframes after the first have a radius
     EXPECT_GT(s["radius95"]["mean"].get<double>(), 0.0);
+    // The gradients' std, as the paper's tables define it: the error's std over the duration.
+    const double d = s["duration_s"].get<double>();
+    EXPECT_NEAR(s["paper_gradient_2d_std"].get<double>(), s["paper_2d"]["std"].get<double>() / d, 1e-12);
+    EXPECT_NEAR(s["gradient_3d_std"].get<double>(), s["error_3d"]["std"].get<double>() / d, 1e-12);
+    const std::string table = readFile(tmp.file("eval/table.md"));
+    EXPECT_NE(table.find("| Mean |"), std::string::npos) << table;  // the paper's layout: rows are statistics
+    EXPECT_NE(table.find("| Std |"), std::string::npos) << table;
+}
+
+// That definition reproduces the paper's own Std rows of the gradients (Tables 2-7: e.g.
+// 3.29 m / 395 s = 0.008 m/s) within 10 %: the paper rounds to 0.001 m/s and gives its
+// durations as "about N seconds" (its mean rows are off by as much).
+TEST(Cli, GradientStdIsTheErrorStdOverTheDuration) {
+    std::ifstream f(dataPath("paper/published_tables.csv"));
+    std::string line;
+    std::getline(f, line);
+    const std::vector<std::string> h = splitCsv(line);
+    auto col = [&](const char* name) { return std::size_t(std::find(h.begin(), h.end(), name) - h.begin()); };
+    int rows = 0;
+    while (std::getline(f, line)) {
+        const std::vector<std::string> c = splitCsv(line);
+        if (c[col("stat")] != "std") continue;
+        const double duration = std::stod(c[col("duration_s")]);
+        for (auto [err, grad] : {std::pair{"paper_2d_m", "gradient_2d_m_per_s"}, std::pair{"paper_3d_m", "gradient_3d_m_per_s"}})
+            EXPECT_NEAR(std::stod(c[col(err)]) / duration, std::stod(c[col(grad)]), 0.1 * std::stod(c[col(grad)]))
+                << line;
+        ++rows;
+    }
+    EXPECT_EQ(rows, 6);
 }
 
 TEST(Cli, RunBadInputsExitTwoWithoutOutput) {

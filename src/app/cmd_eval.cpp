@@ -175,6 +175,56 @@ EvalOptions resolveGroundTruth(EvalOptions o) {
     return o;
 }
 
+// The paper's Tables 2-7 (rows mean and std, its metrics as columns; its "2D" is lateral +
+// longitudinal and its gradient the error over the duration, so the gradient's std is the
+// error's std over the duration), then ours: the Euclidean errors and the 95 % radius.
+struct TableText {
+    std::string md, csv;
+};
+
+TableText tableText(const eval::EvalResult& r, const std::optional<eval::ReliabilityStats>& rel,
+                    const std::optional<eval::ReliabilityStats>& rel95) {
+    struct Column {
+        const char* name;
+        double mean, std;
+    };
+    const double d = r.duration_s > 0.0 ? r.duration_s : NAN;
+    const std::vector<Column> paper = {
+        {"Lateral (m)", r.lateral.mean, r.lateral.std},
+        {"Longitudinal (m)", r.longitudinal.mean, r.longitudinal.std},
+        {"Altitude (m)", r.altitude.mean, r.altitude.std},
+        {"Reliability C_p sqrt(U) (m)", rel ? rel->radius.mean : NAN, rel ? rel->radius.std : NAN},
+        {"2D: lateral + longitudinal (m)", r.paper_2d.mean, r.paper_2d.std},
+        {"2D gradient (m/s)", r.paper_gradient_2d, r.paper_2d.std / d},
+        {"3D: lateral + longitudinal + altitude (m)", r.paper_3d.mean, r.paper_3d.std},
+        {"3D gradient (m/s)", r.paper_gradient_3d, r.paper_3d.std / d}};
+    const std::vector<Column> ours = {
+        {"2D, Euclidean horizontal (m)", r.horizontal.mean, r.horizontal.std},
+        {"2D gradient, Euclidean (m/s)", r.gradient_2d, r.horizontal.std / d},
+        {"3D, Euclidean (m, eq 15)", r.error_3d.mean, r.error_3d.std},
+        {"3D gradient, Euclidean (m/s)", r.gradient_3d, r.error_3d.std / d},
+        {"Reliability coverage of the 3D error", rel ? rel->coverage : NAN, NAN},
+        {"Radius95 (m)", rel95 ? rel95->radius.mean : NAN, rel95 ? rel95->radius.std : NAN},
+        {"Radius95 coverage of the 3D error (target 0.95)", rel95 ? rel95->coverage : NAN, NAN}};
+    auto cell = [](double v) { return std::isnan(v) ? std::string("n/a") : fmt(v, 3); };
+    std::ostringstream md, csv;
+    csv << "metric,mean,std\n";
+    for (const auto* cols : {&paper, &ours}) {
+        md << (cols == &paper ? "The paper's table:\n\n|" : "\nndtslam's further metrics:\n\n|");
+        for (const Column& c : *cols) md << " | " << c.name;
+        md << " |\n|---";
+        for (std::size_t i = 0; i < cols->size(); ++i) md << "|---:";
+        md << "|\n| Mean";
+        for (const Column& c : *cols) md << " | " << cell(c.mean);
+        md << " |\n| Std";
+        for (const Column& c : *cols) md << " | " << (std::isnan(c.std) ? "" : cell(c.std));
+        md << " |\n";
+        for (const Column& c : *cols)
+            csv << '"' << c.name << "\"," << c.mean << ',' << (std::isnan(c.std) ? "" : std::to_string(c.std)) << '\n';
+    }
+    return {md.str(), csv.str()};
+}
+
 int runEval(const EvalOptions& options) {
     const EvalOptions o = resolveGroundTruth(options);
     if (!o.compare.empty()) return runCompare(o.compare);
@@ -222,39 +272,9 @@ int runEval(const EvalOptions& options) {
             << e.p_est.x() << ',' << e.p_est.y() << ',' << e.p_est.z() << ',' << e.p_gt.x() << ','
             << e.p_gt.y() << ',' << e.p_gt.z() << ',' << e.rpe_trans << ',' << e.rpe_rot * 180.0 / M_PI << '\n';
 
-    // The paper's Tables 2-7 layout; its "2D" is lateral + longitudinal, printed beside the
-    // Euclidean horizontal error, never mixed.
-    struct Row {
-        const char* name;
-        double mean, std;
-    };
-    const std::vector<Row> rows = {
-        {"Lateral (m)", r.lateral.mean, r.lateral.std},
-        {"Longitudinal (m)", r.longitudinal.mean, r.longitudinal.std},
-        {"Altitude (m)", r.altitude.mean, r.altitude.std},
-        {"Reliability, paper C_p sqrt(U) (m)", rel ? rel->radius.mean : NAN, rel ? rel->radius.std : NAN},
-        {"Reliability coverage of the 3D error", rel ? rel->coverage : NAN, NAN},
-        {"Radius95 from the graph covariance (m)", rel95 ? rel95->radius.mean : NAN, rel95 ? rel95->radius.std : NAN},
-        {"Radius95 coverage of the 3D error (target 0.95)", rel95 ? rel95->coverage : NAN, NAN},
-        {"2D, paper: lateral + longitudinal (m)", r.paper_2d.mean, r.paper_2d.std},
-        {"2D gradient, paper (m/s)", r.paper_gradient_2d, NAN},
-        {"2D, Euclidean horizontal (m)", r.horizontal.mean, r.horizontal.std},
-        {"2D gradient, Euclidean (m/s)", r.gradient_2d, NAN},
-        {"3D, paper: lateral + longitudinal + altitude (m)", r.paper_3d.mean, r.paper_3d.std},
-        {"3D gradient, paper (m/s)", r.paper_gradient_3d, NAN},
-        {"3D, Euclidean (m, eq 15)", r.error_3d.mean, r.error_3d.std},
-        {"3D gradient, Euclidean (m/s)", r.gradient_3d, NAN},
-    };
-    std::ostringstream md, tcsv;
-    md << "| metric | mean | std |\n|---|---:|---:|\n";
-    tcsv << "metric,mean,std\n";
-    for (const Row& row : rows) {
-        const std::string sd = std::isnan(row.std) ? "" : fmt(row.std, 3);
-        const std::string mean = std::isnan(row.mean) ? "n/a" : fmt(row.mean, 3);
-        md << "| " << row.name << " | " << mean << " | " << sd << " |\n";
-        tcsv << '"' << row.name << "\"," << row.mean << ',' << (std::isnan(row.std) ? "" : std::to_string(row.std)) << '\n';
-    }
-    md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1)
+    const TableText t = tableText(r, rel, rel95);
+    std::ostringstream md;
+    md << t.md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1)
        << " s, alignment " << o.align << ", ATE RMSE " << fmt(r.ate_rmse_m, 3) << " m\n";
 
     nlohmann::ordered_json j;
@@ -277,6 +297,13 @@ int runEval(const EvalOptions& options) {
     j["gradient_3d"] = r.gradient_3d;
     j["paper_gradient_2d"] = r.paper_gradient_2d;
     j["paper_gradient_3d"] = r.paper_gradient_3d;
+    // The gradients' std as the paper's tables give it: the error's std over the duration.
+    if (r.duration_s > 0.0) {
+        j["gradient_2d_std"] = r.horizontal.std / r.duration_s;
+        j["gradient_3d_std"] = r.error_3d.std / r.duration_s;
+        j["paper_gradient_2d_std"] = r.paper_2d.std / r.duration_s;
+        j["paper_gradient_3d_std"] = r.paper_3d.std / r.duration_s;
+    }
     j["coverage"] = rel ? nlohmann::ordered_json(rel->coverage) : nlohmann::ordered_json(nullptr);
     if (rel) {
         j["reliability_epochs"] = rel->epochs;
@@ -298,7 +325,7 @@ int runEval(const EvalOptions& options) {
 
     io::writeFilesAtomically(o.out, {{"errors.csv", csv.str()},
                      {"table.md", md.str()},
-                     {"table.csv", tcsv.str()},
+                     {"table.csv", t.csv},
                      {"summary.json", j.dump(2) + "\n"}});
     std::cout << md.str();
     return 0;
