@@ -45,7 +45,8 @@ ndtslam_library(eval eval/metrics.cpp)
 target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
 ndtslam_target_options(ndtslam_eval)
 
-ndtslam_library(uncertainty uncertainty/paper_model.cpp uncertainty/degeneracy.cpp uncertainty/verdict.cpp)
+ndtslam_library(uncertainty uncertainty/paper_model.cpp uncertainty/degeneracy.cpp uncertainty/verdict.cpp
+                 uncertainty/calibration.cpp)
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 

@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/files.hpp"
+#include "ndtslam/uncertainty/calibration.hpp"
 #include "ndtslam/io/reliability_csv.hpp"
 #include "output.hpp"
 
@@ -60,20 +61,6 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
     return out;
 }
 
-// One run joined with its evaluation at common epochs: error, sqrt(U), radius95, distance
-// travelled and mean moving vehicles per scan so far (0 for runs written before that column).
-struct Joined {
-    std::string name, group;
-    std::vector<double> err, sqrt_u, r95, dist, moving;
-    // eq 5-6's terms of U as the run computed them, and the rotation error of the step from the
-    // previous epoch (rad; NaN for evaluations written before that column).
-    std::vector<double> u_t, u_n, rot;
-    double run_ct = 1.0, run_cn = 0.01;  // the run's C_t and C_N (run.json), the paper's defaults
-    // The radius95_scale the run applied (run.json), 1 without one; 0 when the run's radius95_m
-    // is the drift model's: it has no graph radius to scale.
-    double run_scale = 1.0;
-};
-
 // The run's configuration from its run.json (an empty object without one).
 nlohmann::json runConfig(const std::string& run) {
     const std::string path = run + "/run.json";
@@ -97,7 +84,7 @@ double runRadiusScale(const nlohmann::json& c, const std::string& run) {
     return s;
 }
 
-Joined join(const std::string& pair) {
+uncertainty::CalibrationRun join(const std::string& pair) {
     const std::vector<std::string> f = splitFields(pair);
     if (f.size() < 2 || f.size() > 3 || f[0].empty() || f[1].empty())
         throw Error("--pair", "expected RUN_DIR,EVAL_DIR[,GROUP], got '" + pair + "'");
@@ -109,7 +96,7 @@ Joined join(const std::string& pair) {
         if (std::find(missing.begin(), missing.end(), need) != missing.end())
             throw Error(rel_path, std::string("has no column '") + need + "'");
     auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"}, {"rpe_rot_deg"});
-    Joined j;
+    uncertainty::CalibrationRun j;
     j.name = run;
     const nlohmann::json cfg = runConfig(run);
     j.run_scale = runRadiusScale(cfg, run);
@@ -138,14 +125,6 @@ Joined join(const std::string& pair) {
     return j;
 }
 
-double quantile(std::vector<double> v, double q) {
-    std::sort(v.begin(), v.end());
-    const double pos = q * double(v.size() - 1);
-    const std::size_t i = std::size_t(pos);
-    const double f = pos - double(i);
-    return i + 1 < v.size() ? (1 - f) * v[i] + f * v[i + 1] : v[i];
-}
-
 struct CalibrateOptions {
     std::vector<std::string> pairs, holdout;
     double target = 0.95;
@@ -154,112 +133,6 @@ struct CalibrateOptions {
     std::string gain = "fit";  // the drift model's radius95_moving_gain: fit, or a number
     std::string out, json;
 };
-
-// What an epoch of the drift model needs per metre for its radius to just cover its error,
-// with the traffic factor exp(gain x mean moving vehicles) divided out (an epoch within the
-// floor needs nothing); none at zero distance.
-void driftNeeds(const Joined& j, double floor, double gain, std::vector<double>& out) {
-    for (std::size_t i = 0; i < j.err.size(); ++i)
-        if (j.dist[i] > 0.0)
-            out.push_back(std::max(0.0, j.err[i] - floor) / (j.dist[i] * std::exp(gain * j.moving[i])));
-}
-
-// The traffic gain that makes the needed per-metre rate most alike across groups (scenarios;
-// each run its own group without GROUP): least variance of the log of each group's target
-// quantile, over gains in [-1, 1] in steps of 0.005. 0 with fewer than two groups or no
-// traffic in the runs.
-double fitGain(const std::vector<Joined>& runs, double floor, double target) {
-    std::vector<std::string> names;
-    std::vector<std::size_t> group_of;  // per run: its index in names
-    for (const auto& j : runs) {
-        const std::string& g = j.group.empty() ? j.name : j.group;
-        const auto it = std::find(names.begin(), names.end(), g);
-        group_of.push_back(std::size_t(it - names.begin()));
-        if (it == names.end()) names.push_back(g);
-    }
-    bool traffic = false;
-    for (const auto& j : runs) traffic = traffic || std::any_of(j.moving.begin(), j.moving.end(), [](double m) { return m > 0.0; });
-    if (names.size() < 2 || !traffic) return 0.0;
-    double best = 0.0, best_var = 1e300;
-    for (int step = -200; step <= 200; ++step) {
-        const double gain = 0.005 * step;
-        std::vector<std::vector<double>> needs(names.size());
-        for (std::size_t r = 0; r < runs.size(); ++r) driftNeeds(runs[r], floor, gain, needs[group_of[r]]);
-        std::vector<double> logs;
-        for (const auto& need : needs) {
-            const double q = need.empty() ? 0.0 : quantile(need, target);
-            if (q > 0.0) logs.push_back(std::log(q));
-        }
-        if (logs.size() < 2) continue;
-        double mean = 0.0, var = 0.0;
-        for (double l : logs) mean += l / double(logs.size());
-        for (double l : logs) var += (l - mean) * (l - mean);
-        if (var < best_var - 1e-12) best_var = var, best = gain;
-    }
-    return best;
-}
-
-// sqrt of eq 7's U with C_t and C_N times the run's by the factors f_t and f_n (U as the run
-// wrote it at 1 and 1), kept above 1e-6 where a factor 0 leaves nothing.
-double paperRootU(const Joined& j, std::size_t i, double f_t, double f_n) {
-    const double u = j.sqrt_u[i] * j.sqrt_u[i] + (f_t - 1.0) * j.u_t[i] + (f_n - 1.0) * j.u_n[i];
-    return std::sqrt(std::max(u, 1e-12));
-}
-
-// The paper's other coefficients refitted, for comparison with the published model: C_t and
-// C_N (eq 5-6) as factors of each run's own, the pair (from 0, 1/64 .. 1024 in factors of 2) whose
-// C_p sqrt(U), with C_p fitted at the target, has the least mean over the training epochs (the
-// sharpest bound at the same coverage); then C_p. C_r (eq 10, the rotation's standard
-// deviation per axis, C_r sqrt(U)): the target quantile of each step's rotation error over
-// sqrt(U), divided by the square root of the chi-square quantile with 3 degrees of freedom.
-struct PaperFit {
-    double f_t = 1.0, f_n = 1.0;  // the factors
-    double c_t = 0.0, c_n = 0.0;  // C_t and C_N (the factors times the first run's)
-    double cp = 0.0, c_r = NAN;
-    std::size_t rot_epochs = 0;
-};
-
-double chi2Quantile3(double p) {  // chi-square, 3 dof: F(x) = erf(sqrt(x/2)) - sqrt(2x/pi) e^(-x/2)
-    double lo = 0.0, hi = 100.0;
-    for (int it = 0; it < 100; ++it) {
-        const double x = 0.5 * (lo + hi);
-        const double F = std::erf(std::sqrt(x / 2.0)) - std::sqrt(2.0 * x / M_PI) * std::exp(-x / 2.0);
-        (F < p ? lo : hi) = x;
-    }
-    return 0.5 * (lo + hi);
-}
-
-PaperFit fitPaper(const std::vector<Joined>& runs, double target) {
-    PaperFit best;
-    double best_mean = 1e300;
-    std::vector<double> factors = {1.0, 0.0};  // the runs' own first: it stays on a tie
-    for (int k = -6; k <= 10; ++k)
-        if (k != 0) factors.push_back(std::ldexp(1.0, k));
-    for (double f_t : factors)
-        for (double f_n : factors) {
-            std::vector<double> need;
-            double sum_root = 0.0;
-            for (const Joined& j : runs)
-                for (std::size_t i = 0; i < j.err.size(); ++i) {
-                    const double r = paperRootU(j, i, f_t, f_n);
-                    need.push_back(j.err[i] / r);
-                    sum_root += r;
-                }
-            const double cp = quantile(need, target);
-            const double mean = cp * sum_root / double(need.size());
-            if (mean < best_mean * (1.0 - 1e-9)) best_mean = mean, best.f_t = f_t, best.f_n = f_n, best.cp = cp;
-        }
-    best.c_t = best.f_t * runs.front().run_ct;
-    best.c_n = best.f_n * runs.front().run_cn;
-    std::vector<double> need_r;
-    for (const Joined& j : runs)
-        for (std::size_t i = 0; i < j.err.size(); ++i)
-            if (std::isfinite(j.rot[i]))
-                need_r.push_back(j.rot[i] / paperRootU(j, i, best.f_t, best.f_n));
-    best.rot_epochs = need_r.size();
-    if (!need_r.empty()) best.c_r = quantile(need_r, target) / std::sqrt(chi2Quantile3(target));
-    return best;
-}
 
 int runCalibrate(const CalibrateOptions& o) {
     if (o.pairs.empty()) throw Error("--pair", "at least one RUN_DIR,EVAL_DIR is required");
@@ -276,26 +149,26 @@ int runCalibrate(const CalibrateOptions& o) {
         if (o.gain.empty() || *end != '\0' || !(std::abs(fixed_gain) <= 5.0))
             throw Error("--gain", "expected fit or a number in [-5, 5], got '" + o.gain + "'");
     }
-    std::vector<Joined> train, test;
+    std::vector<uncertainty::CalibrationRun> train, test;
     for (const auto& p : o.pairs) train.push_back(join(p));
     for (const auto& p : o.holdout) test.push_back(join(p));
     // The coefficient each epoch would need for its radius to just cover its error; the
     // target quantile of those over all training epochs is the fit. The graph radius's scale
     // only from runs that have one (not the drift model's).
     std::vector<double> need_cp, need_scale, need_per_m;
-    for (const Joined& j : train)
+    for (const uncertainty::CalibrationRun& j : train)
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             need_cp.push_back(j.err[i] / j.sqrt_u[i]);
             if (j.run_scale > 0.0 && j.r95[i] > 0.0) need_scale.push_back(j.err[i] / (j.r95[i] / j.run_scale));
         }
-    const double gain = o.gain == "fit" ? fitGain(train, o.floor, o.target) : fixed_gain;
-    for (const Joined& j : train) driftNeeds(j, o.floor, gain, need_per_m);
+    const double gain = o.gain == "fit" ? uncertainty::fitTrafficGain(train, o.floor, o.target) : fixed_gain;
+    for (const uncertainty::CalibrationRun& j : train) uncertainty::driftNeeds(j, o.floor, gain, need_per_m);
     const bool has_scale = !need_scale.empty();
     if (o.model == "graph" && !has_scale)
         throw Error("--model", "graph needs runs with the graph's radius (radius95_per_m 0); these carry the drift model's");
-    const double cp = quantile(need_cp, o.target), scale = has_scale ? quantile(need_scale, o.target) : 1.0;
-    const double per_m = need_per_m.empty() ? 0.0 : quantile(need_per_m, o.target);
-    const PaperFit pf = fitPaper(train, o.target);
+    const double cp = uncertainty::quantile(need_cp, o.target), scale = has_scale ? uncertainty::quantile(need_scale, o.target) : 1.0;
+    const double per_m = need_per_m.empty() ? 0.0 : uncertainty::quantile(need_per_m, o.target);
+    const uncertainty::PaperFit pf = uncertainty::fitPaper(train, o.target);
     std::ostringstream yaml, table;
     table << std::fixed << std::setprecision(3);
     table << "| run | set | epochs | C_p sqrt(U) coverage: C_p=1 -> fitted | run's radius95 coverage | scaled graph radius "
@@ -316,14 +189,14 @@ int runCalibrate(const CalibrateOptions& o) {
             return *this;
         }
     };
-    auto count = [&](const Joined& j) {
+    auto count = [&](const uncertainty::CalibrationRun& j) {
         Count c;
         c.graph = j.run_scale > 0.0;
         for (std::size_t i = 0; i < j.err.size(); ++i) {
             const double e = j.err[i];
             ++c.n, c.e += e, c.u += j.sqrt_u[i];
             c.c1 += j.sqrt_u[i] >= e, c.c2 += cp * j.sqrt_u[i] >= e;
-            const double b3 = pf.cp * paperRootU(j, i, pf.f_t, pf.f_n);
+            const double b3 = pf.cp * uncertainty::paperRootU(j, i, pf.f_t, pf.f_n);
             c.c3 += b3 >= e, c.u3 += b3;
             if (j.r95[i] > 0.0) {
                 ++c.n_r, c.r1 += j.r95[i] >= e, c.e_r += e, c.r += j.r95[i];
@@ -386,7 +259,7 @@ int runCalibrate(const CalibrateOptions& o) {
     if (train.size() > 1) row("all fitted runs", "fit, pooled", pooled(train_counts));
     if (test.size() > 1) row("all held-out runs", "held out, pooled", pooled(test_counts));
     // Per GROUP (a scenario, say), pooled over its runs: fitted and held out apart.
-    auto groups = [&](const std::vector<Joined>& runs, const std::vector<Count>& counts, const char* set) {
+    auto groups = [&](const std::vector<uncertainty::CalibrationRun>& runs, const std::vector<Count>& counts, const char* set) {
         std::vector<std::string> names;
         for (const auto& j : runs)
             if (!j.group.empty() && std::find(names.begin(), names.end(), j.group) == names.end()) names.push_back(j.group);

@@ -1,0 +1,59 @@
+#pragma once
+// Fitting the uncertainty models against ground truth (`ndtslam calibrate`): the paper's C_p,
+// C_t, C_N and C_r (eq 5-10) and the drift model of the 95 % radius with its traffic term.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace ndtslam::uncertainty {
+
+// One run joined with its evaluation at its common epochs: error, sqrt(U), radius95, distance
+// travelled and mean moving vehicles per scan so far (0 for runs written before that column).
+struct CalibrationRun {
+    std::string name, group;
+    std::vector<double> err, sqrt_u, r95, dist, moving;
+    // eq 5-6's terms of U as the run computed them, and the rotation error of the step from the
+    // previous epoch (rad; NaN for evaluations written before that column).
+    std::vector<double> u_t, u_n, rot;
+    double run_ct = 1.0, run_cn = 0.01;  // the run's C_t and C_N (run.json), the paper's defaults
+    // The radius95_scale the run applied (run.json), 1 without one; 0 when the run's radius95_m
+    // is the drift model's: it has no graph radius to scale.
+    double run_scale = 1.0;
+};
+
+// The q-quantile of v (linear between order statistics); v must not be empty.
+double quantile(std::vector<double> v, double q);
+
+// What each epoch of the drift model needs per metre for its radius to just cover its error,
+// with the traffic factor exp(gain x mean moving vehicles) divided out (an epoch within the
+// floor needs nothing), appended to `out`; none at zero distance.
+void driftNeeds(const CalibrationRun& run, double floor, double gain, std::vector<double>& out);
+
+// The traffic gain that makes the needed per-metre rate most alike across groups (scenarios;
+// each run its own group without one): least variance of the log of each group's target
+// quantile, over gains in [-1, 1] in steps of 0.005. 0 with fewer than two groups or no
+// traffic in the runs.
+double fitTrafficGain(const std::vector<CalibrationRun>& runs, double floor, double target);
+
+// sqrt of eq 7's U with C_t and C_N times the run's by the factors f_t and f_n (U as the run
+// wrote it at 1 and 1), kept above 1e-6 where a factor 0 leaves nothing.
+double paperRootU(const CalibrationRun& run, std::size_t i, double f_t, double f_n);
+
+// The paper's coefficients refitted: C_t and C_N (eq 5-6) as factors of each run's own, the
+// pair (from 0, 1/64 .. 1024 in factors of 2) whose C_p sqrt(U), with C_p fitted at the
+// target, has the least mean over the training epochs (the sharpest bound at the same
+// coverage); then C_p. C_r (eq 10, the rotation's standard deviation per axis, C_r sqrt(U)):
+// the target quantile of each step's rotation error over sqrt(U), divided by the square root
+// of the chi-square quantile with 3 degrees of freedom.
+struct PaperFit {
+    double f_t = 1.0, f_n = 1.0;  // the factors
+    double c_t = 0.0, c_n = 0.0;  // C_t and C_N (the factors times the first run's)
+    double cp = 0.0, c_r = 0.0;   // c_r NaN without rotation errors
+    std::size_t rot_epochs = 0;
+};
+PaperFit fitPaper(const std::vector<CalibrationRun>& runs, double target);
+
+// The p-quantile of the chi-square distribution with 3 degrees of freedom.
+double chi2Quantile3(double p);
+
+}  // namespace ndtslam::uncertainty
