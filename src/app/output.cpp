@@ -1,7 +1,6 @@
 #include "output.hpp"
 
-#include <sstream>
-
+#include "ndtslam/io/files.hpp"
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/sim/simulate.hpp"
 
@@ -12,12 +11,6 @@ std::unique_ptr<io::ScanSequence> openScans(const std::string& input, const std:
     return io::openScans(input, topic);
 }
 
-std::vector<std::string> splitFields(const std::string& line) {
-    std::vector<std::string> out;
-    std::stringstream ss(line);
-    std::string field;
-    while (std::getline(ss, field, ',')) out.push_back(field);
-    return out;
-}
+std::vector<std::string> splitFields(const std::string& line) { return io::splitCsvLine(line); }
 
 }  // namespace ndtslam::app

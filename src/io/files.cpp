@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "ndtslam/core/error.hpp"
 
@@ -40,6 +41,14 @@ void writeFilesAtomically(const std::string& dir,
             throw Error(dir + "/" + files[i].first, "cannot move into place: " + ec.message());
         }
     }
+}
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) out.push_back(field);
+    return out;
 }
 
 }  // namespace ndtslam::io

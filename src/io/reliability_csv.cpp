@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/files.hpp"
 
 namespace ndtslam::io {
 
@@ -41,14 +42,6 @@ const std::vector<Column>& columns() {
     return c;
 }
 #undef NDTSLAM_COLUMN
-
-std::vector<std::string> split(const std::string& line) {
-    std::vector<std::string> out;
-    std::stringstream ss(line);
-    std::string field;
-    while (std::getline(ss, field, ',')) out.push_back(field);
-    return out;
-}
 
 bool number(const std::string& s, double& out) {
     char* end = nullptr;
@@ -105,7 +98,7 @@ std::vector<ReliabilityRow> readReliabilityCsv(const std::string& path, std::vec
     std::string line;
     for (int no = 1; std::getline(f, line); ++no) {
         if (line.empty() || line[0] == '#') continue;
-        const std::vector<std::string> fields = split(line);
+        const std::vector<std::string> fields = splitCsvLine(line);
         double v = 0.0;
         if (at.empty()) {
             const bool header = fields.empty() || !number(fields[0], v);

@@ -10,4 +10,8 @@ namespace ndtslam::io {
 void writeFilesAtomically(const std::string& dir,
                           const std::vector<std::pair<std::string, std::string>>& files);
 
+// The comma-separated fields of one CSV line (no quoting; empty fields kept, a trailing one
+// not).
+std::vector<std::string> splitCsvLine(const std::string& line);
+
 }  // namespace ndtslam::io
