@@ -21,7 +21,7 @@ ndtslam_library(io io/point_cloud_io.cpp io/trajectory_io.cpp io/gnss_io.cpp io/
 target_link_libraries(ndtslam_io PUBLIC ndtslam_core PRIVATE ${GeographicLib_LIBRARIES})
 target_include_directories(ndtslam_io SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
 if(NDTSLAM_WITH_PCL)
-  target_sources(ndtslam_io PRIVATE io/pcd_ply_pcl.cpp)
+  target_sources(ndtslam_io PRIVATE io/pcd_ply_pcl.cpp io/pcd_ply_check.cpp)
   target_link_libraries(ndtslam_io PRIVATE ${PCL_IO_LIBRARIES} ${PCL_COMMON_LIBRARIES})
   target_include_directories(ndtslam_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(ndtslam_io PRIVATE ${PCL_DEFINITIONS})

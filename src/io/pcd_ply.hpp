@@ -7,6 +7,10 @@
 
 namespace ndtslam::io {
 
+// Throw Error naming the file for a header or data that cannot be read safely (pcd_ply_check.cpp).
+void checkPcd(const std::string& path);
+void checkPly(const std::string& path);
+
 PointCloud readPcd(const std::string& path, double stamp, ReadInfo& info);
 PointCloud readPly(const std::string& path, double stamp, ReadInfo& info);
 
