@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
         const ndtslam::PointCloud target = ndtslam::io::readPointCloud(argv[2]);
         // The defaults: coarse-to-fine 8, 4, 2, 1 m and a second start to check the result.
         const ndtslam::uncertainty::MatchConfig config;
-        const ndtslam::uncertainty::Match m =
-            ndtslam::uncertainty::matchClouds(source, target, Eigen::Isometry3d::Identity(), config);
+        const ndtslam::uncertainty::Match m = ndtslam::uncertainty::matchClouds(
+            source, target, Eigen::Isometry3d::Identity(), config);
         const Eigen::Vector3d t = m.result.T_target_source.translation();
         std::printf("translation %.4f %.4f %.4f m\n", t.x(), t.y(), t.z());
         std::printf("converged %s, reliable %s\n", m.result.converged ? "yes" : "no",

@@ -19,10 +19,12 @@ int main(int argc, char** argv) {
         hooks.warning = [](const std::string& w) { std::cerr << "warning: " << w << "\n"; };
         const ndtslam::pipeline::Result r = ndtslam::pipeline::run({}, *scans, hooks);
         ndtslam::io::Trajectory tum;
-        for (std::size_t k = 0; k < r.steps.size(); ++k) tum.push_back({r.steps[k].t, r.optimized[k]});
+        for (std::size_t k = 0; k < r.steps.size(); ++k)
+            tum.push_back({r.steps[k].t, r.optimized[k]});
         ndtslam::io::writeTum(argv[2], tum);
-        std::cout << r.stats.scans << " scans, " << r.stats.unreliable_matches << " unreliable matches, "
-                  << r.stats.loops_accepted << " loops -> " << argv[2] << "\n";
+        std::cout << r.stats.scans << " scans, " << r.stats.unreliable_matches
+                  << " unreliable matches, " << r.stats.loops_accepted << " loops -> " << argv[2]
+                  << "\n";
         return r.stats.unreliable_matches == 0 ? 0 : 1;
     } catch (const ndtslam::Error& e) {
         std::cerr << "run_folder: " << e.what() << "\n";

@@ -81,11 +81,14 @@ TEST(Pipeline, WriteOutputsMatchesTheCommandLine) {
     const pipeline::Result r = pipeline::run(o, *folder);
     const pipeline::MapStats map = pipeline::writeOutputs(d.file("lib"), r);
     EXPECT_GT(map.points, 1000u);
-    const CommandResult cli = runCommand("run '" + seq + "' --count 8 --threads 1 --quiet --out '" + d.file("cli") + "'");
+    const CommandResult cli =
+        runCommand("run '" + seq + "' --count 8 --threads 1 --quiet --out '" + d.file("cli") + "'");
     ASSERT_EQ(cli.exit_code, 0) << cli.err;
-    for (const char* f : {"trajectory.tum", "odometry.tum", "reliability.csv", "loops.csv", "map.pcd"})
+    for (const char* f :
+         {"trajectory.tum", "odometry.tum", "reliability.csv", "loops.csv", "map.pcd"})
         EXPECT_EQ(readFile(d.file("lib/") + f), readFile(d.file("cli/") + f)) << f;
-    const std::vector<io::ReliabilityRow> back = io::readReliabilityCsv(d.file("lib/reliability.csv"));
+    const std::vector<io::ReliabilityRow> back =
+        io::readReliabilityCsv(d.file("lib/reliability.csv"));
     ASSERT_EQ(back.size(), r.reliability.size());
     EXPECT_NEAR(back[5].U, r.reliability[5].U, 1e-8 * r.reliability[5].U);
     EXPECT_EQ(back[5].iterations, r.reliability[5].iterations);
@@ -114,7 +117,8 @@ TEST(ReliabilityCsv, ColumnsAreTheFieldsInOrder) {
     a.degenerate = 2;
     a.reliable = false;
     const std::string text = io::formatReliabilityCsv({a});
-    EXPECT_EQ(text.substr(0, text.find('\n')).find("t,U_delta,U_t,U_N,U,reliability_m,radius95_m"), 0u);
+    EXPECT_EQ(text.substr(0, text.find('\n')).find("t,U_delta,U_t,U_N,U,reliability_m,radius95_m"),
+              0u);
     EXPECT_NE(text.find("\n1.5,0,0,0,0.25,"), std::string::npos) << text;
 }
 

@@ -41,7 +41,8 @@ struct RunOptions {
     std::string sensor = "auto";
     std::string world_frame = "first-scan";
     std::string edge_model = "paper";
-    bool loops = false, no_loops = false, remap_degenerate = false, remove_moving = false, keep_moving = false, no_ground = false;
+    bool loops = false, no_loops = false, remap_degenerate = false, remove_moving = false,
+         keep_moving = false, no_ground = false;
     bool traffic = false;
     double traffic_radius = urban::TrafficConfig{}.radius;
     bool given(const char* flag) const { return cli->count(flag) > 0; }
@@ -62,24 +63,31 @@ graph::SlamConfig slamConfig(const RunOptions& o) {
         cfg.ndt.num_threads = o.threads;
     }
     // The result is bit-identical for any number of threads, so all cores by default.
-    if (cfg.ndt.num_threads == 0) cfg.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (cfg.ndt.num_threads == 0)
+        cfg.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     if (o.given("--vertical-correction")) {
-        if (!(std::abs(o.vertical_correction) < 5.0)) throw Error("--vertical-correction", "must be within +-5 deg");
+        if (!(std::abs(o.vertical_correction) < 5.0))
+            throw Error("--vertical-correction", "must be within +-5 deg");
         cfg.vertical_correction_deg = o.vertical_correction;
     }
     if (o.given("--deskew")) {
         cfg.deskew_times = o.deskew != "off";
-        if (o.deskew == "cw") cfg.deskew_azimuth = -1;
-        else if (o.deskew == "ccw") cfg.deskew_azimuth = 1;
-        else if (o.deskew == "off" || o.deskew == "times") cfg.deskew_azimuth = 0;
-        else throw Error("--deskew", "expected off, times, cw or ccw, got '" + o.deskew + "'");
+        if (o.deskew == "cw")
+            cfg.deskew_azimuth = -1;
+        else if (o.deskew == "ccw")
+            cfg.deskew_azimuth = 1;
+        else if (o.deskew == "off" || o.deskew == "times")
+            cfg.deskew_azimuth = 0;
+        else
+            throw Error("--deskew", "expected off, times, cw or ccw, got '" + o.deskew + "'");
     }
     if (o.given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
     if (o.loops && o.no_loops) throw Error("--loops", "cannot be combined with --no-loops");
     if (o.loops) scfg.loop.enabled = true;
     if (o.no_loops) scfg.loop.enabled = false;
     if (o.remap_degenerate) scfg.odometry.remap_degenerate = true;
-    if (o.remove_moving && o.keep_moving) throw Error("--remove-moving", "cannot be combined with --keep-moving");
+    if (o.remove_moving && o.keep_moving)
+        throw Error("--remove-moving", "cannot be combined with --keep-moving");
     if (o.remove_moving) scfg.odometry.remove_moving = true;
     if (o.keep_moving) scfg.odometry.remove_moving = false;
     if (o.no_ground) scfg.odometry.ground.enabled = false;
@@ -90,7 +98,8 @@ graph::SlamConfig slamConfig(const RunOptions& o) {
 void checkOptions(const RunOptions& o) {
     const pipeline::WorldFrame frame = pipeline::worldFrameFromString(o.world_frame);
     if (frame == pipeline::WorldFrame::Level && !o.gnss_topic.empty())
-        throw Error("--world-frame", "level cannot be combined with --gnss-topic (the world is ENU)");
+        throw Error("--world-frame",
+                    "level cannot be combined with --gnss-topic (the world is ENU)");
     if (o.input.empty()) throw Error("INPUT", "a sequence folder is required");
     for (const auto& m : o.meta)
         if (m.find('=') == std::string::npos || m.front() == '=')
@@ -99,8 +108,10 @@ void checkOptions(const RunOptions& o) {
     if (o.start < 0) throw Error("--start", "must be >= 0");
     if (!(o.output.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
     if (o.output.map_max_voxels < 1000) throw Error("--map-max-voxels", "must be at least 1000");
-    if (o.given("--start-time") && !(o.start_time >= 0.0)) throw Error("--start-time", "must be >= 0 s");
-    if (o.given("--duration") && !(o.duration > 0.0)) throw Error("--duration", "must be positive s");
+    if (o.given("--start-time") && !(o.start_time >= 0.0))
+        throw Error("--start-time", "must be >= 0 s");
+    if (o.given("--duration") && !(o.duration > 0.0))
+        throw Error("--duration", "must be positive s");
     if (!(o.traffic_radius > 0.0)) throw Error("--traffic-radius", "must be positive metres");
 }
 
@@ -109,8 +120,10 @@ void checkOptions(const RunOptions& o) {
 void selectScans(const RunOptions& o, const io::ScanSequence& seq, pipeline::Options& p) {
     std::size_t first = std::size_t(o.start);
     if (first >= seq.size())
-        throw Error("--start", std::to_string(o.start) + " is past the last of " + std::to_string(seq.size()) + " scans");
-    std::size_t last = o.count < 0 ? seq.size() : std::min(seq.size(), first + std::size_t(o.count));
+        throw Error("--start", std::to_string(o.start) + " is past the last of " +
+                                   std::to_string(seq.size()) + " scans");
+    std::size_t last =
+        o.count < 0 ? seq.size() : std::min(seq.size(), first + std::size_t(o.count));
     if (last <= first) throw Error("--count", "selects no scans");
     if (o.given("--start-time") || o.given("--duration")) {
         const double from = seq.time(0) + o.start_time;
@@ -130,8 +143,10 @@ void selectScans(const RunOptions& o, const io::ScanSequence& seq, pipeline::Opt
 
 // GNSS priors from a NavSatFix topic of the input bag, in local ENU about --origin (default:
 // the first fix); returns run.json's "gnss" head.
-nlohmann::ordered_json gnssPriors(const RunOptions& o, const graph::GnssConfig& g, pipeline::Options& p) {
-    if (!io::looksLikeBag(o.input)) throw Error("--gnss-topic", "needs a ROS bag as INPUT; " + o.input + " is not one");
+nlohmann::ordered_json gnssPriors(const RunOptions& o, const graph::GnssConfig& g,
+                                  pipeline::Options& p) {
+    if (!io::looksLikeBag(o.input))
+        throw Error("--gnss-topic", "needs a ROS bag as INPUT; " + o.input + " is not one");
     std::optional<io::Geodetic> origin;
     if (!o.origin.empty()) {
         const std::vector<double> d = parseNumberList("--origin", o.origin, 3);
@@ -148,7 +163,9 @@ nlohmann::ordered_json gnssPriors(const RunOptions& o, const graph::GnssConfig& 
         if (f.sd_e && f.sd_n && f.sd_u) sd = Eigen::Vector3d(*f.sd_e, *f.sd_n, *f.sd_u);
         p.priors.push_back({enu[k].t, enu[k].T.translation(), sd.cwiseProduct(sd).asDiagonal()});
     }
-    return {{"topic", o.gnss_topic}, {"fixes", fixes.size()}, {"enu_origin", {used.lat, used.lon, used.h}}};
+    return {{"topic", o.gnss_topic},
+            {"fixes", fixes.size()},
+            {"enu_origin", {used.lat, used.lon, used.h}}};
 }
 
 int runRun(RunOptions& o) {
@@ -177,7 +194,8 @@ int runRun(RunOptions& o) {
               yaml.count("max_range") > 0};
     if (!o.gnss_topic.empty()) o.output.gnss_json = gnssPriors(o, p.slam.gnss, p).dump();
     Progress progress(p.last - p.first, o.quiet);
-    const pipeline::Hooks hooks{warn, [&](std::size_t done, std::size_t) { progress.update(done); }};
+    const pipeline::Hooks hooks{warn,
+                                [&](std::size_t done, std::size_t) { progress.update(done); }};
     const pipeline::Result r = pipeline::run(p, *seq, hooks);
     progress.finish();
     nlohmann::ordered_json head;
@@ -185,12 +203,13 @@ int runRun(RunOptions& o) {
     for (const auto& m : o.meta) head["meta"][m.substr(0, m.find('='))] = m.substr(m.find('=') + 1);
     head["config"] = nlohmann::ordered_json::parse(configToJson(r.options.slam));
     o.output.run_json_head = head.dump();
-    o.output.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    o.output.time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     pipeline::writeOutputs(o.out, r, o.output);
     if (!o.quiet)
-        std::cerr << "ndtslam run: " << r.stats.scans << " scans, " << r.stats.keyframes << " keyframes, "
-                  << std::fixed << std::setprecision(1) << double(r.stats.scans) / o.output.time_s
-                  << " scans/s -> " << o.out << "\n";
+        std::cerr << "ndtslam run: " << r.stats.scans << " scans, " << r.stats.keyframes
+                  << " keyframes, " << std::fixed << std::setprecision(1)
+                  << double(r.stats.scans) / o.output.time_s << " scans/s -> " << o.out << "\n";
     return 0;
 }
 
@@ -198,26 +217,36 @@ int runRun(RunOptions& o) {
 
 Action addRunCommand(CLI::App& app) {
     auto o = std::make_shared<RunOptions>();
-    CLI::App* sub = app.add_subcommand("run", "NDT odometry, pose graph and loop closure over a sequence of scans");
+    CLI::App* sub = app.add_subcommand(
+        "run", "NDT odometry, pose graph and loop closure over a sequence of scans");
     o->cli = sub;
     sub->add_option("INPUT", o->input, "folder (KITTI layout or *.pcd/*.ply/*.bin) or ROS1 bag");
     sub->add_option("--topic", o->topic, "bag: PointCloud2 topic (default: the only one)");
-    sub->add_option("--start-time", o->start_time, "s after the first scan to start at (with --start: whichever is later)");
+    sub->add_option("--start-time", o->start_time,
+                    "s after the first scan to start at (with --start: whichever is later)");
     sub->add_option("--duration", o->duration, "s of scans to process (default all)");
-    sub->add_option("--gnss-topic", o->gnss_topic,
-                    "bag: NavSatFix topic as position priors (covariance from the messages, Huber); "
-                    "outputs are then in local ENU");
-    sub->add_option("--origin", o->origin, "ENU origin lat,lon,h for --gnss-topic (default: the first fix)");
+    sub->add_option(
+        "--gnss-topic", o->gnss_topic,
+        "bag: NavSatFix topic as position priors (covariance from the messages, Huber); "
+        "outputs are then in local ENU");
+    sub->add_option("--origin", o->origin,
+                    "ENU origin lat,lon,h for --gnss-topic (default: the first fix)");
     sub->add_option("--out", o->out, "output folder");
-    sub->add_option("--config", o->config, "YAML file overriding the mode's defaults (keys as --print-config)");
-    sub->add_flag("--print-config", o->print_config, "print the effective configuration as YAML and exit");
-    sub->add_option("--mode", o->mode, "paper (scan-to-scan, as the paper) | default (scan-to-map)");
+    sub->add_option("--config", o->config,
+                    "YAML file overriding the mode's defaults (keys as --print-config)");
+    sub->add_flag("--print-config", o->print_config,
+                  "print the effective configuration as YAML and exit");
+    sub->add_option("--mode", o->mode,
+                    "paper (scan-to-scan, as the paper) | default (scan-to-map)");
     sub->add_option("--start", o->start, "first scan index (default 0)");
     sub->add_option("--count", o->count, "number of scans (default all)");
-    sub->add_option("--threads", o->threads, "threads (default 0: all cores; the result is the same for any number)");
-    sub->add_option("--map-voxel", o->output.map_voxel, "voxel of the saved map.pcd in m (default 0.2)");
+    sub->add_option("--threads", o->threads,
+                    "threads (default 0: all cores; the result is the same for any number)");
+    sub->add_option("--map-voxel", o->output.map_voxel,
+                    "voxel of the saved map.pcd in m (default 0.2)");
     sub->add_option("--map-max-voxels", o->output.map_max_voxels,
-                    "voxels of map.pcd held at once; a larger map is built in several passes (default 4000000)");
+                    "voxels of map.pcd held at once; a larger map is built in several passes "
+                    "(default 4000000)");
     sub->add_option("--sensor", o->sensor,
                     "auto | none | kitti | hdl64e | hdl32e | vlp16 | os1-64: deskew direction, "
                     "vertical correction and range of the sensor; auto (default mode) guesses "
@@ -232,23 +261,31 @@ Action addRunCommand(CLI::App& app) {
                     "scans with per-point times (bags) use them unless off (default); cw / ccw: "
                     "times of scans without them from the azimuth of a sensor spinning "
                     "clockwise / counter-clockwise seen from above (KITTI's HDL-64E: cw)");
-    sub->add_option("--edge-model", o->edge_model,
-                    "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed | "
-                    "geometry (eq 9's level, the scan's plane-Hessian shape)");
-    sub->add_flag("--loops", o->loops, "paper mode: close loops too (default mode does; the paper's graph has none)");
+    sub->add_option(
+        "--edge-model", o->edge_model,
+        "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed | "
+        "geometry (eq 9's level, the scan's plane-Hessian shape)");
+    sub->add_flag("--loops", o->loops,
+                  "paper mode: close loops too (default mode does; the paper's graph has none)");
     sub->add_flag("--no-loops", o->no_loops, "default mode: no loop closure");
-    sub->add_flag("--remap-degenerate", o->remap_degenerate,
-                  "paper mode: keep the prediction along directions a scan leaves weak (default mode does)");
+    sub->add_flag(
+        "--remap-degenerate", o->remap_degenerate,
+        "paper mode: keep the prediction along directions a scan leaves weak (default mode does)");
     sub->add_flag("--no-ground", o->no_ground,
                   "default mode: keep NDT's height, roll and pitch (no ground term from the road)");
     sub->add_flag("--remove-moving", o->remove_moving,
-                  "drop points of vehicles that moved since the previous scan (within 40 m; all of them while the "
+                  "drop points of vehicles that moved since the previous scan (within 40 m; all of "
+                  "them while the "
                   "ego barely moves); on in default mode, this turns it on in paper mode");
-    sub->add_flag("--keep-moving", o->keep_moving, "default mode: match moving vehicles too (no moving-object filter)");
+    sub->add_flag("--keep-moving", o->keep_moving,
+                  "default mode: match moving vehicles too (no moving-object filter)");
     sub->add_flag("--traffic", o->traffic,
                   "count vehicles around the ego per scan (moving / parked) into traffic.csv");
-    sub->add_option("--traffic-radius", o->traffic_radius, "m around the ego for --traffic (default 20)");
-    sub->add_option("--meta", o->meta, "KEY=VALUE stored under run.json's \"meta\" (repeatable; batch keeps its input hash there)");
+    sub->add_option("--traffic-radius", o->traffic_radius,
+                    "m around the ego for --traffic (default 20)");
+    sub->add_option("--meta", o->meta,
+                    "KEY=VALUE stored under run.json's \"meta\" (repeatable; batch keeps its input "
+                    "hash there)");
     sub->add_flag("--quiet", o->quiet, "no progress or summary on stderr");
     return [o] { return runRun(*o); };
 }

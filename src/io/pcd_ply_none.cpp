@@ -6,7 +6,8 @@
 namespace ndtslam::io {
 
 namespace {
-const char* const kNoPcl = "this ndtslam was built without PCL: PCD and PLY files are not available";
+const char* const kNoPcl =
+    "this ndtslam was built without PCL: PCD and PLY files are not available";
 }
 
 PointCloud readPcd(const std::string& path, double, ReadInfo&) { throw Error(path, kNoPcl); }

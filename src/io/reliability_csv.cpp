@@ -20,25 +20,35 @@ struct Column {
     void (*set)(ReliabilityRow&, double);
 };
 
-#define NDTSLAM_COLUMN(field, type)                                                  \
-    Column {                                                                         \
-        #field, [](const ReliabilityRow& r) { return double(r.field); },            \
-            [](ReliabilityRow& r, double v) { r.field = static_cast<type>(v); }      \
-    }
+// A column named as the field it reads and writes.
+// clang-format off
+#define NDTSLAM_COLUMN(field, type)                                        \
+    Column{#field, [](const ReliabilityRow& r) { return double(r.field); }, \
+           [](ReliabilityRow& r, double v) { r.field = static_cast<type>(v); }}
+// clang-format on
 
 const std::vector<Column>& columns() {
-    static const std::vector<Column> c = {
-        NDTSLAM_COLUMN(t, double),           NDTSLAM_COLUMN(U_delta, double),
-        NDTSLAM_COLUMN(U_t, double),         NDTSLAM_COLUMN(U_N, double),
-        NDTSLAM_COLUMN(U, double),           NDTSLAM_COLUMN(reliability_m, double),
-        NDTSLAM_COLUMN(radius95_m, double),  NDTSLAM_COLUMN(iterations, int),
-        NDTSLAM_COLUMN(converged, bool),     NDTSLAM_COLUMN(nvtl, double),
-        NDTSLAM_COLUMN(matched_fraction, double), NDTSLAM_COLUMN(points, double),
-        NDTSLAM_COLUMN(degenerate, int),     NDTSLAM_COLUMN(ratio_t, double),
-        NDTSLAM_COLUMN(ratio_r, double),     NDTSLAM_COLUMN(distance_m, double),
-        NDTSLAM_COLUMN(moving_objects, double), NDTSLAM_COLUMN(moving_mean, double),
-        NDTSLAM_COLUMN(reliable, bool),      NDTSLAM_COLUMN(inlier_fraction, double),
-        NDTSLAM_COLUMN(median_residual_m, double)};
+    static const std::vector<Column> c = {NDTSLAM_COLUMN(t, double),
+                                          NDTSLAM_COLUMN(U_delta, double),
+                                          NDTSLAM_COLUMN(U_t, double),
+                                          NDTSLAM_COLUMN(U_N, double),
+                                          NDTSLAM_COLUMN(U, double),
+                                          NDTSLAM_COLUMN(reliability_m, double),
+                                          NDTSLAM_COLUMN(radius95_m, double),
+                                          NDTSLAM_COLUMN(iterations, int),
+                                          NDTSLAM_COLUMN(converged, bool),
+                                          NDTSLAM_COLUMN(nvtl, double),
+                                          NDTSLAM_COLUMN(matched_fraction, double),
+                                          NDTSLAM_COLUMN(points, double),
+                                          NDTSLAM_COLUMN(degenerate, int),
+                                          NDTSLAM_COLUMN(ratio_t, double),
+                                          NDTSLAM_COLUMN(ratio_r, double),
+                                          NDTSLAM_COLUMN(distance_m, double),
+                                          NDTSLAM_COLUMN(moving_objects, double),
+                                          NDTSLAM_COLUMN(moving_mean, double),
+                                          NDTSLAM_COLUMN(reliable, bool),
+                                          NDTSLAM_COLUMN(inlier_fraction, double),
+                                          NDTSLAM_COLUMN(median_residual_m, double)};
     return c;
 }
 #undef NDTSLAM_COLUMN
@@ -90,7 +100,8 @@ std::string formatReliabilityCsv(const std::vector<ReliabilityRow>& rows) {
     return out.str();
 }
 
-std::vector<ReliabilityRow> readReliabilityCsv(const std::string& path, std::vector<std::string>* missing) {
+std::vector<ReliabilityRow> readReliabilityCsv(const std::string& path,
+                                               std::vector<std::string>* missing) {
     std::ifstream f(path);
     if (!f) throw Error(path, "cannot open reliability file");
     std::vector<ReliabilityRow> rows;

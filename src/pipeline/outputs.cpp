@@ -76,7 +76,8 @@ json runJson(const Result& r, const OutputOptions& o, const MapStats& map) {
     }
     const odometry::OdometryConfig& cfg = r.options.slam.odometry;
     if (cfg.remove_moving) j["moving_points_removed_per_scan"] = s.moving_points_removed / n;
-    if (cfg.ground.enabled && cfg.mode == odometry::Mode::Default) j["ground_scans"] = s.ground_scans;
+    if (cfg.ground.enabled && cfg.mode == odometry::Mode::Default)
+        j["ground_scans"] = s.ground_scans;
     j["map_points"] = map.points;
     j["map_passes"] = map.parts;
     j["peak_rss_mb"] = peakRssMb();
@@ -84,13 +85,14 @@ json runJson(const Result& r, const OutputOptions& o, const MapStats& map) {
     j["time_s"] = time_s;
     j["scans_per_s"] = n / time_s;
     j["loop_ms_per_scan"] = 1000.0 * s.loop_s / n;
-    j["stage_ms"] = {{"load", s.load_ms / n},          {"preprocess", s.preprocess_ms / n},
-                     {"register", s.register_ms / n},  {"local_map", s.map_ms / n},
-                     {"graph", s.graph_ms / n},        {"loops", s.loops_ms / n}};
+    j["stage_ms"] = {{"load", s.load_ms / n},         {"preprocess", s.preprocess_ms / n},
+                     {"register", s.register_ms / n}, {"local_map", s.map_ms / n},
+                     {"graph", s.graph_ms / n},       {"loops", s.loops_ms / n}};
     return j;
 }
 
-std::string trajectoryText(const Result& r, const std::vector<Eigen::Isometry3d>& poses, bool kitti) {
+std::string trajectoryText(const Result& r, const std::vector<Eigen::Isometry3d>& poses,
+                           bool kitti) {
     std::ostringstream out;
     for (std::size_t k = 0; k < r.steps.size(); ++k)
         out << (kitti ? io::kittiLine(poses[k]) : io::tumLine(r.steps[k].t, poses[k]));
@@ -103,7 +105,8 @@ std::string loopsCsv(const Result& r) {
     for (std::size_t i = 0; i < r.loops.size(); ++i) {
         const graph::LoopRecord& l = r.loops[i];
         out << l.from << ',' << l.to << ',' << r.loop_from_t[i] << ',' << r.loop_to_t[i] << ','
-            << int(l.verified) << ',' << int(l.accepted) << ',' << l.residual_m << ',' << l.matched << '\n';
+            << int(l.verified) << ',' << int(l.accepted) << ',' << l.residual_m << ',' << l.matched
+            << '\n';
     }
     return out.str();
 }
@@ -119,7 +122,8 @@ std::string trafficCsv(const Result& r) {
 
 }  // namespace
 
-MapStats writeMap(const std::string& path, const Result& result, double voxel, std::size_t max_voxels) {
+MapStats writeMap(const std::string& path, const Result& result, double voxel,
+                  std::size_t max_voxels) {
     if (!result.slam) throw Error(path, "the result holds no keyframes");
     const graph::Slam& slam = *result.slam;
     const odometry::Odometry& odo = slam.odometry();

@@ -38,7 +38,7 @@ Loaded fetch(const io::ScanSequence& seq, const graph::Slam& slam, std::size_t i
 
 // Vehicles around the ego in this scan, moving or parked against the previous scan's.
 class TrafficCounter {
-public:
+  public:
     explicit TrafficCounter(const urban::TrafficConfig& c) : config_(c) {}
     TrafficRow count(const PointCloud& scan, const odometry::OdometryStep& s, bool first) {
         std::vector<urban::Vehicle> v = urban::detectVehicles(scan, config_);
@@ -53,7 +53,7 @@ public:
         return row;
     }
 
-private:
+  private:
     urban::TrafficConfig config_;
     std::vector<urban::Vehicle> previous_;
     double previous_t_ = 0.0;
@@ -73,11 +73,12 @@ void addToStats(Stats& st, const odometry::OdometryStep& s, double load_ms) {
 }
 
 // The scans [first, last) through `slam`, reading ahead on a second thread with 2+ threads.
-void processScans(const io::ScanSequence& seq, std::size_t first, std::size_t last, graph::Slam& slam,
-                  Result& r, const Hooks& hooks) {
+void processScans(const io::ScanSequence& seq, std::size_t first, std::size_t last,
+                  graph::Slam& slam, Result& r, const Hooks& hooks) {
     const Options& o = r.options;
     TrafficCounter traffic(o.traffic_config);
-    const std::launch policy = o.slam.odometry.ndt.num_threads > 1 ? std::launch::async : std::launch::deferred;
+    const std::launch policy =
+        o.slam.odometry.ndt.num_threads > 1 ? std::launch::async : std::launch::deferred;
     const auto t_loop = std::chrono::steady_clock::now();
     std::future<Loaded> next = std::async(policy, fetch, std::cref(seq), std::cref(slam), first);
     for (std::size_t i = first; i < last; ++i) {
@@ -103,7 +104,8 @@ void processScans(const io::ScanSequence& seq, std::size_t first, std::size_t la
     r.stats.loop_s = msSince(t_loop) / 1000.0;
 }
 
-Eigen::Isometry3d outputWorld(WorldFrame frame, bool enu, const std::optional<Eigen::Vector3d>& first_road) {
+Eigen::Isometry3d outputWorld(WorldFrame frame, bool enu,
+                              const std::optional<Eigen::Vector3d>& first_road) {
     Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
     if (frame != WorldFrame::Level || enu) return world;
     if (!first_road) throw Error("--world-frame", "level: no road found in the first scan");
@@ -111,7 +113,8 @@ Eigen::Isometry3d outputWorld(WorldFrame frame, bool enu, const std::optional<Ei
     return world;
 }
 
-io::ReliabilityRow reliabilityRow(const odometry::OdometryStep& s, const graph::Slam& slam, std::size_t k) {
+io::ReliabilityRow reliabilityRow(const odometry::OdometryStep& s, const graph::Slam& slam,
+                                  std::size_t k) {
     io::ReliabilityRow row;
     const auto& u = s.uncertainty;
     row.t = s.t;
@@ -142,7 +145,9 @@ io::ReliabilityRow reliabilityRow(const odometry::OdometryStep& s, const graph::
 void collect(const graph::Slam& slam, Result& r) {
     const bool enu = slam.priorsUsed() > 0;
     r.world = outputWorld(r.options.world_frame, enu, r.roads.front());
-    r.world_frame = enu ? "enu" : r.options.world_frame == WorldFrame::Level ? "level" : "first scan";
+    r.world_frame = enu                                          ? "enu"
+                    : r.options.world_frame == WorldFrame::Level ? "level"
+                                                                 : "first scan";
     r.priors_used = slam.priorsUsed();
     r.prior_note = slam.priorNote();
     for (std::size_t k = 0; k < r.steps.size(); ++k) {
@@ -175,7 +180,8 @@ Result run(const Options& options, const io::ScanSequence& scans, const Hooks& h
     Result r;
     r.options = options;
     odometry::OdometryConfig& odo = r.options.slam.odometry;
-    r.sensor = chooseSensor(options.sensor, scans.load(first), scans.kitti_layout, options.user, odo);
+    r.sensor =
+        chooseSensor(options.sensor, scans.load(first), scans.kitti_layout, options.user, odo);
     if (!r.sensor.warning.empty() && hooks.warning) hooks.warning(r.sensor.warning);
     auto slam = std::make_shared<graph::Slam>(r.options.slam);
     // Old keyframe scans go to an anonymous file, so memory does not grow with the drive.
@@ -186,7 +192,8 @@ Result run(const Options& options, const io::ScanSequence& scans, const Hooks& h
         archive = ec ? std::string("/tmp") : tmp.string();
     }
     slam->setArchiveFolder(archive);
-    for (const PositionPrior& p : options.priors) slam->addPositionPrior(p.t, p.position, p.covariance);
+    for (const PositionPrior& p : options.priors)
+        slam->addPositionPrior(p.t, p.position, p.covariance);
     if (odo.remove_moving) slam->setPointFilter(urban::odometryMovingFilter(odo.voxel));
     processScans(scans, first, last, *slam, r, hooks);
     slam->finish();
@@ -194,7 +201,8 @@ Result run(const Options& options, const io::ScanSequence& scans, const Hooks& h
     collect(*slam, r);
     if (!r.prior_note.empty() && hooks.warning) hooks.warning(r.prior_note);
     if (r.stats.unreliable_matches > 0 && hooks.warning)
-        hooks.warning(std::to_string(r.stats.unreliable_matches) + " of " + std::to_string(r.steps.size()) +
+        hooks.warning(std::to_string(r.stats.unreliable_matches) + " of " +
+                      std::to_string(r.steps.size()) +
                       " matches are not reliable (reliability.csv, column reliable)");
     r.slam = std::move(slam);
     return r;

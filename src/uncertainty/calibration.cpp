@@ -16,7 +16,8 @@ double quantile(std::vector<double> v, double q) {
 void driftNeeds(const CalibrationRun& j, double floor, double gain, std::vector<double>& out) {
     for (std::size_t i = 0; i < j.err.size(); ++i)
         if (j.dist[i] > 0.0)
-            out.push_back(std::max(0.0, j.err[i] - floor) / (j.dist[i] * std::exp(gain * j.moving[i])));
+            out.push_back(std::max(0.0, j.err[i] - floor) /
+                          (j.dist[i] * std::exp(gain * j.moving[i])));
 }
 
 double fitTrafficGain(const std::vector<CalibrationRun>& runs, double floor, double target) {
@@ -29,13 +30,16 @@ double fitTrafficGain(const std::vector<CalibrationRun>& runs, double floor, dou
         if (it == names.end()) names.push_back(g);
     }
     bool traffic = false;
-    for (const auto& j : runs) traffic = traffic || std::any_of(j.moving.begin(), j.moving.end(), [](double m) { return m > 0.0; });
+    for (const auto& j : runs)
+        traffic = traffic ||
+                  std::any_of(j.moving.begin(), j.moving.end(), [](double m) { return m > 0.0; });
     if (names.size() < 2 || !traffic) return 0.0;
     double best = 0.0, best_var = 1e300;
     for (int step = -200; step <= 200; ++step) {
         const double gain = 0.005 * step;
         std::vector<std::vector<double>> needs(names.size());
-        for (std::size_t r = 0; r < runs.size(); ++r) driftNeeds(runs[r], floor, gain, needs[group_of[r]]);
+        for (std::size_t r = 0; r < runs.size(); ++r)
+            driftNeeds(runs[r], floor, gain, needs[group_of[r]]);
         std::vector<double> logs;
         for (const auto& need : needs) {
             const double q = need.empty() ? 0.0 : quantile(need, target);
@@ -60,7 +64,8 @@ double chi2Quantile3(double p) {
     double lo = 0.0, hi = 100.0;
     for (int it = 0; it < 100; ++it) {
         const double x = 0.5 * (lo + hi);
-        const double F = std::erf(std::sqrt(x / 2.0)) - std::sqrt(2.0 * x / M_PI) * std::exp(-x / 2.0);
+        const double F =
+            std::erf(std::sqrt(x / 2.0)) - std::sqrt(2.0 * x / M_PI) * std::exp(-x / 2.0);
         (F < p ? lo : hi) = x;
     }
     return 0.5 * (lo + hi);
@@ -84,7 +89,8 @@ PaperFit fitPaper(const std::vector<CalibrationRun>& runs, double target) {
                 }
             const double cp = quantile(need, target);
             const double mean = cp * sum_root / double(need.size());
-            if (mean < best_mean * (1.0 - 1e-9)) best_mean = mean, best.f_t = f_t, best.f_n = f_n, best.cp = cp;
+            if (mean < best_mean * (1.0 - 1e-9))
+                best_mean = mean, best.f_t = f_t, best.f_n = f_n, best.cp = cp;
         }
     best.c_t = best.f_t * runs.front().run_ct;
     best.c_n = best.f_n * runs.front().run_cn;

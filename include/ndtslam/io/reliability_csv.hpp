@@ -9,8 +9,8 @@ namespace ndtslam::io {
 struct ReliabilityRow {
     double t = 0.0;
     double U_delta = 0.0, U_t = 0.0, U_N = 0.0, U = 0.0;  // eq 4-7
-    double reliability_m = 0.0;  // eq 10's C_p sqrt(U)
-    double radius95_m = 0.0;     // 95 % horizontal radius (0: none)
+    double reliability_m = 0.0;                           // eq 10's C_p sqrt(U)
+    double radius95_m = 0.0;                              // 95 % horizontal radius (0: none)
     int iterations = 0;
     bool converged = false;
     double nvtl = 0.0, matched_fraction = 0.0;

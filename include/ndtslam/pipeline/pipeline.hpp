@@ -51,7 +51,7 @@ struct Options {
 
 // Front-end callbacks; the library itself never prints.
 struct Hooks {
-    std::function<void(const std::string&)> warning;                  // one line each
+    std::function<void(const std::string&)> warning;                    // one line each
     std::function<void(std::size_t done, std::size_t total)> progress;  // after every scan
 };
 
@@ -84,16 +84,16 @@ struct Stats {
 struct Result {
     Options options;  // as used: the sensor preset applied to options.slam
     SensorChoice sensor;
-    std::string world_frame;       // "first scan", "level" or "enu"
+    std::string world_frame;                                  // "first scan", "level" or "enu"
     Eigen::Isometry3d world = Eigen::Isometry3d::Identity();  // output world <- SLAM world
-    std::vector<odometry::OdometryStep> steps;  // per scan (Hessians cleared)
-    std::vector<Eigen::Isometry3d> odometry;    // per scan, chained odometry, output world
-    std::vector<Eigen::Isometry3d> optimized;   // per scan, after the graph, output world
+    std::vector<odometry::OdometryStep> steps;                // per scan (Hessians cleared)
+    std::vector<Eigen::Isometry3d> odometry;            // per scan, chained odometry, output world
+    std::vector<Eigen::Isometry3d> optimized;           // per scan, after the graph, output world
     std::vector<std::optional<Eigen::Vector3d>> roads;  // each scan's road normal (sensor)
     std::vector<io::ReliabilityRow> reliability;        // per scan
     std::vector<graph::LoopRecord> loops;
-    std::vector<double> loop_from_t, loop_to_t;         // per loop: the keyframes' times
-    std::vector<TrafficRow> traffic;                    // per scan with Options::traffic
+    std::vector<double> loop_from_t, loop_to_t;  // per loop: the keyframes' times
+    std::vector<TrafficRow> traffic;             // per scan with Options::traffic
     odometry::VerticalConsistency vertical;
     std::size_t priors_used = 0;
     std::string prior_note;
@@ -128,6 +128,7 @@ struct OutputOptions {
 
 // odometry.tum, trajectory.tum/.kitti, reliability.csv, loops.csv, run.json, map.pcd and
 // with traffic traffic.csv into `dir`: all of them or none.
-MapStats writeOutputs(const std::string& dir, const Result& result, const OutputOptions& options = {});
+MapStats writeOutputs(const std::string& dir, const Result& result,
+                      const OutputOptions& options = {});
 
 }  // namespace ndtslam::pipeline
