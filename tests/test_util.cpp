@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "ndtslam/core/se3.hpp"
+#include "ndtslam/io/files.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 
 namespace ndtslam::test {
@@ -164,13 +165,7 @@ std::vector<std::string> listFiles(const std::string& dir) {
     return out;
 }
 
-std::vector<std::string> splitCsv(const std::string& line) {
-    std::vector<std::string> out;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) out.push_back(cell);
-    return out;
-}
+std::vector<std::string> splitCsv(const std::string& line) { return io::splitCsvLine(line); }
 
 std::string readFile(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
