@@ -83,7 +83,7 @@ if(NDTSLAM_WITH_SIM)
 endif()
 
 # The front door: odometry, graph and loops over a scan source, and the run's outputs.
-ndtslam_library(pipeline pipeline/pipeline.cpp pipeline/outputs.cpp pipeline/sensor_choice.cpp)
+ndtslam_library(pipeline pipeline/pipeline.cpp pipeline/run.cpp pipeline/outputs.cpp pipeline/sensor_choice.cpp)
 target_link_libraries(ndtslam_pipeline PUBLIC ndtslam_graph ndtslam_odometry ndtslam_urban ndtslam_io ndtslam_core
                       PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 ndtslam_target_options(ndtslam_pipeline)

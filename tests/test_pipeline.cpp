@@ -145,3 +145,29 @@ TEST(ReliabilityCsv, ReadsOtherLayoutsAndRejectsBrokenOnes) {
     EXPECT_THROW(io::readReliabilityCsv(d.file("no_t.csv")), Error);
     EXPECT_THROW(io::readReliabilityCsv(d.file("missing.csv")), Error);
 }
+
+// One scan at a time, as a vehicle feeds them: the same poses as the offline run, each step
+// available as it comes, and misuse named.
+TEST(Pipeline, LiveScansGiveTheOfflineResult) {
+    io::MemorySequence scans = kittiInMemory(15, 8);
+    pipeline::Options o;
+    const pipeline::Result offline = pipeline::run(o, scans);
+    pipeline::Pipeline live(o);
+    EXPECT_FALSE(live.started());
+    EXPECT_THROW(live.prepare(scans.load(0)), Error);
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+        const odometry::OdometryStep& s = live.add(scans.time(i), scans.load(i));
+        EXPECT_DOUBLE_EQ(s.t, scans.time(i));
+        EXPECT_TRUE(live.started());
+        EXPECT_EQ(s.T_world_sensor.matrix(), offline.steps[i].T_world_sensor.matrix()) << i;
+    }
+    const pipeline::Result r = live.finish();
+    ASSERT_EQ(r.optimized.size(), offline.optimized.size());
+    for (std::size_t k = 0; k < r.optimized.size(); ++k)
+        EXPECT_EQ(r.optimized[k].matrix(), offline.optimized[k].matrix()) << k;
+    EXPECT_EQ(r.sensor.preset, offline.sensor.preset);
+    EXPECT_THROW(live.add(100.0, scans.load(0)), Error);
+    EXPECT_THROW(live.finish(), Error);
+    pipeline::Pipeline empty(o);
+    EXPECT_THROW(empty.finish(), Error);
+}

@@ -1,10 +1,8 @@
-// The offline pipeline: scans in order through odometry, the pose graph and loop closure.
+// The pipeline, one scan at a time: odometry, the pose graph and loop closure, then the result.
 #include "ndtslam/pipeline/pipeline.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
-#include <future>
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/urban/moving_filter.hpp"
@@ -12,29 +10,6 @@
 namespace ndtslam::pipeline {
 
 namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// What a scan needs before any state: read, preprocessed, its road normal. Made on another
-// thread while the previous scan is matched (the same result as in order).
-struct Loaded {
-    PointCloud scan;
-    odometry::PreparedScan prepared;
-    std::optional<Eigen::Vector3d> road;  // sensor frame
-    double load_ms = 0.0;
-};
-
-Loaded fetch(const io::ScanSequence& seq, const graph::Slam& slam, std::size_t i) {
-    Loaded l;
-    const auto t0 = std::chrono::steady_clock::now();
-    l.scan = seq.load(i);
-    l.load_ms = msSince(t0);
-    l.prepared = slam.odometry().prepare(l.scan);
-    l.road = odometry::roadNormal(l.scan);
-    return l;
-}
 
 // Vehicles around the ego in this scan, moving or parked against the previous scan's.
 class TrafficCounter {
@@ -70,38 +45,6 @@ void addToStats(Stats& st, const odometry::OdometryStep& s, double load_ms) {
     st.degenerate_scans += s.degenerate ? 1 : 0;
     st.skipped_scans += s.skipped ? 1 : 0;
     st.unreliable_matches += s.verdict.reliable ? 0 : 1;
-}
-
-// The scans [first, last) through `slam`, reading ahead on a second thread with 2+ threads.
-void processScans(const io::ScanSequence& seq, std::size_t first, std::size_t last,
-                  graph::Slam& slam, Result& r, const Hooks& hooks) {
-    const Options& o = r.options;
-    TrafficCounter traffic(o.traffic_config);
-    const std::launch policy =
-        o.slam.odometry.ndt.num_threads > 1 ? std::launch::async : std::launch::deferred;
-    const auto t_loop = std::chrono::steady_clock::now();
-    std::future<Loaded> next = std::async(policy, fetch, std::cref(seq), std::cref(slam), first);
-    for (std::size_t i = first; i < last; ++i) {
-        Loaded cur = next.get();
-        if (i + 1 < last) next = std::async(policy, fetch, std::cref(seq), std::cref(slam), i + 1);
-        odometry::OdometryStep s;
-        try {
-            s = slam.process(seq.time(i), cur.scan, &cur.prepared);
-        } catch (const Error& e) {
-            throw Error(seq.name(i), e.problem());
-        }
-        addToStats(r.stats, s, cur.load_ms);
-        if (o.traffic) {
-            r.traffic.push_back(traffic.count(cur.scan, s, i == first));
-            r.stats.vehicles += double(r.traffic.back().vehicles);
-        }
-        r.roads.push_back(cur.road);
-        s.registration.hessian.setZero();  // not needed past this point
-        s.plane_hessian.setZero();
-        r.steps.push_back(s);
-        if (hooks.progress) hooks.progress(i - first + 1, last - first);
-    }
-    r.stats.loop_s = msSince(t_loop) / 1000.0;
 }
 
 Eigen::Isometry3d outputWorld(WorldFrame frame, bool enu,
@@ -174,38 +117,95 @@ WorldFrame worldFrameFromString(const std::string& s) {
     throw Error("--world-frame", "expected first-scan or level, got '" + s + "'");
 }
 
-Result run(const Options& options, const io::ScanSequence& scans, const Hooks& hooks) {
-    const std::size_t first = options.first, last = std::min(options.last, scans.size());
-    if (first >= last) throw Error("scans", "the selection holds no scans");
+namespace {
+std::string defaultArchiveFolder() {
+    std::error_code ec;
+    const std::filesystem::path tmp = std::filesystem::temp_directory_path(ec);
+    return ec ? std::string("/tmp") : tmp.string();
+}
+}  // namespace
+
+struct Pipeline::Impl {
     Result r;
-    r.options = options;
-    odometry::OdometryConfig& odo = r.options.slam.odometry;
-    r.sensor =
-        chooseSensor(options.sensor, scans.load(first), scans.kitti_layout, options.user, odo);
-    if (!r.sensor.warning.empty() && hooks.warning) hooks.warning(r.sensor.warning);
-    auto slam = std::make_shared<graph::Slam>(r.options.slam);
-    // Old keyframe scans go to an anonymous file, so memory does not grow with the drive.
-    std::string archive = options.archive_folder;
-    if (archive.empty()) {
-        std::error_code ec;
-        const std::filesystem::path tmp = std::filesystem::temp_directory_path(ec);
-        archive = ec ? std::string("/tmp") : tmp.string();
+    Hooks hooks;
+    std::shared_ptr<graph::Slam> slam;  // made at the first scan, once the sensor is chosen
+    std::unique_ptr<TrafficCounter> traffic;
+    bool finished = false;
+
+    // The first scan: the sensor preset, then the graph with its archive, priors and filter.
+    void start(const PointCloud& first_scan, bool kitti_layout) {
+        const Options& o = r.options;
+        odometry::OdometryConfig& odo = r.options.slam.odometry;
+        r.sensor = chooseSensor(o.sensor, first_scan, kitti_layout, o.user, odo);
+        if (!r.sensor.warning.empty() && hooks.warning) hooks.warning(r.sensor.warning);
+        slam = std::make_shared<graph::Slam>(r.options.slam);
+        // Old keyframe scans go to an anonymous file, so memory does not grow with the drive.
+        slam->setArchiveFolder(o.archive_folder.empty() ? defaultArchiveFolder()
+                                                        : o.archive_folder);
+        for (const PositionPrior& p : o.priors)
+            slam->addPositionPrior(p.t, p.position, p.covariance);
+        if (odo.remove_moving) slam->setPointFilter(urban::odometryMovingFilter(odo.voxel));
+        traffic = std::make_unique<TrafficCounter>(o.traffic_config);
     }
-    slam->setArchiveFolder(archive);
-    for (const PositionPrior& p : options.priors)
-        slam->addPositionPrior(p.t, p.position, p.covariance);
-    if (odo.remove_moving) slam->setPointFilter(urban::odometryMovingFilter(odo.voxel));
-    processScans(scans, first, last, *slam, r, hooks);
-    slam->finish();
-    r.stats.scans = last - first;
-    collect(*slam, r);
-    if (!r.prior_note.empty() && hooks.warning) hooks.warning(r.prior_note);
-    if (r.stats.unreliable_matches > 0 && hooks.warning)
-        hooks.warning(std::to_string(r.stats.unreliable_matches) + " of " +
-                      std::to_string(r.steps.size()) +
-                      " matches are not reliable (reliability.csv, column reliable)");
-    r.slam = std::move(slam);
-    return r;
+};
+
+Pipeline::Pipeline(Options options, Hooks hooks) : impl_(std::make_unique<Impl>()) {
+    impl_->r.options = std::move(options);
+    impl_->hooks = std::move(hooks);
+}
+
+Pipeline::~Pipeline() = default;
+
+bool Pipeline::started() const { return impl_->slam != nullptr; }
+
+PreparedScan Pipeline::prepare(const PointCloud& scan) const {
+    if (!impl_->slam) throw Error("pipeline", "prepare() needs the first scan added");
+    PreparedScan p;
+    p.scan = impl_->slam->odometry().prepare(scan);
+    p.road = odometry::roadNormal(scan);
+    return p;
+}
+
+const odometry::OdometryStep& Pipeline::add(double t, const PointCloud& scan,
+                                            const PreparedScan* prepared, bool kitti_layout) {
+    Impl& m = *impl_;
+    if (m.finished) throw Error("pipeline", "add() after finish()");
+    if (!m.slam) m.start(scan, kitti_layout);
+    PreparedScan own;
+    if (!prepared) {
+        own = prepare(scan);
+        prepared = &own;
+    }
+    odometry::OdometryStep s = m.slam->process(t, scan, &prepared->scan);
+    Result& r = m.r;
+    addToStats(r.stats, s, 0.0);
+    if (r.options.traffic) {
+        r.traffic.push_back(m.traffic->count(scan, s, r.steps.empty()));
+        r.stats.vehicles += double(r.traffic.back().vehicles);
+    }
+    r.roads.push_back(prepared->road);
+    s.registration.hessian.setZero();  // not needed past this point
+    s.plane_hessian.setZero();
+    r.steps.push_back(s);
+    return r.steps.back();
+}
+
+Result Pipeline::finish() {
+    Impl& m = *impl_;
+    if (m.finished) throw Error("pipeline", "finish() called twice");
+    if (!m.slam) throw Error("pipeline", "no scans were added");
+    m.finished = true;
+    m.slam->finish();
+    Result& r = m.r;
+    r.stats.scans = r.steps.size();
+    collect(*m.slam, r);
+    if (!r.prior_note.empty() && m.hooks.warning) m.hooks.warning(r.prior_note);
+    if (r.stats.unreliable_matches > 0 && m.hooks.warning)
+        m.hooks.warning(std::to_string(r.stats.unreliable_matches) + " of " +
+                        std::to_string(r.steps.size()) +
+                        " matches are not reliable (reliability.csv, column reliable)");
+    r.slam = std::move(m.slam);
+    return std::move(r);
 }
 
 }  // namespace ndtslam::pipeline

@@ -101,8 +101,39 @@ struct Result {
     std::shared_ptr<const graph::Slam> slam;  // keyframe clouds and the graph, for the map
 };
 
-// Runs odometry, the pose graph and loop closure over `scans` (scans are read and prepared on
-// a second thread when the configuration has more than one). Throws Error naming the scan.
+// What add() computes from a scan alone, before it needs the pipeline's state; made ahead,
+// e.g. on another thread while the previous scan is matched.
+struct PreparedScan {
+    odometry::PreparedScan scan;
+    std::optional<Eigen::Vector3d> road;  // the scan's road normal (sensor frame)
+};
+
+// Live use, one scan at a time (a vehicle, a ROS node): add() matches each scan as it comes
+// and returns its step (pose, verdict, uncertainty); finish() optimises the graph once more
+// and returns the whole result. The first scan chooses the sensor preset (Options::sensor).
+class Pipeline {
+  public:
+    explicit Pipeline(Options options, Hooks hooks = {});
+    ~Pipeline();
+    Pipeline(const Pipeline&) = delete;
+    Pipeline& operator=(const Pipeline&) = delete;
+    // Scans in time order. `kitti_layout`: the scans are KITTI's (for the sensor guess).
+    // Throws Error for a scan that cannot be matched (the first with too few points).
+    const odometry::OdometryStep& add(double t, const PointCloud& scan,
+                                      const PreparedScan* prepared = nullptr,
+                                      bool kitti_layout = false);
+    bool started() const;  // the first scan is in: prepare() may be called
+    PreparedScan prepare(const PointCloud& scan) const;  // thread-safe
+    Result finish();                                     // once, after the last scan
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+// The whole source through a Pipeline, reading and preparing the next scan on a second thread
+// when the configuration has more than one (the same result as in order). Throws Error naming
+// the scan.
 Result run(const Options& options, const io::ScanSequence& scans, const Hooks& hooks = {});
 
 struct MapStats {
