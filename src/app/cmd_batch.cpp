@@ -22,7 +22,6 @@
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
 #include "ndtslam/io/files.hpp"
-#include "output.hpp"
 #include "report.hpp"
 #include "run_config.hpp"
 #include "steps.hpp"

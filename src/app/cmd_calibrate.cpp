@@ -18,7 +18,6 @@
 #include "ndtslam/io/files.hpp"
 #include "ndtslam/uncertainty/calibration.hpp"
 #include "ndtslam/io/reliability_csv.hpp"
-#include "output.hpp"
 
 namespace ndtslam::app {
 
@@ -31,7 +30,7 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
     if (!f) throw Error(path, "cannot open");
     std::string line;
     if (!std::getline(f, line)) throw Error(path, "is empty");
-    const std::vector<std::string> header = splitFields(line);
+    const std::vector<std::string> header = io::splitCsvLine(line);
     std::vector<int> idx;
     std::vector<std::string> cols;
     for (const auto& n : names) {
@@ -49,7 +48,7 @@ std::map<std::string, std::vector<double>> readColumns(const std::string& path, 
     while (std::getline(f, line)) {
         ++row;
         if (line.empty()) continue;
-        const std::vector<std::string> v = splitFields(line);
+        const std::vector<std::string> v = io::splitCsvLine(line);
         for (std::size_t k = 0; k < cols.size(); ++k) {
             if (std::size_t(idx[k]) >= v.size()) throw Error(path, "line " + std::to_string(row) + " is short");
             char* end = nullptr;
@@ -85,7 +84,7 @@ double runRadiusScale(const nlohmann::json& c, const std::string& run) {
 }
 
 uncertainty::CalibrationRun join(const std::string& pair) {
-    const std::vector<std::string> f = splitFields(pair);
+    const std::vector<std::string> f = io::splitCsvLine(pair);
     if (f.size() < 2 || f.size() > 3 || f[0].empty() || f[1].empty())
         throw Error("--pair", "expected RUN_DIR,EVAL_DIR[,GROUP], got '" + pair + "'");
     const std::string run = f[0], ev = f[1];

@@ -18,7 +18,6 @@
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/io/files.hpp"
 #include "ndtslam/io/reliability_csv.hpp"
-#include "output.hpp"
 
 namespace ndtslam::app {
 

@@ -95,7 +95,8 @@ graph::SlamConfig slamConfig(const RunOptions& o) {
     return scfg;
 }
 
-void checkOptions(const RunOptions& o) {
+// Throws Error naming the option for a bad value; returns the world frame asked for.
+pipeline::WorldFrame checkOptions(const RunOptions& o) {
     const pipeline::WorldFrame frame = pipeline::worldFrameFromString(o.world_frame);
     if (frame == pipeline::WorldFrame::Level && !o.gnss_topic.empty())
         throw Error("--world-frame",
@@ -113,6 +114,7 @@ void checkOptions(const RunOptions& o) {
     if (o.given("--duration") && !(o.duration > 0.0))
         throw Error("--duration", "must be positive s");
     if (!(o.traffic_radius > 0.0)) throw Error("--traffic-radius", "must be positive metres");
+    return frame;
 }
 
 // Scans [first, last) from --start/--count, then --start-time/--duration: seconds after the
@@ -176,8 +178,7 @@ int runRun(RunOptions& o) {
         std::cout << configToYaml(p.slam);
         return 0;
     }
-    checkOptions(o);
-    p.world_frame = pipeline::worldFrameFromString(o.world_frame);
+    p.world_frame = checkOptions(o);
     p.sensor = o.sensor;
     p.traffic = o.traffic;
     p.traffic_config.radius = o.traffic_radius;
@@ -275,8 +276,8 @@ Action addRunCommand(CLI::App& app) {
                   "default mode: keep NDT's height, roll and pitch (no ground term from the road)");
     sub->add_flag("--remove-moving", o->remove_moving,
                   "drop points of vehicles that moved since the previous scan (within 40 m; all of "
-                  "them while the "
-                  "ego barely moves); on in default mode, this turns it on in paper mode");
+                  "them while the ego barely moves); on in default mode, this turns it on in "
+                  "paper mode");
     sub->add_flag("--keep-moving", o->keep_moving,
                   "default mode: match moving vehicles too (no moving-object filter)");
     sub->add_flag("--traffic", o->traffic,

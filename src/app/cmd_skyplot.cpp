@@ -15,7 +15,6 @@
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/urban/buildings_io.hpp"
 #include "ndtslam/io/files.hpp"
-#include "output.hpp"
 
 namespace ndtslam::app {
 

@@ -1,6 +1,5 @@
 #include "output.hpp"
 
-#include "ndtslam/io/files.hpp"
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/sim/simulate.hpp"
 
@@ -10,7 +9,5 @@ std::unique_ptr<io::ScanSequence> openScans(const std::string& input, const std:
     if (topic.empty() && sim::isReplayFolder(input)) return sim::openReplay(input);
     return io::openScans(input, topic);
 }
-
-std::vector<std::string> splitFields(const std::string& line) { return io::splitCsvLine(line); }
 
 }  // namespace ndtslam::app

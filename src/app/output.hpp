@@ -1,7 +1,6 @@
 #pragma once
 #include <memory>
 #include <string>
-#include <vector>
 
 namespace ndtslam::io {
 class ScanSequence;
@@ -12,8 +11,5 @@ namespace ndtslam::app {
 // The scans of INPUT: a ROS1 bag (PointCloud2 on `topic`, or the only such topic), a
 // simulator folder written with --no-scans (ray cast on the fly), or a folder of scans.
 std::unique_ptr<io::ScanSequence> openScans(const std::string& input, const std::string& topic = "");
-
-// The comma-separated fields of one CSV line (no quoting; empty fields kept, a trailing one not).
-std::vector<std::string> splitFields(const std::string& line);
 
 }  // namespace ndtslam::app

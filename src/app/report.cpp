@@ -12,7 +12,6 @@
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/files.hpp"
 #include "ndtslam/io/reliability_csv.hpp"
-#include "output.hpp"
 
 namespace ndtslam::app {
 
@@ -64,7 +63,7 @@ std::map<std::string, std::map<std::string, double>> readPublished(const std::st
     std::string line;
     std::vector<std::string> header;
     while (std::getline(f, line)) {
-        const std::vector<std::string> c = splitFields(line);
+        const std::vector<std::string> c = io::splitCsvLine(line);
         if (header.empty()) {
             header = c;
             continue;

@@ -132,10 +132,6 @@ std::unique_ptr<ScanSequence> openSequence(const std::string& path) {
     return seq;
 }
 
-}  // namespace ndtslam::io
-
-namespace ndtslam::io {
-
 std::unique_ptr<ScanSequence> openScans(const std::string& input, const std::string& topic) {
     std::error_code ec;
     const std::string ext = std::filesystem::path(input).extension().string();
@@ -147,10 +143,6 @@ std::unique_ptr<ScanSequence> openScans(const std::string& input, const std::str
     if (!topic.empty()) throw Error("--topic", "applies to ROS bags only; " + input + " is not one");
     return openSequence(input);
 }
-
-}  // namespace ndtslam::io
-
-namespace ndtslam::io {
 
 MemorySequence::MemorySequence(std::vector<PointCloud> scans, std::vector<double> times,
                                std::vector<std::string> names)

@@ -34,8 +34,7 @@ class TrafficCounter {
     double previous_t_ = 0.0;
 };
 
-void addToStats(Stats& st, const odometry::OdometryStep& s, double load_ms) {
-    st.load_ms += load_ms;
+void addToStats(Stats& st, const odometry::OdometryStep& s) {
     st.preprocess_ms += s.preprocess_ms;
     st.register_ms += s.register_ms;
     st.map_ms += s.map_ms;
@@ -126,10 +125,13 @@ std::string defaultArchiveFolder() {
 }  // namespace
 
 struct Pipeline::Impl {
+    Impl(Options options, Hooks h) : hooks(std::move(h)), traffic(options.traffic_config) {
+        r.options = std::move(options);
+    }
     Result r;
     Hooks hooks;
     std::shared_ptr<graph::Slam> slam;  // made at the first scan, once the sensor is chosen
-    std::unique_ptr<TrafficCounter> traffic;
+    TrafficCounter traffic;
     bool finished = false;
 
     // The first scan: the sensor preset, then the graph with its archive, priors and filter.
@@ -145,14 +147,11 @@ struct Pipeline::Impl {
         for (const PositionPrior& p : o.priors)
             slam->addPositionPrior(p.t, p.position, p.covariance);
         if (odo.remove_moving) slam->setPointFilter(urban::odometryMovingFilter(odo.voxel));
-        traffic = std::make_unique<TrafficCounter>(o.traffic_config);
     }
 };
 
-Pipeline::Pipeline(Options options, Hooks hooks) : impl_(std::make_unique<Impl>()) {
-    impl_->r.options = std::move(options);
-    impl_->hooks = std::move(hooks);
-}
+Pipeline::Pipeline(Options options, Hooks hooks)
+    : impl_(std::make_unique<Impl>(std::move(options), std::move(hooks))) {}
 
 Pipeline::~Pipeline() = default;
 
@@ -178,9 +177,9 @@ const odometry::OdometryStep& Pipeline::add(double t, const PointCloud& scan,
     }
     odometry::OdometryStep s = m.slam->process(t, scan, &prepared->scan);
     Result& r = m.r;
-    addToStats(r.stats, s, 0.0);
+    addToStats(r.stats, s);
     if (r.options.traffic) {
-        r.traffic.push_back(m.traffic->count(scan, s, r.steps.empty()));
+        r.traffic.push_back(m.traffic.count(scan, s, r.steps.empty()));
         r.stats.vehicles += double(r.traffic.back().vehicles);
     }
     r.roads.push_back(prepared->road);
