@@ -83,15 +83,16 @@ if(NDTSLAM_WITH_SIM)
 endif()
 
 # The front door: odometry, graph and loops over a scan source, and the run's outputs.
-ndtslam_library(pipeline pipeline/pipeline.cpp pipeline/run.cpp pipeline/outputs.cpp pipeline/sensor_choice.cpp)
+ndtslam_library(pipeline pipeline/pipeline.cpp pipeline/run.cpp pipeline/outputs.cpp pipeline/sensor_choice.cpp
+                pipeline/config_yaml.cpp pipeline/config_fields.cpp pipeline/config_validate.cpp)
 target_link_libraries(ndtslam_pipeline PUBLIC ndtslam_graph ndtslam_odometry ndtslam_urban ndtslam_io ndtslam_core
-                      PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+                      PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 ndtslam_target_options(ndtslam_pipeline)
 set(NDTSLAM_LIBRARIES ${NDTSLAM_LIBRARIES} PARENT_SCOPE)
 
 if(NDTSLAM_BUILD_CLI)
   add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
-                 app/output.cpp app/progress.cpp app/run_config.cpp app/cmd_skyplot.cpp
+                 app/output.cpp app/progress.cpp app/cmd_skyplot.cpp
                  app/cmd_info.cpp app/cmd_simulate.cpp app/cmd_demo.cpp app/report.cpp
                  app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp)
   set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -26,7 +26,7 @@ std::string manifest(const TempDir& d) {
     fs::copy_file(dataPath("kitti00/seq/velodyne/000000.bin"), d.file("broken/000000.bin"));
     writeFile(d.file("broken/000001.bin"), readFile(dataPath("kitti00/seq/velodyne/000001.bin")).substr(0, 1001));
     const std::string m = kittiEntry("a", 0) + "- name: broken\n  input: broken\n" +
-                          kittiEntry("b", 10, "  mode: paper\n  config: {voxel: 0.3}\n");
+                          kittiEntry("b", 10, "  mode: paper\n  config: {odometry: {voxel: 0.3}}\n");
     writeFile(d.file("drives.yaml"), m);
     return d.file("drives.yaml");
 }
@@ -53,7 +53,7 @@ TEST(Batch, AFailingDriveIsRecordedTheOthersFinishAndARerunSkipsThem) {
     const json rb = json::parse(readFile(out + "/b/run/run.json"));
     EXPECT_EQ(ra["scans"], 8);
     EXPECT_EQ(rb["config"]["mode"], "paper");
-    EXPECT_DOUBLE_EQ(rb["config"]["voxel"].get<double>(), 0.3);
+    EXPECT_DOUBLE_EQ(rb["config"]["odometry"]["voxel"].get<double>(), 0.3);
     EXPECT_EQ(ra["meta"]["batch_hash"], json::parse(readFile(out + "/a/entry.json"))["hash"]);
     const json ea = json::parse(readFile(out + "/a/eval/summary.json"));
     EXPECT_EQ(b["entries"][0]["metrics"]["error_3d_mean"], ea["error_3d"]["mean"]);
@@ -122,7 +122,7 @@ TEST(Batch, ManifestErrorsNameTheEntryAndFieldBeforeAnyWork) {
         {"- name: a\n  input: " + s + "\n  gt: " + s + "/poses.txt\n  gt_format: xyz\n", "field 'gt_format'"},
         {"- name: a\n  input: " + s + "\n  count: -3\n", "field 'count': must be >= 0"},
         {"- name: a\n  input: " + s + "\n  origin: [95, 0, 0]\n", "field 'origin'"},
-        {"- name: a\n  input: " + s + "\n  config: {voxel: -1}\n", "entry 'a' (#0): config: voxel"},
+        {"- name: a\n  input: " + s + "\n  config: {odometry: {voxel: -1}}\n", "entry 'a' (#0): config: odometry.voxel"},
         {"- name: a\n  input: " + s + "\n  config: {no_such_key: 1}\n", "unknown key 'no_such_key'"},
         {"- name: a\n  input: " + s + "\n  mode: fast\n", "unknown mode 'fast'"},
         {"- name: a\n  input: " + s + "\n  buildings: " + s + "/calib.txt\n", "'buildings' needs a TUM trajectory"},

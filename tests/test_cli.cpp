@@ -13,6 +13,7 @@
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/pipeline/config_yaml.hpp"
 #include "test_util.hpp"
 
 using namespace ndtslam;
@@ -365,7 +366,7 @@ TEST(Cli, RunConfigRoundTripsAndRejectsUnknownKeys) {
     EXPECT_EQ(q.out, p.out);  // what is printed reads back to the same configuration
     // Flags override the file.
     const CommandResult r = runCommand("run --print-config --config " + tmp.file("c.yaml") + " --deskew cw");
-    EXPECT_NE(r.out.find("deskew: cw"), std::string::npos);
+    EXPECT_EQ(pipeline::configFromYaml(r.out, "printed").config.odometry.deskew_azimuth, -1);
     writeFile(tmp.file("bad.yaml"), "voxle: 0.3\n");
     const CommandResult b = runCommand("run " + dataPath("kitti00/seq") + " --out " + tmp.file("o") +
                                        " --config " + tmp.file("bad.yaml"));

@@ -10,6 +10,7 @@
 
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
+#include "ndtslam/pipeline/config_yaml.hpp"
 #include "test_util.hpp"
 
 using namespace ndtslam;
@@ -101,8 +102,8 @@ TEST(Defaults, KittiFolderWithoutFlagsGetsItsSensorsCorrections) {
     std::ifstream f(tmp.file("auto") + "/run.json");
     const nlohmann::json j = nlohmann::json::parse(f);
     EXPECT_EQ(j["sensor"]["preset"], "kitti");
-    EXPECT_EQ(j["config"]["deskew"], "cw");
-    EXPECT_DOUBLE_EQ(j["config"]["vertical_correction_deg"].get<double>(), 0.22);
+    EXPECT_EQ(j["config"]["odometry"]["deskew_azimuth"], "cw");
+    EXPECT_DOUBLE_EQ(j["config"]["odometry"]["vertical_correction_deg"].get<double>(), 0.22);
     // eval finds KITTI's format, calib.txt and times.txt from --gt alone.
     const CommandResult e = runCommand("eval --estimate '" + tmp.file("auto") +
                                        "/trajectory.tum' --gt '" + seq + "/poses.txt' --align se3 "
@@ -156,20 +157,20 @@ TEST(Defaults, PaperModeClosesNoLoopsAndRemapsNothing) {
     auto config = [&](const std::string& flags) {
         const CommandResult r = runCommand("run '" + seq + "' --print-config " + flags);
         EXPECT_EQ(r.exit_code, 0) << r.err;
-        return r.out;
+        return pipeline::configFromYaml(r.out, "printed").config;
     };
-    const std::string paper = config("--mode paper");
-    EXPECT_NE(paper.find("\nloops: false\n"), std::string::npos) << paper;
-    EXPECT_NE(paper.find("\nremap_degenerate: false\n"), std::string::npos);
-    const std::string def = config("");
-    EXPECT_NE(def.find("\nloops: true\n"), std::string::npos);
-    EXPECT_NE(def.find("\nremap_degenerate: true\n"), std::string::npos);
-    const std::string back = config("--mode paper --loops --remap-degenerate");
-    EXPECT_NE(back.find("\nloops: true\n"), std::string::npos);
-    EXPECT_NE(back.find("\nremap_degenerate: true\n"), std::string::npos);
+    const graph::SlamConfig paper = config("--mode paper");
+    EXPECT_FALSE(paper.loop.enabled);
+    EXPECT_FALSE(paper.odometry.remap_degenerate);
+    const graph::SlamConfig def = config("");
+    EXPECT_TRUE(def.loop.enabled);
+    EXPECT_TRUE(def.odometry.remap_degenerate);
+    const graph::SlamConfig back = config("--mode paper --loops --remap-degenerate");
+    EXPECT_TRUE(back.loop.enabled);
+    EXPECT_TRUE(back.odometry.remap_degenerate);
     EXPECT_EQ(runCommand("run '" + seq + "' --loops --no-loops --print-config").exit_code, 2);
     // A YAML file that switches to paper mode gets paper mode's loop setting too.
     TempDir tmp;
     writeFile(tmp.file("p.yaml"), "mode: paper\n");
-    EXPECT_NE(config("--config '" + tmp.file("p.yaml") + "'").find("\nloops: false\n"), std::string::npos);
+    EXPECT_FALSE(config("--config '" + tmp.file("p.yaml") + "'").loop.enabled);
 }

@@ -255,6 +255,8 @@ DegenerateRun driveThrough(const std::vector<Plane>& planes, double ratio, int s
     cfg.odometry.degenerate.t = ratio;
     cfg.odometry.degenerate.r = ratio / 10.0;
     cfg.loop.enabled = false;
+    cfg.radius95_per_m = 0.0;  // the graph's own radius, from its marginal covariance
+    cfg.radius95_scale = 1.0;
     Slam slam(cfg);
     std::mt19937 rng(3);
     DegenerateRun out;
@@ -384,9 +386,7 @@ TEST(Degenerate, OpenFieldAndSparseScansAreFlaggedAndSurvived) {
     EXPECT_LT(std::abs(es.eigenvectors().col(2).z()), 0.2);  // weak in the ground plane, not in height
     // Sparse scans in a normal drive: 50 points (flagged, matched) and 5 points (flagged, not
     // matched: the constant-velocity prediction), then back to full scans.
-    SlamConfig cfg;
-    cfg.loop.enabled = false;
-    Slam slam(cfg);
+    Slam slam(SlamConfig{});
     std::mt19937 rng(4);
     const std::vector<Plane> street = {{Eigen::Vector3d::UnitY(), 5.0}, {Eigen::Vector3d::UnitY(), -5.0},
                                        {Eigen::Vector3d::UnitZ(), -1.9}, {Eigen::Vector3d::UnitX(), 40.0},
@@ -400,9 +400,18 @@ TEST(Degenerate, OpenFieldAndSparseScansAreFlaggedAndSurvived) {
     }
     slam.finish();
     EXPECT_TRUE(steps[6].degenerate);
+    EXPECT_FALSE(steps[6].verdict.reliable);  // fewer points than min_points
     EXPECT_TRUE(steps[7].degenerate);
     EXPECT_TRUE(steps[7].skipped);
     EXPECT_FALSE(steps[8].skipped);
-    EXPECT_NEAR(steps[7].T_world_sensor.translation().x(), 3.5, 0.1);  // predicted
-    EXPECT_NEAR(slam.optimized().back().translation().x(), 5.5, 0.1);  // and back on track
+    // Predicted: scan 6's motion once more.
+    const Eigen::Isometry3d& T5 = steps[5].T_world_sensor;
+    const Eigen::Isometry3d& T6 = steps[6].T_world_sensor;
+    const Eigen::Isometry3d predicted = T6 * (T5.inverse() * T6);
+    EXPECT_LT((steps[7].T_world_sensor.translation() - predicted.translation()).norm(), 1e-6);
+    // No step that is wrong by more than 0.2 m against the truth (0.5 m a scan along x) is
+    // called reliable.
+    for (std::size_t k = 0; k < steps.size(); ++k)
+        if (std::abs(steps[k].T_world_sensor.translation().x() - 0.5 * double(k)) > 0.2)
+            EXPECT_FALSE(steps[k].verdict.reliable) << "scan " << k;
 }

@@ -64,11 +64,11 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
     // Configs.
     writeFile(F("bad.yaml"), "voxel: [1, 2\n");
     writeFile(F("unknown.yaml"), "voxels: 0.2\n");
-    writeFile(F("type.yaml"), "voxel: abc\n");
-    writeFile(F("neg.yaml"), "voxel: -1\n");
-    writeFile(F("ground.yaml"), "ground_cell: 0\n");
-    writeFile(F("coarse.yaml"), "coarse_stride: 0\n");
-    writeFile(F("ndtground.yaml"), "ndt_ground_band: -0.1\n");
+    writeFile(F("type.yaml"), "odometry: {voxel: abc}\n");
+    writeFile(F("neg.yaml"), "odometry: {voxel: -1}\n");
+    writeFile(F("ground.yaml"), "odometry: {ground: {cell: 0}}\n");
+    writeFile(F("coarse.yaml"), "odometry: {coarse_stride: 0}\n");
+    writeFile(F("ndtground.yaml"), "odometry: {ground: {ndt_ground_band: -0.1}}\n");
     // Buildings.
     writeFile(F("junk.geojson"), "{ not json");
     writeFile(F("noheight.geojson"), R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},)"
@@ -135,9 +135,9 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         {"run " + dataPath("kitti00/seq") + " --config " + F("none.yaml") + " --out OUT", "none.yaml"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("bad.yaml") + " --out OUT", "bad.yaml"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("unknown.yaml") + " --out OUT", "voxels"},
-        {"run " + dataPath("kitti00/seq") + " --config " + F("type.yaml") + " --out OUT", "voxel"},
-        {"run " + dataPath("kitti00/seq") + " --config " + F("neg.yaml") + " --out OUT", "voxel"},
-        {"run " + dataPath("kitti00/seq") + " --config " + F("ground.yaml") + " --out OUT", "ground_cell"},
+        {"run " + dataPath("kitti00/seq") + " --config " + F("type.yaml") + " --out OUT", "odometry.voxel"},
+        {"run " + dataPath("kitti00/seq") + " --config " + F("neg.yaml") + " --out OUT", "odometry.voxel"},
+        {"run " + dataPath("kitti00/seq") + " --config " + F("ground.yaml") + " --out OUT", "odometry.ground.cell"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("coarse.yaml") + " --out OUT", "coarse_stride"},
         {"run " + dataPath("kitti00/seq") + " --config " + F("ndtground.yaml") + " --out OUT", "ndt_ground_band"},
         {"run " + dataPath("kitti00/seq") + " --count 0 --out OUT", "--count"},

@@ -23,7 +23,7 @@
 #include "ndtslam/io/rosbag_io.hpp"
 #include "ndtslam/io/files.hpp"
 #include "report.hpp"
-#include "run_config.hpp"
+#include "ndtslam/pipeline/config_yaml.hpp"
 #include "steps.hpp"
 
 namespace ndtslam::app {
@@ -163,17 +163,18 @@ std::vector<Entry> readManifest(const std::string& path) {
             }
         }
         e.mode = str("mode");
-        graph::SlamConfig cfg = graph::SlamConfig{};
         try {
-            if (!e.mode.empty()) cfg.odometry = odometry::OdometryConfig::forMode(odometry::modeFromString(e.mode));
+            std::optional<odometry::Mode> mode;
+            if (!e.mode.empty()) mode = odometry::modeFromString(e.mode);
+            std::string text;
             if (n["config"]) {
                 if (!n["config"].IsMap()) throw Error(where, "field 'config': expected a map of run settings");
-                applyYamlNode(n["config"], "config", cfg);
                 YAML::Emitter em;
                 em << n["config"];
                 e.config_yaml = std::string(em.c_str()) + "\n";
+                text = e.config_yaml;
             }
-            validateConfig(cfg, "config");
+            pipeline::validateConfig(pipeline::configFromYaml(text, "config", mode).config, "config");
         } catch (const Error& ex) {
             throw Error(where, ex.what());
         }

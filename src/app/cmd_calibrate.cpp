@@ -274,7 +274,7 @@ int runCalibrate(const CalibrateOptions& o) {
     yaml << "# ndtslam calibrate: fitted so that the radius covers the 3D error in " << o.target * 100
          << " % of the training epochs\n# (" << need_cp.size() << " epochs from " << train.size()
          << " runs). Use with `ndtslam run --config`.\n"
-         << std::setprecision(6) << "C_p: " << cp << "\n"
+         << std::setprecision(6) << "odometry:\n  paper:\n    C_p: " << cp << "\n"
          << "# The paper's model refitted whole, for comparison (not applied: C_t and C_N change U, and\n"
          << "# C_r, like C_p, weighs the graph's edges): C_t " << pf.c_t << " and C_N " << pf.c_n << " (" << pf.f_t << " and " << pf.f_n << " x the runs'; the sharpest C_p sqrt(U)\n"
          << "# at the target), then C_p " << pf.cp << "; C_r " << pf.c_r << " (rad per sqrt(U) and axis, from "

@@ -15,10 +15,10 @@
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
+#include "ndtslam/pipeline/config_yaml.hpp"
 #include "ndtslam/pipeline/pipeline.hpp"
 #include "output.hpp"
 #include "progress.hpp"
-#include "run_config.hpp"
 
 namespace ndtslam::app {
 
@@ -26,7 +26,7 @@ namespace {
 
 struct RunOptions {
     std::string input, out, config;
-    bool print_config = false;
+    bool print_config = false, print_config_keys = false;
     CLI::App* cli = nullptr;  // to tell which flags were given
     std::string mode = "default";
     long start = 0, count = -1;
@@ -48,21 +48,21 @@ struct RunOptions {
     bool given(const char* flag) const { return cli->count(flag) > 0; }
 };
 
-// The mode's defaults, then the YAML file, then the flags given on the command line.
-graph::SlamConfig slamConfig(const RunOptions& o) {
-    graph::SlamConfig scfg = graph::SlamConfig::forMode(odometry::modeFromString(o.mode));
-    scfg.odometry.ndt.num_threads = 0;  // all cores unless the YAML file or --threads says
-    if (!o.config.empty()) applyYamlConfig(o.config, scfg);
-    if (o.given("--mode")) {
-        const odometry::Mode m = odometry::modeFromString(o.mode);
-        if (m != scfg.odometry.mode) switchMode(scfg, m);
-    }
+// The mode's preset (--mode, else the YAML file's, else default mode), then the YAML file,
+// then the flags given on the command line.
+pipeline::LoadedConfig slamConfig(const RunOptions& o) {
+    std::optional<odometry::Mode> mode;
+    if (o.given("--mode")) mode = odometry::modeFromString(o.mode);
+    pipeline::LoadedConfig loaded = o.config.empty() ? pipeline::configFromYaml("", "", mode)
+                                                     : pipeline::loadConfigFile(o.config, mode);
+    graph::SlamConfig& scfg = loaded.config;
     odometry::OdometryConfig& cfg = scfg.odometry;
+    // The result is bit-identical for any number of threads, so all cores unless told.
+    if (!loaded.keys.count("odometry.ndt.num_threads")) cfg.ndt.num_threads = 0;
     if (o.given("--threads")) {
         if (o.threads < 0) throw Error("--threads", "must be at least 1 (or 0 for all cores)");
         cfg.ndt.num_threads = o.threads;
     }
-    // The result is bit-identical for any number of threads, so all cores by default.
     if (cfg.ndt.num_threads == 0)
         cfg.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     if (o.given("--vertical-correction")) {
@@ -70,16 +70,10 @@ graph::SlamConfig slamConfig(const RunOptions& o) {
             throw Error("--vertical-correction", "must be within +-5 deg");
         cfg.vertical_correction_deg = o.vertical_correction;
     }
-    if (o.given("--deskew")) {
+    if (o.given("--deskew")) {  // off | times | the azimuth model's words
         cfg.deskew_times = o.deskew != "off";
-        if (o.deskew == "cw")
-            cfg.deskew_azimuth = -1;
-        else if (o.deskew == "ccw")
-            cfg.deskew_azimuth = 1;
-        else if (o.deskew == "off" || o.deskew == "times")
-            cfg.deskew_azimuth = 0;
-        else
-            throw Error("--deskew", "expected off, times, cw or ccw, got '" + o.deskew + "'");
+        cfg.deskew_azimuth =
+            o.deskew == "times" ? 0 : odometry::deskewAzimuthFromString(o.deskew, "--deskew");
     }
     if (o.given("--edge-model")) scfg.edge_model = graph::edgeModelFromString(o.edge_model);
     if (o.loops && o.no_loops) throw Error("--loops", "cannot be combined with --no-loops");
@@ -91,8 +85,8 @@ graph::SlamConfig slamConfig(const RunOptions& o) {
     if (o.remove_moving) scfg.odometry.remove_moving = true;
     if (o.keep_moving) scfg.odometry.remove_moving = false;
     if (o.no_ground) scfg.odometry.ground.enabled = false;
-    validateConfig(scfg, o.config);
-    return scfg;
+    pipeline::validateConfig(scfg, o.config);
+    return loaded;
 }
 
 // Throws Error naming the option for a bad value; returns the world frame asked for.
@@ -172,10 +166,17 @@ nlohmann::ordered_json gnssPriors(const RunOptions& o, const graph::GnssConfig& 
 
 int runRun(RunOptions& o) {
     const auto t_start = std::chrono::steady_clock::now();
+    if (o.print_config_keys) {
+        for (const pipeline::ConfigKey& k : pipeline::configKeys())
+            std::cout << k.key << '\t' << k.default_value << '\t' << k.paper_value << '\t'
+                      << k.meaning << '\n';
+        return 0;
+    }
     pipeline::Options p;
-    p.slam = slamConfig(o);
+    const pipeline::LoadedConfig loaded = slamConfig(o);
+    p.slam = loaded.config;
     if (o.print_config) {
-        std::cout << configToYaml(p.slam);
+        std::cout << pipeline::configToYaml(p.slam);
         return 0;
     }
     p.world_frame = checkOptions(o);
@@ -189,10 +190,10 @@ int runRun(RunOptions& o) {
     for (const auto& w : seq->warnings)
         if (!o.quiet) std::cerr << "ndtslam: warning: " << w << "\n";
     selectScans(o, *seq, p);
-    const std::set<std::string> yaml = yamlKeys(o.config);
-    p.user = {o.given("--deskew") || yaml.count("deskew") > 0,
-              o.given("--vertical-correction") || yaml.count("vertical_correction_deg") > 0,
-              yaml.count("max_range") > 0};
+    const std::set<std::string>& yaml = loaded.keys;
+    p.user = {o.given("--deskew") || yaml.count("odometry.deskew_azimuth") > 0,
+              o.given("--vertical-correction") || yaml.count("odometry.vertical_correction_deg") > 0,
+              yaml.count("odometry.max_range") > 0};
     if (!o.gnss_topic.empty()) o.output.gnss_json = gnssPriors(o, p.slam.gnss, p).dump();
     Progress progress(p.last - p.first, o.quiet);
     const pipeline::Hooks hooks{warn,
@@ -202,7 +203,7 @@ int runRun(RunOptions& o) {
     nlohmann::ordered_json head;
     head["input"] = o.input;
     for (const auto& m : o.meta) head["meta"][m.substr(0, m.find('='))] = m.substr(m.find('=') + 1);
-    head["config"] = nlohmann::ordered_json::parse(configToJson(r.options.slam));
+    head["config"] = nlohmann::ordered_json::parse(pipeline::configToJson(r.options.slam));
     o.output.run_json_head = head.dump();
     o.output.time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -234,20 +235,24 @@ Action addRunCommand(CLI::App& app) {
                     "ENU origin lat,lon,h for --gnss-topic (default: the first fix)");
     sub->add_option("--out", o->out, "output folder");
     sub->add_option("--config", o->config,
-                    "YAML file overriding the mode's defaults (keys as --print-config)");
+                    "YAML file refining the mode's preset (nested keys as --print-config prints "
+                    "them; docs/config.md)");
     sub->add_flag("--print-config", o->print_config,
                   "print the effective configuration as YAML and exit");
+    sub->add_flag("--print-config-keys", o->print_config_keys,
+                  "print every configuration key, its value in default and paper mode and its "
+                  "meaning (tab-separated) and exit");
     sub->add_option("--mode", o->mode,
                     "paper (scan-to-scan, as the paper) | default (scan-to-map)");
     sub->add_option("--start", o->start, "first scan index (default 0)");
     sub->add_option("--count", o->count, "number of scans (default all)");
     sub->add_option("--threads", o->threads,
                     "threads (default 0: all cores; the result is the same for any number)");
-    sub->add_option("--map-voxel", o->output.map_voxel,
-                    "voxel of the saved map.pcd in m (default 0.2)");
+    sub->add_option("--map-voxel", o->output.map_voxel, "voxel of the saved map.pcd in m")
+        ->capture_default_str();
     sub->add_option("--map-max-voxels", o->output.map_max_voxels,
-                    "voxels of map.pcd held at once; a larger map is built in several passes "
-                    "(default 4000000)");
+                    "voxels of map.pcd held at once; a larger map is built in several passes")
+        ->capture_default_str();
     sub->add_option("--sensor", o->sensor,
                     "auto | none | kitti | hdl64e | hdl32e | vlp16 | os1-64: deskew direction, "
                     "vertical correction and range of the sensor; auto (default mode) guesses "
@@ -261,7 +266,8 @@ Action addRunCommand(CLI::App& app) {
                     "off | times | cw | ccw: undistort with the constant-velocity motion; "
                     "scans with per-point times (bags) use them unless off (default); cw / ccw: "
                     "times of scans without them from the azimuth of a sensor spinning "
-                    "clockwise / counter-clockwise seen from above (KITTI's HDL-64E: cw)");
+                    "clockwise / counter-clockwise seen from above (KITTI's HDL-64E: cw)")
+        ->check(CLI::IsMember({"off", "times", "cw", "ccw"}));
     sub->add_option(
         "--edge-model", o->edge_model,
         "information of odometry edges: paper (eq 8-10) | hessian (NDT Laplace) | fixed | "
@@ -282,8 +288,8 @@ Action addRunCommand(CLI::App& app) {
                   "default mode: match moving vehicles too (no moving-object filter)");
     sub->add_flag("--traffic", o->traffic,
                   "count vehicles around the ego per scan (moving / parked) into traffic.csv");
-    sub->add_option("--traffic-radius", o->traffic_radius,
-                    "m around the ego for --traffic (default 20)");
+    sub->add_option("--traffic-radius", o->traffic_radius, "m around the ego for --traffic")
+        ->capture_default_str();
     sub->add_option("--meta", o->meta,
                     "KEY=VALUE stored under run.json's \"meta\" (repeatable; batch keeps its input "
                     "hash there)");

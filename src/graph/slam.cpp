@@ -54,25 +54,18 @@ LoopCheck verifyLoop(const PointCloud& source, const PointCloud& target,
     return best;
 }
 
-SlamConfig SlamConfig::forMode(odometry::Mode m) {
+SlamConfig SlamConfig::paperMode() {
     SlamConfig c;
-    c.odometry = odometry::OdometryConfig::forMode(m);
-    // Default mode's 95 % radius is the drift model with the traffic term, as `calibrate
-    // --floor 0` fits it on 72 simulated 60 s drives (6 scenarios x seeds 1-12, the scenario
-    // as GROUP). Per scenario it is closer to 95 % than the graph's scaled radius on held-out
-    // drives (`ndtslam calibrate --holdout`). The graph's marginal covariance with eq 8-10's
-    // edges is ~160x too wide for default mode's errors; its scale, refitted on the 72 drives,
-    // is for `radius95_per_m: 0`. Paper mode keeps the paper's model as it is.
-    // The paper's graph holds consecutive NDT edges only: loop closure is ours.
-    if (m == odometry::Mode::Paper) c.loop.enabled = false;
-    if (m == odometry::Mode::Default) {
-        c.radius95_scale = 0.00675;
-        c.radius95_per_m = 0.00333;
-        c.radius95_floor_m = 0.0;
-        c.radius95_moving_gain = 0.05;
-    }
+    c.odometry = odometry::OdometryConfig::paperMode();
+    c.loop.enabled = false;  // the paper's graph holds consecutive NDT edges only
+    c.radius95_scale = 1.0;
+    c.radius95_per_m = 0.0;
+    c.radius95_floor_m = 0.05;
+    c.radius95_moving_gain = 0.0;
     return c;
 }
+
+SlamConfig SlamConfig::forMode(odometry::Mode m) { return m == odometry::Mode::Paper ? paperMode() : SlamConfig{}; }
 
 Slam::Slam(const SlamConfig& config) : config_(config), odo_(config.odometry) {}
 Slam::~Slam() = default;

@@ -23,42 +23,51 @@ Mode modeFromString(const std::string& s) {
 }
 std::string toString(Mode m) { return m == Mode::Paper ? "paper" : "default"; }
 
-OdometryConfig OdometryConfig::forMode(Mode m) {
-    OdometryConfig c;
-    c.mode = m;
-    if (m == Mode::Paper) {
-        c.ndt.neighbors = ndt::NeighborSearch::Radius;  // PCL's NDT
-        c.ndt.transformation_epsilon = 0.01;            // PCL's defaults
-        c.ndt.step_size = 0.1;
-        c.resolutions = {2.0};
-        c.first_resolutions = {2.0};
-        c.ground.enabled = false;
-        c.remap_degenerate = false;
-        c.deskew_times = false;  // the paper does not deskew; --deskew times turns it on
-    } else {
-        c.ndt.transformation_epsilon = 1e-3;
-        c.voxel = 0.4;
-        // Eq 4's mean over 1000 points instead of 4000: the mean moves by a few mm, and the
-        // queries cost 0.7 ms a scan on KITTI (the trajectory does not depend on it).
-        c.ndt.residual_max_points = 1000;
-        c.coarse_stride = 4;
-        c.keyframe_distance = 3.0;
-        c.local_map_keyframes = 7;
-        // The road's rings and vehicles driving along with the ego held three of 36 simulated
-        // 60 s drives at zero motion (58-120 m lost); with these none (README).
-        c.ground.ndt_ground_band = 0.25;
-        c.ground.ndt_ground_stride = 2;
-        c.remove_moving = true;
-        // The local map is 0.4 m voxel centroids: a scan point on a surface lies about half a
-        // voxel from the nearest one (median 0.14-0.19 m on KITTI 00 0-100), and sparse
-        // HDL-32E maps leave far points without a cell or a close centroid (30 s simulated
-        // drives: median up to 0.43 m, 34 % inliers, 20 % of the points in cells).
-        c.verdict.max_median_residual_m = 0.5;
-        c.verdict.min_inlier_fraction = 0.3;
-        c.verdict.min_matched_fraction = 0.15;
-    }
+int deskewAzimuthFromString(const std::string& s, const std::string& where) {
+    if (s == "off") return 0;
+    if (s == "cw") return -1;
+    if (s == "ccw") return 1;
+    throw Error(where, "expected off, cw or ccw, got '" + s + "'");
+}
+std::string deskewAzimuthToString(int sign) { return sign == 0 ? "off" : sign < 0 ? "cw" : "ccw"; }
+
+ndt::NdtConfig OdometryConfig::localMapNdt() {
+    ndt::NdtConfig c;
+    c.transformation_epsilon = 1e-3;
+    c.residual_max_points = 1000;
     return c;
 }
+
+uncertainty::VerdictConfig OdometryConfig::localMapVerdict() {
+    uncertainty::VerdictConfig c;
+    c.max_median_residual_m = 0.5;
+    c.min_inlier_fraction = 0.3;
+    c.min_matched_fraction = 0.15;
+    return c;
+}
+
+OdometryConfig OdometryConfig::paperMode() {
+    OdometryConfig c;
+    c.mode = Mode::Paper;
+    c.voxel = 0.2;
+    c.ndt = ndt::NdtConfig{};  // PCL's defaults: epsilon 0.01, step 0.1
+    c.ndt.neighbors = ndt::NeighborSearch::Radius;  // PCL's NDT
+    c.resolutions = {2.0};
+    c.first_resolutions = {2.0};
+    c.coarse_stride = 1;
+    c.keyframe_distance = 2.0;
+    c.local_map_keyframes = 10;
+    c.ground.enabled = false;
+    c.ground.ndt_ground_band = 0.0;
+    c.ground.ndt_ground_stride = 1;
+    c.remove_moving = false;
+    c.remap_degenerate = false;
+    c.deskew_times = false;  // the paper does not deskew; --deskew times turns it on
+    c.verdict = uncertainty::VerdictConfig{};
+    return c;
+}
+
+OdometryConfig OdometryConfig::forMode(Mode m) { return m == Mode::Paper ? paperMode() : OdometryConfig{}; }
 
 PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int azimuth_sign,
                   const std::vector<float>& times) {
@@ -333,6 +342,11 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
     s.register_ms = msSince(t0);
     s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
     s.verdict = uncertainty::judgeMatch(s.registration, config_.verdict);
+    if (s.points < std::size_t(config_.min_points)) {  // too few to tell a wrong match
+        s.verdict.reliable = false;
+        s.verdict.reasons.push_back("only " + std::to_string(s.points) + " points after preprocessing (needs " +
+                                    std::to_string(config_.min_points) + ")");
+    }
     const uncertainty::Degeneracy dg = uncertainty::degeneracy(s.plane_hessian, config_.degenerate);
     s.ratio_t = dg.ratio_t;
     s.ratio_r = dg.ratio_r;

@@ -1,4 +1,5 @@
 mode: paper
-voxel: 0.3
-resolutions: [2.0, 1.0]
-loops: false
+odometry:
+  voxel: 0.3
+  resolutions: [2.0, 1.0]
+loop: {enabled: false}

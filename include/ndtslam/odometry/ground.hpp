@@ -34,10 +34,11 @@ struct GroundConfig {
     // sets them next), and afterwards with every ndt_ground_stride-th ground point only (the
     // ground still steadies z, roll and pitch; matched without any, the horizontal error of 18
     // simulated drives grew 2-3x). Ground = within ndt_ground_band above the lowest point of
-    // its column (sensor frame, `cell` columns). Default mode: 0.25 m and 2 (README); 0 = off,
-    // every point matched (the paper's way).
-    double ndt_ground_band = 0.0;  // m
-    int ndt_ground_stride = 1;      // 1 = all ground points once the map holds 2+ keyframes
+    // its column (sensor frame, `cell` columns); 0 = off, every point matched (the paper's way).
+    // The road's rings and vehicles driving along with the ego held three of 36 simulated 60 s
+    // drives at zero motion (58-120 m lost) without the band; with 0.25 m and 2 none.
+    double ndt_ground_band = 0.25;  // m
+    int ndt_ground_stride = 2;      // 1 = all ground points once the map holds 2+ keyframes
 };
 // The scan without its ground points (see GroundConfig::ndt_ground_band), in input order;
 // keep_every > 0 keeps every keep_every-th ground point too.

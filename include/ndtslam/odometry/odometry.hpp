@@ -24,13 +24,18 @@ enum class Mode {
 Mode modeFromString(const std::string& s);  // throws Error
 std::string toString(Mode m);
 
+// OdometryConfig::deskew_azimuth's words: off (0), cw (-1), ccw (+1). Throws Error naming
+// `where` for anything else.
+int deskewAzimuthFromString(const std::string& s, const std::string& where = "deskew_azimuth");
+std::string deskewAzimuthToString(int sign);
+
 struct OdometryConfig {
     Mode mode = Mode::Default;
     // Preprocessing (sensor frame).
     double min_range = 1.0, max_range = 100.0;
     Eigen::Vector3d ego_box_half = Eigen::Vector3d(2.5, 1.2, 2.0);  // removed around the sensor
     bool remove_ego = true;
-    double voxel = 0.2;  // scan downsampling (m), 0 = off
+    double voxel = 0.4;  // scan downsampling (m), 0 = off
     // KITTI's HDL-64E scans carry a known vertical-angle bias: each point is rotated upwards
     // by this angle about the horizontal axis normal to its azimuth (0.22 deg is the value
     // KITTI users apply; 0 = off).
@@ -45,22 +50,23 @@ struct OdometryConfig {
     // Moving-object removal (the paper's future work) after preprocessing: runs the filter
     // installed with Odometry::setPointFilter (`ndtslam run` installs module urban's vehicle
     // detector: points of vehicles that moved since the previous scan are dropped). Nothing
-    // happens without a filter. On in default mode (forMode).
-    bool remove_moving = false;
+    // happens without a filter.
+    bool remove_moving = true;
     // Where the scan's plane Hessian leaves a direction weak (a tunnel), keep the prediction's
     // pose along it (uncertainty::remapDegenerate). Not in the paper: off in paper mode.
     bool remap_degenerate = true;
-    // Registration.
-    ndt::NdtConfig ndt;
-    std::vector<double> resolutions = {2.0, 1.0};         // every step (default mode)
+    // Registration: NdtConfig's defaults with a finer stopping rule, and eq 4's mean over 1000
+    // points instead of 4000 (the mean moves by a few mm, and the queries cost 0.7 ms a scan
+    // on KITTI; the trajectory does not depend on it).
+    ndt::NdtConfig ndt = localMapNdt();
+    std::vector<double> resolutions = {2.0, 1.0};         // every step
     std::vector<double> first_resolutions = {8.0, 4.0, 2.0, 1.0};  // first step: no motion estimate
     // In the every-step schedule (`resolutions`), levels coarser than the finest match every
     // coarse_stride-th scan point only: they just bring the pose into the finest level's basin.
-    // Default mode uses 4: matching costs a third less at the same ATE on KITTI 00 0-100 and
-    // on simulated drives. The finest level sees every point (a stride of 2 there lost a
-    // simulated drive), and so does the wide schedule: with 4 its 8 m level misses KITTI 07
-    // keyframe steps.
-    int coarse_stride = 1;
+    // With 4, matching costs a third less at the same ATE on KITTI 00 0-100 and on simulated
+    // drives. The finest level sees every point (a stride of 2 there lost a simulated drive),
+    // and so does the wide schedule: with 4 its 8 m level misses KITTI 07 keyframe steps.
+    int coarse_stride = 4;
     // A step whose share of source points in cells falls below this fraction of the recent
     // typical share (moving average) is re-tried with first_resolutions. Relative, because the
     // typical share depends on the sensor and the scene (KITTI HDL-64: ~0.85, HDL-32E in a
@@ -74,23 +80,33 @@ struct OdometryConfig {
     // Scans with fewer points than this (after preprocessing) are flagged; below 10 they are
     // not matched at all: the pose is the constant-velocity prediction.
     int min_points = 100;
-    // Keyframes and local map. Default mode sets 3 m / 7 keyframes (forMode): on KITTI 00 frames
-    // 0-100 2 m / 10 had the same ATE as 1 m / 20 / 0.2 m voxels (1.52 vs 1.55 m) at a third of
-    // the time; 3 m / 7 keeps the window's ~20 m, lowers the median mean 3D error of 18
-    // simulated drives from 0.140 to 0.115 m (fewer keyframes chained) and the local map's
-    // cost by a third (README). Paper mode archives a scan every keyframe_distance.
-    double keyframe_distance = 2.0;   // m
+    // Keyframes and local map: on KITTI 00 frames 0-100, 2 m / 10 keyframes had the same ATE as
+    // 1 m / 20 / 0.2 m voxels (1.52 vs 1.55 m) at a third of the time; 3 m / 7 keeps the
+    // window's ~20 m, lowers the median mean 3D error of 18 simulated drives from 0.140 to
+    // 0.115 m (fewer keyframes chained) and the local map's cost by a third
+    // (docs/method.md). Paper mode archives a scan every keyframe_distance.
+    double keyframe_distance = 3.0;   // m
     double keyframe_angle_deg = 10.0;
-    int local_map_keyframes = 10;
+    int local_map_keyframes = 7;
     double map_voxel = 0.4;  // local map downsampling (m)
     // z, roll and pitch from the road after each match (default mode; odometry/ground.hpp).
     GroundConfig ground;
     uncertainty::PaperModelConfig paper;
     // Whether each match can be trusted (OdometryStep::verdict); it changes no pose.
-    uncertainty::VerdictConfig verdict;
-    // The preset of each mode (the paper's: PCL-equivalent radius search, resolution 2 m,
-    // PCL's default epsilon and step).
-    static OdometryConfig forMode(Mode m);
+    uncertainty::VerdictConfig verdict = localMapVerdict();
+
+    // The defaults above are default mode's. The paper's preset: scan-to-scan with PCL's NDT
+    // (radius search, one 2 m level, PCL's epsilon and step), 0.2 m voxels, every scan
+    // matched in full, no ground term, no deskewing, no moving-object filter.
+    static OdometryConfig paperMode();
+    static OdometryConfig forMode(Mode m);  // paperMode() or OdometryConfig{}
+
+    static ndt::NdtConfig localMapNdt();
+    // The local map is 0.4 m voxel centroids: a scan point on a surface lies about half a
+    // voxel from the nearest one (median 0.14-0.19 m on KITTI 00 0-100), and sparse HDL-32E
+    // maps leave far points without a cell or a close centroid (30 s simulated drives: median
+    // up to 0.43 m, 34 % inliers, 20 % of the points in cells).
+    static uncertainty::VerdictConfig localMapVerdict();
 };
 
 struct OdometryStep {
