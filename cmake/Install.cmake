@@ -3,7 +3,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(_headers core io ndt uncertainty odometry graph eval urban pipeline)
+set(_headers core io ndt uncertainty odometry graph eval urban pipeline report)
 if(NDTSLAM_WITH_SIM)
   list(APPEND _headers sim)
 endif()

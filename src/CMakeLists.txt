@@ -88,15 +88,21 @@ ndtslam_library(pipeline pipeline/pipeline.cpp pipeline/run.cpp pipeline/outputs
 target_link_libraries(ndtslam_pipeline PUBLIC ndtslam_graph ndtslam_odometry ndtslam_urban ndtslam_io ndtslam_core
                       PRIVATE yaml-cpp $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 ndtslam_target_options(ndtslam_pipeline)
+# The study's report (report.html, summary.json) from the demo's finished outputs.
+ndtslam_library(report report/report.cpp report/common.cpp report/scenarios.cpp report/findings.cpp
+                report/versus.cpp report/calibration.cpp)
+target_link_libraries(ndtslam_report PUBLIC ndtslam_io ndtslam_core nlohmann_json::nlohmann_json)
+ndtslam_target_options(ndtslam_report)
+
 set(NDTSLAM_LIBRARIES ${NDTSLAM_LIBRARIES} PARENT_SCOPE)
 
 if(NDTSLAM_BUILD_CLI)
-  add_executable(ndtslam_cli app/main.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
+  add_executable(ndtslam_cli app/main.cpp app/commands.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
                  app/output.cpp app/progress.cpp app/cmd_skyplot.cpp
-                 app/cmd_info.cpp app/cmd_simulate.cpp app/cmd_demo.cpp app/report.cpp
+                 app/cmd_info.cpp app/cmd_simulate.cpp app/cmd_demo.cpp
                  app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp)
   set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-  target_link_libraries(ndtslam_cli PRIVATE ndtslam_pipeline ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry
+  target_link_libraries(ndtslam_cli PRIVATE ndtslam_pipeline ndtslam_report ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry
                         ndtslam_graph ndtslam_urban ndtslam_buildings ndtslam_sim yaml-cpp CLI11::CLI11
                         nlohmann_json::nlohmann_json)
   ndtslam_target_options(ndtslam_cli)

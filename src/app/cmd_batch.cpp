@@ -22,7 +22,7 @@
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
 #include "ndtslam/io/files.hpp"
-#include "report.hpp"
+#include "ndtslam/report/report.hpp"
 #include "ndtslam/pipeline/config_yaml.hpp"
 #include "steps.hpp"
 
@@ -227,33 +227,36 @@ std::string hexHash(const Entry& e, const std::string& build) {
 
 std::vector<Step> entrySteps(const Entry& e, const std::string& dir, const std::string& hash) {
     std::vector<Step> steps;
-    std::string run = "run " + quote(e.input) + " --out " + quote(dir + "/run") + " --traffic --quiet --meta batch_hash=" + hash;
-    if (!e.topic.empty()) run += " --topic " + quote(e.topic);
-    if (e.start >= 0) run += " --start " + std::to_string(e.start);
-    if (e.count >= 0) run += " --count " + std::to_string(e.count);
-    if (!e.mode.empty()) run += " --mode " + quote(e.mode);
-    if (!e.config_yaml.empty()) run += " --config " + quote(dir + "/config.yaml");
+    std::vector<std::string> run = {"run",     e.input,  "--out", dir + "/run", "--traffic",
+                                    "--quiet", "--meta", "batch_hash=" + hash};
+    auto add = [](std::vector<std::string>& a, const char* flag, const std::string& value) {
+        if (!value.empty()) a.insert(a.end(), {flag, value});
+    };
+    add(run, "--topic", e.topic);
+    if (e.start >= 0) add(run, "--start", std::to_string(e.start));
+    if (e.count >= 0) add(run, "--count", std::to_string(e.count));
+    add(run, "--mode", e.mode);
+    if (!e.config_yaml.empty()) add(run, "--config", dir + "/config.yaml");
     steps.push_back({e.name + ": run", run, dir + "/run", "run.json", hash});
     if (!e.gt.empty()) {
-        std::string ev = "eval --estimate " + quote(dir + "/run/trajectory.tum") + " --gt " + quote(e.gt) +
-                         " --reliability " + quote(dir + "/run/reliability.csv") + " --out " + quote(dir + "/eval");
-        if (!e.gt_format.empty()) ev += " --gt-format " + e.gt_format;
-        if (!e.gt_topic.empty()) ev += " --gt-topic " + quote(e.gt_topic);
-        if (!e.gt_columns.empty()) ev += " --gt-columns " + quote(e.gt_columns);
-        if (!e.gt_calib.empty()) ev += " --gt-calib " + quote(e.gt_calib);
-        if (!e.gt_times.empty()) ev += " --gt-times " + quote(e.gt_times);
-        if (!e.align.empty()) ev += " --align " + e.align;
+        std::vector<std::string> ev = {"eval",          "--estimate", dir + "/run/trajectory.tum",      "--gt", e.gt,
+                                       "--reliability", dir + "/run/reliability.csv", "--quiet", "--out", dir + "/eval"};
+        add(ev, "--gt-format", e.gt_format);
+        add(ev, "--gt-topic", e.gt_topic);
+        add(ev, "--gt-columns", e.gt_columns);
+        add(ev, "--gt-calib", e.gt_calib);
+        add(ev, "--gt-times", e.gt_times);
+        add(ev, "--align", e.align);
         // eval's --origin places geodetic ground truth (GNSS logs, NavSatFix bags).
-        const bool geodetic = e.gt_format == "gnss-csv" || io::looksLikeBag(e.gt);
-        if (!e.origin.empty() && geodetic) ev += " --origin " + e.origin;
-        steps.push_back({e.name + ": eval", ev + " > /dev/null", dir + "/eval", "summary.json", hash});
+        if (e.gt_format == "gnss-csv" || io::looksLikeBag(e.gt)) add(ev, "--origin", e.origin);
+        steps.push_back({e.name + ": eval", ev, dir + "/eval", "summary.json", hash});
     }
     if (!e.buildings.empty()) {
-        std::string sk = "skyplot --buildings " + quote(e.buildings) + " --trajectory " + quote(e.skyplot_trajectory) +
-                         " --out " + quote(dir + "/skyplot");
-        if (!e.ground_field.empty()) sk += " --ground-field " + quote(e.ground_field);
-        if (!e.origin.empty()) sk += " --origin " + e.origin;
-        steps.push_back({e.name + ": skyplot", sk + " > /dev/null", dir + "/skyplot", "summary.json", hash});
+        std::vector<std::string> sk = {"skyplot", "--buildings", e.buildings, "--trajectory", e.skyplot_trajectory,
+                                       "--quiet", "--out", dir + "/skyplot"};
+        add(sk, "--ground-field", e.ground_field);
+        add(sk, "--origin", e.origin);
+        steps.push_back({e.name + ": skyplot", sk, dir + "/skyplot", "summary.json", hash});
     }
     return steps;
 }
@@ -372,7 +375,7 @@ json aggregate(const std::vector<Entry>& entries, const std::string& out, const 
         }
         if (ok && ev.is_object())
             for (const auto& c : columns()) {
-                const double v = jsonNumber(ev, c.key, c.sub);
+                const double v = report::jsonNumber(ev, c.key, c.sub);
                 row["metrics"][std::string(c.key) + (c.sub[0] ? std::string("_") + c.sub : "")] =
                     std::isfinite(v) ? json(v) : json();
             }
@@ -528,7 +531,7 @@ int runBatch(const BatchOptions& o) {
     if (!o.quiet)
         std::cerr << "ndtslam batch: " << todo.size() << " drives, " << steps << " steps on " << o.jobs << " jobs -> " << out << "\n";
     const auto t0 = std::chrono::steady_clock::now();
-    Runner runner(selfPath(), o.quiet, steps);
+    Runner runner(o.quiet, steps);
     std::atomic<std::size_t> next{0}, failed{0};
     std::mutex err_mutex;
     std::string fatal;

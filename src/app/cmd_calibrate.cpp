@@ -131,6 +131,7 @@ struct CalibrateOptions {
     std::string model = "drift";
     std::string gain = "fit";  // the drift model's radius95_moving_gain: fit, or a number
     std::string out, json;
+    bool quiet = false;
 };
 
 int runCalibrate(const CalibrateOptions& o) {
@@ -322,7 +323,7 @@ int runCalibrate(const CalibrateOptions& o) {
             io::writeFilesAtomically(folder(o.json), {{leaf(o.json), json_text}});
     }
     io::writeFilesAtomically(folder(o.out), files);
-    std::cout << yaml.str() << "\n" << table.str();
+    if (!o.quiet) std::cout << yaml.str() << "\n" << table.str();
     return 0;
 }
 
@@ -334,6 +335,7 @@ Action addCalibrateCommand(CLI::App& app) {
     sub->add_option("--pair", o->pairs, "RUN_DIR,EVAL_DIR[,GROUP] of a run and its `eval` (repeatable): fitted on; runs of "
                     "one GROUP (a scenario) also get a pooled row");
     sub->add_option("--holdout", o->holdout, "RUN_DIR,EVAL_DIR[,GROUP] (repeatable): only checked");
+    sub->add_flag("--quiet", o->quiet, "no model and table on stdout (the files have them)");
     sub->add_option("--target", o->target, "coverage to fit (default 0.95)");
     sub->add_option("--floor", o->floor, "m: the drift model's radius at zero distance (default 0, as default mode's)");
     sub->add_option("--model", o->model,

@@ -33,6 +33,7 @@ struct EvalOptions {
     std::string gt_columns = "time=0,lat=1,lon=2,h=3";
     std::string origin, extrinsic, reliability, gt_topic;
     std::vector<std::string> compare;
+    bool quiet = false;
 };
 
 std::string fmt(double v, int prec = 2) {
@@ -326,7 +327,7 @@ int runEval(const EvalOptions& options) {
                      {"table.md", md.str()},
                      {"table.csv", t.csv},
                      {"summary.json", j.dump(2) + "\n"}});
-    std::cout << md.str();
+    if (!o.quiet) std::cout << md.str();
     return 0;
 }
 
@@ -360,6 +361,7 @@ Action addEvalCommand(CLI::App& app) {
     sub->add_option("--est-times", o->est_times, "KITTI times.txt for the estimate");
     sub->add_option("--align", o->align, "initial (paper) | se3 (Umeyama) | none");
     sub->add_option("--at", o->at, "compare at gt epochs (paper) or estimate epochs");
+    sub->add_flag("--quiet", o->quiet, "no table on stdout (table.md has it)");
     sub->add_option("--max-dt", o->max_dt, "max gap (s) to interpolate across (default 0.5)");
     return [o] { return runEval(*o); };
 }

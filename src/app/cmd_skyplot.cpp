@@ -25,6 +25,7 @@ struct SkyplotOptions {
     std::string height_field = "height", height_from, ground_field, crs;
     double default_height = NAN, ground = 0.0, step = 1.0;
     double sparse_max = 15.0, suburban_max = 46.0;
+    bool quiet = false;
 };
 
 // Polar plot like the paper's Figure 3: north up, azimuth clockwise, elevation 90 at the
@@ -168,7 +169,8 @@ int runSkyplot(const SkyplotOptions& o) {
         {"summary.json", j.dump(2) + "\n"}, {"skyplot.svg", skyplotSvg(sum, sc.azimuth_step_deg, title.str())}};
     if (rx.size() > 1) files.push_back({"urbanization.svg", routeSvg(times, u, sc.sparse_max_deg, sc.suburban_max_deg)});
     io::writeFilesAtomically(o.out, files);
-    std::cout << "urbanization " << std::fixed << std::setprecision(2) << mean_u << " deg: "
+    if (!o.quiet)
+        std::cout << "urbanization " << std::fixed << std::setprecision(2) << mean_u << " deg: "
               << j["class"].get<std::string>() << " (" << b.size() << " buildings, " << u.size() << " epochs)\n";
     return 0;
 }
@@ -192,6 +194,7 @@ Action addSkyplotCommand(CLI::App& app) {
     sub->add_option("--crs", o->crs, "EPSG:NNNN for files that do not name their CRS");
     sub->add_option("--azimuth-step", o->step, "deg (default 1)");
     sub->add_option("--sparse-max", o->sparse_max, "class threshold, deg (default 15)");
+    sub->add_flag("--quiet", o->quiet, "no summary line on stdout");
     sub->add_option("--suburban-max", o->suburban_max, "class threshold, deg (default 46)");
     return [o] { return runSkyplot(*o); };
 }

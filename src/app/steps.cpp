@@ -1,6 +1,5 @@
 #include "steps.hpp"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -10,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "commands.hpp"
 #include "ndtslam/core/error.hpp"
 
 namespace ndtslam::app {
@@ -20,6 +20,14 @@ std::string quote(const std::string& s) {
     std::string o = "'";
     for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return o + "'";
+}
+
+std::string commandLine(const std::vector<std::string>& args) {
+    static const char* kPlain = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_./=,:+";
+    std::string line = "ndtslam";
+    for (const std::string& a : args)
+        line += " " + (!a.empty() && a.find_first_not_of(kPlain) == std::string::npos ? a : quote(a));
+    return line;
 }
 
 std::string selfPath() {
@@ -44,15 +52,16 @@ std::string readText(const std::string& p) {
     return ss.str();
 }
 
-Runner::Runner(std::string exe, bool quiet, std::size_t total) : exe_(std::move(exe)), quiet_(quiet), total_(total) {
+Runner::Runner(bool quiet, std::size_t total) : quiet_(quiet), total_(total) {
     std::error_code ec;
-    const auto t = fs::last_write_time(exe_, ec).time_since_epoch().count();
-    build_ = std::to_string(t) + " " + std::to_string(fs::file_size(exe_, ec));
+    const std::string exe = selfPath();
+    const auto t = fs::last_write_time(exe, ec).time_since_epoch().count();
+    build_ = std::to_string(t) + " " + std::to_string(fs::file_size(exe, ec));
 }
 
 StepResult Runner::tryRun(const Step& s) {
     StepResult r;
-    const std::string cmd = quote(exe_) + " " + s.args;
+    const std::string cmd = commandLine(s.args);
     const std::string stamp = s.out + ".cmd";
     const std::string stamp_text = cmd + "\n# executable " + build_ + "\n" + (s.key.empty() ? "" : "# key " + s.key + "\n");
     const auto t0 = std::chrono::steady_clock::now();
@@ -62,17 +71,13 @@ StepResult Runner::tryRun(const Step& s) {
     if (!r.cached) {
         std::error_code ec;
         fs::remove(stamp, ec);  // an interrupted or failed step must not look complete
-        const int status = std::system((cmd + " > " + quote(r.log) + " 2>&1").c_str());
-        r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-        if (r.exit_code != 0) {
-            r.ok = false;
-            std::string line;
-            std::ifstream f(r.log);
-            while (std::getline(f, line))
-                if (!line.empty()) r.last_line = line;
-        } else {
-            std::ofstream(stamp) << stamp_text;
-        }
+        fs::create_directories(fs::path(s.out).parent_path(), ec);  // for OUT.log and OUT.cmd
+        std::string error;
+        r.exit_code = runInProcess(s.args, error);
+        r.ok = r.exit_code == 0;
+        if (!error.empty()) r.last_line = "ndtslam: " + error;
+        std::ofstream(r.log) << cmd << "\n" << (r.last_line.empty() ? "" : r.last_line + "\n");
+        if (r.ok) std::ofstream(stamp) << stamp_text;
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::size_t k = ++done_;

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "ndtslam/core/error.hpp"
@@ -266,7 +267,8 @@ std::vector<Building> readBuildings(const std::string& path, const BuildingReadO
             }
         }
     }
-    GDALAllRegister();
+    static std::once_flag registered;  // demo and batch read buildings on several threads
+    std::call_once(registered, [] { GDALAllRegister(); });
     std::unique_ptr<GDALDataset, DatasetCloser> ds(
         static_cast<GDALDataset*>(GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
     if (!ds) throw Error(path, "not a vector format GDAL/OGR can read");

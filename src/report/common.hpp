@@ -1,0 +1,73 @@
+#pragma once
+// What the report's sections share: reading the study's files, HTML text, gnuplot figures.
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "ndtslam/report/report.hpp"
+
+namespace ndtslam::report::detail {
+
+using json = nlohmann::ordered_json;
+
+std::string slurp(const std::string& path);    // Error naming a missing file
+json readJson(const std::string& path);        // Error naming a missing or broken file
+std::string esc(const std::string& s);         // HTML text
+std::string num(const json& v, int prec = 3);  // "n/a" for a non-number
+std::string num(double v, int prec = 3);       // "n/a" for NaN
+
+// The paper's published rows: experiment -> statistic ("mean", "std") -> column -> value.
+using Published = std::map<std::string, std::map<std::string, std::map<std::string, double>>>;
+Published readPublished(const std::string& path);
+// published[exp]["mean"][column], NaN when the paper has none.
+double publishedMean(const Published& p, const std::string& exp, const std::string& column);
+
+// The <svg> element of an SVG file, for inlining ("" when there is none).
+std::string stripSvgHeader(const std::string& s);
+
+// gnuplot figures as inline SVG, written through a scratch folder.
+class Plotter {
+  public:
+    Plotter(std::string scratch, std::vector<std::string>& warnings);
+    bool enabled() const { return enabled_; }
+    // The <svg> of `script` (after the common terminal settings), "" on failure (warned).
+    std::string plot(const std::string& name, const std::string& script);
+    // A titled figure block with the plot.
+    std::string figure(const std::string& title, const std::string& name,
+                       const std::string& script);
+    const std::string& scratch() const { return scratch_; }
+
+  private:
+    std::string scratch_;
+    std::vector<std::string>& warnings_;
+    bool enabled_ = false;
+};
+
+// The sections of the page, each returning its HTML and filling its part of the summary.
+struct ScenarioResult {
+    json entry;  // name, urbanization, traffic, both modes' eval summaries, ms per scan
+    std::string html;
+};
+ScenarioResult scenarioSection(const Scenario& s, const Published& published, Plotter& plots);
+std::string crossSection(const json& scenarios, const Published& published, Plotter& plots);
+json findings(const json& scenarios);
+std::string findingsTable(const json& findings);
+std::string versusSection(const json& entries, const Published& published, json& rows);
+std::string calibrationSection(const std::vector<CalibrationFit>& fits,
+                               const std::vector<Scenario>& scenarios, json& summary);
+
+// The three urbanization levels, each with its normal- and dense-traffic scenario.
+struct Level {
+    const char* label;
+    const char* normal;
+    const char* dense;
+    const char* pub_normal;
+    const char* pub_dense;
+};
+const std::vector<Level>& levels();
+// A paper-mode number of a scenario in the summary's list (NaN when missing).
+double paperModeNumber(const json& scenarios, const std::string& name, const std::string& key,
+                       const std::string& sub = "");
+
+}  // namespace ndtslam::report::detail

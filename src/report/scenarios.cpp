@@ -1,0 +1,170 @@
+// One section a drive: what it is, the paper-layout table beside the published numbers, and
+// the figures (trajectory, errors over time, bound against error, skyplot).
+#include <cmath>
+#include <tuple>
+
+#include "common.hpp"
+#include "ndtslam/io/reliability_csv.hpp"
+
+namespace ndtslam::report::detail {
+
+namespace {
+
+struct Row {
+    const char* label;
+    std::string pub_key;   // column of published_tables.csv ("" = not published)
+    std::string key, sub;  // eval summary.json field; its std is `sub` "std" or key + "_std"
+    int prec;
+};
+
+const std::vector<Row>& tableRows() {
+    static const std::vector<Row> rows = {
+        {"Lateral (m)", "lateral_m", "lateral", "mean", 2},
+        {"Longitudinal (m)", "longitudinal_m", "longitudinal", "mean", 2},
+        {"Altitude (m)", "altitude_m", "altitude", "mean", 2},
+        {"Reliability C<sub>p</sub>&radic;U (m)", "reliability_m", "reliability", "mean", 2},
+        {"2D, paper: lat + long (m)", "paper_2d_m", "paper_2d", "mean", 2},
+        {"2D gradient, paper (m/s)", "gradient_2d_m_per_s", "paper_gradient_2d", "", 3},
+        {"3D, paper: lat + long + alt (m)", "paper_3d_m", "paper_3d", "mean", 2},
+        {"3D gradient, paper (m/s)", "gradient_3d_m_per_s", "paper_gradient_3d", "", 3},
+        {"3D Euclidean (m)", "", "error_3d", "mean", 2},
+        {"Coverage of the 3D error by C<sub>p</sub>&radic;U", "", "coverage", "", 2},
+        {"Coverage by the 95 % radius", "", "coverage_95", "", 2},
+        {"ATE RMSE (m)", "", "ate_rmse_m", "", 2},
+    };
+    return rows;
+}
+
+// "mean &plusmn; std" as the paper's tables give them (the std where there is one).
+std::string meanStd(double mean, double sd, int prec) {
+    if (std::isnan(mean)) return "n/a";
+    return num(mean, prec) + (std::isnan(sd) ? "" : " &plusmn; " + num(sd, prec));
+}
+
+double ours(const json& eval, const Row& r, bool sd) {
+    if (!sd) return jsonNumber(eval, r.key, r.sub);
+    if (r.sub == "mean") return jsonNumber(eval, r.key, "std");
+    return r.pub_key.empty() ? NAN : jsonNumber(eval, r.key + "_std");
+}
+
+double published(const Published& p, const std::string& exp, const Row& r, const char* stat) {
+    if (r.pub_key.empty() || !p.count(exp) || !p.at(exp).count(stat)) return NAN;
+    const auto& m = p.at(exp).at(stat);
+    return m.count(r.pub_key) ? m.at(r.pub_key) : NAN;
+}
+
+std::string paperTable(const std::string& exp, const json& ep, const json& ed, const Published& p) {
+    const bool has_pub = p.count(exp) > 0;
+    std::string h = "<table><tr><th>metric (mean &plusmn; std)</th>";
+    h += std::string(has_pub ? "<th>published (paper)</th>" : "") +
+         "<th>ours, paper mode</th><th>ours, default mode</th></tr>\n";
+    for (const Row& r : tableRows()) {
+        h += std::string("<tr><td>") + r.label + "</td>";
+        if (has_pub)
+            h += "<td>" +
+                 (r.pub_key.empty() ? ""
+                                    : meanStd(published(p, exp, r, "mean"),
+                                              published(p, exp, r, "std"), r.prec)) +
+                 "</td>";
+        for (const json* e : {&ep, &ed})
+            h += "<td>" + meanStd(ours(*e, r, false), ours(*e, r, true), r.prec) + "</td>";
+        h += "</tr>\n";
+    }
+    return h + "</table>\n";
+}
+
+json scenarioEntry(const Scenario& s, const json& ep, const json& ed) {
+    const json rp = readJson(s.dir + "/run-paper/run.json");
+    const json rd = readJson(s.dir + "/run-default/run.json");
+    json entry;
+    entry["name"] = s.name;
+    if (s.simulated) {
+        const json sc = readJson(s.dir + "/sim/scenario.json");
+        const json sky = readJson(s.dir + "/skyplot/summary.json");
+        entry["urbanization_deg"] = sky["urbanization_deg"];
+        entry["class"] = sky["class"];
+        entry["traffic_class"] = sc["traffic"];
+        entry["mean_vehicles"] = sc["mean_vehicles"];
+        entry["duration_s"] = sc["duration_s"];
+    } else {
+        entry["duration_s"] = ep["duration_s"];
+    }
+    entry["detected_vehicles"] =
+        rd.contains("traffic_mean_vehicles") ? rd["traffic_mean_vehicles"] : json();
+    entry["ms_per_scan"] = {{"paper", 1000.0 / jsonNumber(rp, "scans_per_s")},
+                            {"default", 1000.0 / jsonNumber(rd, "scans_per_s")}};
+    entry["paper_mode"] = ep;
+    entry["default_mode"] = ed;
+    return entry;
+}
+
+std::string intro(const Scenario& s, const json& e) {
+    std::string h = "<h2 id='" + esc(s.name) + "'>" + esc(s.name) + "</h2>\n<p>";
+    if (s.simulated)
+        h += "Simulated, " + num(e["duration_s"], 0) +
+             " s; &#x2136;<sub>urban</sub> = " + num(e["urbanization_deg"], 1) + "&deg; (" +
+             esc(e["class"].get<std::string>()) + "); traffic " +
+             esc(e["traffic_class"].get<std::string>()) + ", " + num(e["mean_vehicles"], 1) +
+             " vehicles within 25 m on average (detected in the scans: " +
+             num(e["detected_vehicles"], 1) + ").";
+    else
+        h += "Real data: KITTI odometry sequence 00, the first " +
+             e["paper_mode"]["epochs"].dump() +
+             " scans (CC BY-NC-SA 3.0), against the KITTI ground truth.";
+    h += " The table sets the paper's published numbers (where it has this experiment) beside ours "
+         "in both modes; "
+         "the figures show the trajectory from above, the errors over time, and each mode's bound "
+         "against its 3D "
+         "error.";
+    h += " Run time per scan: paper mode " + num(e["ms_per_scan"]["paper"], 1) +
+         " ms, default mode " + num(e["ms_per_scan"]["default"], 1) +
+         " ms (including the ray casting of simulated scans).</p>\n";
+    return h;
+}
+
+std::string figures(const Scenario& s, Plotter& plots) {
+    const std::string P = s.dir + "/eval-paper/errors.csv", D = s.dir + "/eval-default/errors.csv";
+    const std::string RP = s.dir + "/run-paper/reliability.csv",
+                      RD = s.dir + "/run-default/reliability.csv";
+    std::string h = plots.figure(
+        "Trajectory, top view (Figure 6)", s.name + "-top",
+        "set size ratio -1\nset xlabel 'east (m)'\nset ylabel 'north (m)'\nplot '" + P +
+            "' every ::1 using 11:12 with lines lw 3 lc rgb 'black' title 'ground truth', '" + P +
+            "' every ::1 using 8:9 with lines lw 1.5 lc rgb '#d62728' title 'paper mode', '" + D +
+            "' every ::1 using 8:9 with lines lw 1.5 lc rgb '#1f77b4' title 'default mode'\n");
+    for (const auto& [mode, file, rel, column, bound] :
+         {std::tuple{"paper mode", P, RP, "reliability_m", "reliability C_p sqrt(U)"},
+          std::tuple{"default mode", D, RD, "radius95_m", "95 % radius"}}) {
+        const std::string tag = s.name + (std::string(mode) == "paper mode" ? "-p" : "-d");
+        const std::string col = std::to_string(io::reliabilityColumn(column));
+        h += plots.figure(std::string("Errors over time, ") + mode + " (Figure 7)", tag + "-err",
+                          "set xlabel 'time (s)'\nset ylabel 'error (m)'\nplot '" + file +
+                              "' every ::1 using 1:(abs($2)) with lines title 'lateral', '" + file +
+                              "' every ::1 using 1:(abs($3)) with lines title 'longitudinal', '" +
+                              file + "' every ::1 using 1:(abs($4)) with lines title 'altitude'\n");
+        h += plots.figure(
+            std::string("Reliability against the 3D error, ") + mode, tag + "-rel",
+            "set xlabel 'time (s)'\nset ylabel 'm'\nset logscale y\nplot '" + file +
+                "' every ::1 using 1:($6 > 0 ? $6 : 1/0) with lines lw 2 title '3D error', '" +
+                rel + "' every ::2 using 1:(column(" + col + ") > 0 ? column(" + col +
+                ") : 1/0) with lines title '" + bound + "'\n");
+    }
+    return h;
+}
+
+}  // namespace
+
+ScenarioResult scenarioSection(const Scenario& s, const Published& published, Plotter& plots) {
+    const json ep = readJson(s.dir + "/eval-paper/summary.json");
+    const json ed = readJson(s.dir + "/eval-default/summary.json");
+    ScenarioResult r;
+    r.entry = scenarioEntry(s, ep, ed);
+    r.html = intro(s, r.entry) + paperTable(s.name.substr(0, s.name.find('-')), ep, ed, published) +
+             figures(s, plots);
+    if (s.simulated)
+        r.html += "<div class='fig'><p>Mean skyplot along the route (Figure 3)</p>" +
+                  stripSvgHeader(slurp(s.dir + "/skyplot/skyplot.svg")) + "</div>\n";
+    return r;
+}
+
+}  // namespace ndtslam::report::detail
