@@ -46,7 +46,7 @@ target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
 ndtslam_target_options(ndtslam_eval)
 
 ndtslam_library(uncertainty uncertainty/paper_model.cpp uncertainty/degeneracy.cpp uncertainty/verdict.cpp
-                 uncertainty/calibration.cpp)
+                 uncertainty/calibration.cpp uncertainty/coverage.cpp)
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 
@@ -100,7 +100,7 @@ if(NDTSLAM_BUILD_CLI)
   add_executable(ndtslam_cli app/main.cpp app/commands.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
                  app/output.cpp app/progress.cpp app/cmd_skyplot.cpp
                  app/cmd_info.cpp app/cmd_simulate.cpp app/cmd_demo.cpp
-                 app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp)
+                 app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp app/batch_manifest.cpp app/batch_aggregate.cpp)
   set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(ndtslam_cli PRIVATE ndtslam_pipeline ndtslam_report ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry
                         ndtslam_graph ndtslam_urban ndtslam_buildings ndtslam_sim yaml-cpp CLI11::CLI11

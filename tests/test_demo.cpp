@@ -309,6 +309,12 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
         EXPECT_LT(row["bound_over_error"]["cp_sqrt_u_refit"].get<double>(),
                   row["bound_over_error"]["cp_sqrt_u_fitted"].get<double>());
     }
+    // The runs' own C_t and C_N come from run.json's config (odometry.paper): C_N is the
+    // factor 1 times the run's 0.02.
+    writeFile(d.file("run3/run.json"), R"({"config": {"odometry": {"paper": {"C_t": 2.0, "C_N": 0.02}}}})");
+    ASSERT_EQ(runCommand("calibrate --quiet --pair " + d.file("run3") + "," + d.file("eval3") + " --out " +
+                         d.file("p4.yaml") + " --json " + d.file("p4.json")).exit_code, 0);
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(readFile(d.file("p4.json")))["paper_refit"]["C_N"].get<double>(), 0.02);
     const CommandResult four = runCommand("calibrate --floor 0.05 --pair " + pair + ",g,x --out " + d.file("m4.yaml"));
     EXPECT_EQ(four.exit_code, 2);
     EXPECT_NE(four.err.find("RUN_DIR,EVAL_DIR[,GROUP]"), std::string::npos) << four.err;

@@ -411,7 +411,9 @@ TEST(Degenerate, OpenFieldAndSparseScansAreFlaggedAndSurvived) {
     EXPECT_LT((steps[7].T_world_sensor.translation() - predicted.translation()).norm(), 1e-6);
     // No step that is wrong by more than 0.2 m against the truth (0.5 m a scan along x) is
     // called reliable.
-    for (std::size_t k = 0; k < steps.size(); ++k)
-        if (std::abs(steps[k].T_world_sensor.translation().x() - 0.5 * double(k)) > 0.2)
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+        if (std::abs(steps[k].T_world_sensor.translation().x() - 0.5 * double(k)) > 0.2) {
             EXPECT_FALSE(steps[k].verdict.reliable) << "scan " << k;
+        }
+    }
 }

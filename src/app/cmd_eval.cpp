@@ -225,74 +225,56 @@ TableText tableText(const eval::EvalResult& r, const std::optional<eval::Reliabi
     return {md.str(), csv.str()};
 }
 
-int runEval(const EvalOptions& options) {
-    const EvalOptions o = resolveGroundTruth(options);
-    if (!o.compare.empty()) return runCompare(o.compare);
+// The evaluation's settings from the options; checks them before anything is read.
+eval::EvalConfig evalConfig(const EvalOptions& o) {
     if (o.estimate.empty()) throw Error("--estimate", "is required (or use --compare RUN...)");
     if (o.gt.empty()) throw Error("--gt", "is required");
     if (o.out.empty()) throw Error("--out", "is required");
     eval::EvalConfig cfg;
     cfg.alignment = eval::alignmentFromString(o.align);
-    if (o.at == "gt") cfg.at = eval::AssociateAt::GroundTruth;
-    else if (o.at == "estimate") cfg.at = eval::AssociateAt::Estimate;
-    else throw Error("--at", "expected gt or estimate, got '" + o.at + "'");
+    if (o.at == "gt")
+        cfg.at = eval::AssociateAt::GroundTruth;
+    else if (o.at == "estimate")
+        cfg.at = eval::AssociateAt::Estimate;
+    else
+        throw Error("--at", "expected gt or estimate, got '" + o.at + "'");
     if (!(o.max_dt > 0.0)) throw Error("--max-dt", "must be positive seconds");
     if (!o.origin.empty()) {
         if (o.gt_format != "gnss-csv" && !io::looksLikeBag(o.gt))
             throw Error("--origin", "applies to --gt-format gnss-csv and NavSatFix bags only");
         parseNumberList("--origin", o.origin, 3);  // fail before reading anything
     }
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    if (!o.extrinsic.empty()) {
-        const std::vector<double> e = parseNumberList("--extrinsic", o.extrinsic, 6);
-        X = poseFromXYZRPY(e[0], e[1], e[2], deg2rad(e[3]), deg2rad(e[4]), deg2rad(e[5]));
-    }
-    ReliabilityInput rin;
-    if (!o.reliability.empty()) rin = readReliability(o.reliability);
-    io::Trajectory est = load(o.estimate, o.est_format, o.est_calib, o.est_times, "--est-format");
-    const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format", &o, &cfg.gt_attitude);
-    for (auto& p : est) p.T = p.T * X;  // pose of the ground-truth body, as the GT reports it
-    const eval::EvalResult r = eval::evaluate(est, gt, cfg);
-    std::optional<eval::ReliabilityStats> rel;
-    std::optional<eval::ReliabilityStats> rel95;
-    if (!rin.t.empty()) rel = eval::reliabilityStats(r.epochs, rin.t, rin.reliability, cfg.max_dt);
-    if (!rin.radius95.empty()) {
-        // Epochs without a radius (the first, the gauge) are left out in reliabilityStats.
-        if (std::any_of(rin.radius95.begin(), rin.radius95.end(), [](double x) { return x > 0.0; }))
-            rel95 = eval::reliabilityStats(r.epochs, rin.t, rin.radius95, cfg.max_dt);
-    }
+    return cfg;
+}
 
+std::string errorsCsv(const eval::EvalResult& r) {
     std::ostringstream csv;
     csv << "t,lateral_m,longitudinal_m,altitude_m,horizontal_m,error_3d_m,heading_deg,"
            "est_e,est_n,est_u,gt_e,gt_n,gt_u,rpe_trans_m,rpe_rot_deg\n"
         << std::setprecision(15);
     for (const eval::EpochError& e : r.epochs)
-        csv << e.t << ',' << e.lateral << ',' << e.longitudinal << ',' << e.altitude << ','
-            << e.horizontal << ',' << e.error_3d << ',' << e.heading * 180.0 / M_PI << ','
-            << e.p_est.x() << ',' << e.p_est.y() << ',' << e.p_est.z() << ',' << e.p_gt.x() << ','
-            << e.p_gt.y() << ',' << e.p_gt.z() << ',' << e.rpe_trans << ',' << e.rpe_rot * 180.0 / M_PI << '\n';
+        csv << e.t << ',' << e.lateral << ',' << e.longitudinal << ',' << e.altitude << ',' << e.horizontal << ','
+            << e.error_3d << ',' << e.heading * 180.0 / M_PI << ',' << e.p_est.x() << ',' << e.p_est.y() << ','
+            << e.p_est.z() << ',' << e.p_gt.x() << ',' << e.p_gt.y() << ',' << e.p_gt.z() << ',' << e.rpe_trans
+            << ',' << e.rpe_rot * 180.0 / M_PI << '\n';
+    return csv.str();
+}
 
-    const TableText t = tableText(r, rel, rel95);
-    std::ostringstream md;
-    md << t.md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1)
-       << " s, alignment " << o.align << ", ATE RMSE " << fmt(r.ate_rmse_m, 3) << " m\n";
+using ojson = nlohmann::ordered_json;
 
-    nlohmann::ordered_json j;
-    j["epochs"] = r.epochs.size();
-    j["duration_s"] = r.duration_s;
-    j["alignment"] = o.align;
-    j["gt_format"] = o.gt_format;
+ojson summaryJson(const EvalOptions& o, const eval::EvalConfig& cfg, const eval::EvalResult& r,
+                  const std::optional<eval::ReliabilityStats>& rel,
+                  const std::optional<eval::ReliabilityStats>& rel95) {
+    ojson j = {{"epochs", r.epochs.size()}, {"duration_s", r.duration_s}, {"alignment", o.align},
+               {"gt_format", o.gt_format}};
     if (!o.gt_calib.empty()) j["gt_calib"] = o.gt_calib;
     if (!o.gt_times.empty()) j["gt_times"] = o.gt_times;
     j["gt_attitude"] = cfg.gt_attitude;
-    j["lateral"] = statsJson(r.lateral);
-    j["longitudinal"] = statsJson(r.longitudinal);
-    j["altitude"] = statsJson(r.altitude);
-    j["horizontal"] = statsJson(r.horizontal);
-    j["error_3d"] = statsJson(r.error_3d);
-    j["paper_2d"] = statsJson(r.paper_2d);
-    j["paper_3d"] = statsJson(r.paper_3d);
-    j["reliability"] = rel ? statsJson(rel->radius) : nlohmann::ordered_json(nullptr);
+    for (const auto& [key, stats] : {std::pair{"lateral", &r.lateral}, {"longitudinal", &r.longitudinal},
+                                     {"altitude", &r.altitude}, {"horizontal", &r.horizontal},
+                                     {"error_3d", &r.error_3d}, {"paper_2d", &r.paper_2d}, {"paper_3d", &r.paper_3d}})
+        j[key] = statsJson(*stats);
+    j["reliability"] = rel ? statsJson(rel->radius) : ojson(nullptr);
     j["gradient_2d"] = r.gradient_2d;
     j["gradient_3d"] = r.gradient_3d;
     j["paper_gradient_2d"] = r.paper_gradient_2d;
@@ -304,14 +286,14 @@ int runEval(const EvalOptions& options) {
         j["paper_gradient_2d_std"] = r.paper_2d.std / r.duration_s;
         j["paper_gradient_3d_std"] = r.paper_3d.std / r.duration_s;
     }
-    j["coverage"] = rel ? nlohmann::ordered_json(rel->coverage) : nlohmann::ordered_json(nullptr);
+    j["coverage"] = rel ? ojson(rel->coverage) : ojson(nullptr);
     if (rel) {
         j["reliability_epochs"] = rel->epochs;
         j["reliability_mean_over_m"] = rel->mean_over_m;
         j["reliability_mean_under_m"] = rel->mean_under_m;
     }
-    j["radius95"] = rel95 ? statsJson(rel95->radius) : nlohmann::ordered_json(nullptr);
-    j["coverage_95"] = rel95 ? nlohmann::ordered_json(rel95->coverage) : nlohmann::ordered_json(nullptr);
+    j["radius95"] = rel95 ? statsJson(rel95->radius) : ojson(nullptr);
+    j["coverage_95"] = rel95 ? ojson(rel95->coverage) : ojson(nullptr);
     if (rel95) {
         j["radius95_mean_over_m"] = rel95->mean_over_m;
         j["radius95_mean_under_m"] = rel95->mean_under_m;
@@ -319,14 +301,39 @@ int runEval(const EvalOptions& options) {
     j["ate_rmse_m"] = r.ate_rmse_m;
     j["rpe_trans_rmse_m"] = r.rpe_trans_rmse_m;
     j["rpe_rot_rmse_deg"] = r.rpe_rot_rmse_deg;
-    j["kitti_t_err_pct"] = r.kitti_t_err_pct ? nlohmann::ordered_json(*r.kitti_t_err_pct) : nullptr;
-    j["kitti_r_err_deg_per_100m"] =
-        r.kitti_r_err_deg_per_100m ? nlohmann::ordered_json(*r.kitti_r_err_deg_per_100m) : nullptr;
+    j["kitti_t_err_pct"] = r.kitti_t_err_pct ? ojson(*r.kitti_t_err_pct) : nullptr;
+    j["kitti_r_err_deg_per_100m"] = r.kitti_r_err_deg_per_100m ? ojson(*r.kitti_r_err_deg_per_100m) : nullptr;
+    return j;
+}
 
-    io::writeFilesAtomically(o.out, {{"errors.csv", csv.str()},
-                     {"table.md", md.str()},
-                     {"table.csv", t.csv},
-                     {"summary.json", j.dump(2) + "\n"}});
+int runEval(const EvalOptions& options) {
+    const EvalOptions o = resolveGroundTruth(options);
+    if (!o.compare.empty()) return runCompare(o.compare);
+    eval::EvalConfig cfg = evalConfig(o);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    if (!o.extrinsic.empty()) {
+        const std::vector<double> e = parseNumberList("--extrinsic", o.extrinsic, 6);
+        X = poseFromXYZRPY(e[0], e[1], e[2], deg2rad(e[3]), deg2rad(e[4]), deg2rad(e[5]));
+    }
+    ReliabilityInput rin;
+    if (!o.reliability.empty()) rin = readReliability(o.reliability);
+    io::Trajectory est = load(o.estimate, o.est_format, o.est_calib, o.est_times, "--est-format");
+    const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format", &o, &cfg.gt_attitude);
+    for (auto& p : est) p.T = p.T * X;  // pose of the ground-truth body, as the GT reports it
+    const eval::EvalResult r = eval::evaluate(est, gt, cfg);
+    std::optional<eval::ReliabilityStats> rel, rel95;
+    if (!rin.t.empty()) rel = eval::reliabilityStats(r.epochs, rin.t, rin.reliability, cfg.max_dt);
+    // Epochs without a radius (the first, the gauge) are left out in reliabilityStats.
+    if (std::any_of(rin.radius95.begin(), rin.radius95.end(), [](double x) { return x > 0.0; }))
+        rel95 = eval::reliabilityStats(r.epochs, rin.t, rin.radius95, cfg.max_dt);
+    const TableText t = tableText(r, rel, rel95);
+    std::ostringstream md;
+    md << t.md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1) << " s, alignment "
+       << o.align << ", ATE RMSE " << fmt(r.ate_rmse_m, 3) << " m\n";
+    io::writeFilesAtomically(o.out, {{"errors.csv", errorsCsv(r)},
+                                     {"table.md", md.str()},
+                                     {"table.csv", t.csv},
+                                     {"summary.json", summaryJson(o, cfg, r, rel, rel95).dump(2) + "\n"}});
     if (!o.quiet) std::cout << md.str();
     return 0;
 }

@@ -91,7 +91,8 @@ nlohmann::ordered_json toJson(const Eigen::Matrix4d& M) {
     return rows;
 }
 
-int runRegister(const RegisterOptions& o) {
+// The match's settings from the options (NDT's own defaults where an option is not given).
+uncertainty::MatchConfig matchConfig(const RegisterOptions& o) {
     ndt::NdtConfig cfg;
     if (!o.neighbors.empty()) cfg.neighbors = ndt::neighborSearchFromString(o.neighbors);
     if (o.threads < 1) throw Error("--threads", "must be at least 1");
@@ -106,38 +107,25 @@ int runRegister(const RegisterOptions& o) {
     if (o.eigen_ratio >= 0.0) cfg.min_eigen_ratio = o.eigen_ratio;
     if (o.outlier_ratio >= 0.0) cfg.outlier_ratio = o.outlier_ratio;
     if (!(o.voxel >= 0.0)) throw Error("--voxel", "must be >= 0 (0 = no downsampling)");
-    const std::vector<double> res = parseNumberList("--resolution", o.resolution);
-    for (double r : res)
-        if (!(r > 0.0)) throw Error("--resolution", "values must be positive metres");
-    Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
-    if (!o.guess.empty()) {
-        const std::vector<double> g = parseNumberList("--guess", o.guess);
-        if (g.size() != 6) throw Error("--guess", "needs 6 values x,y,z,roll,pitch,yaw (deg)");
-        guess = poseFromXYZRPY(g[0], g[1], g[2], deg2rad(g[3]), deg2rad(g[4]), deg2rad(g[5]));
-    }
-    std::optional<Eigen::Isometry3d> gt;
-    if (!o.gt.empty()) gt = readMatrixFile(o.gt);
-    io::ReadInfo sinfo, tinfo;
-    PointCloud source = io::readPointCloud(o.source, {}, &sinfo);
-    PointCloud target = io::readPointCloud(o.target, {}, &tinfo);
-    source = voxelDownsample(source, o.voxel);
-    target = voxelDownsample(target, o.voxel);
     if (o.coarse_stride < 1) throw Error("--coarse-stride", "must be at least 1");
     uncertainty::MatchConfig match;
     match.ndt = cfg;
-    match.resolutions = res;
+    match.resolutions = parseNumberList("--resolution", o.resolution);
+    for (double r : match.resolutions)
+        if (!(r > 0.0)) throw Error("--resolution", "values must be positive metres");
     match.coarse_stride = o.coarse_stride;
     match.verify = !o.no_verify;
-    uncertainty::Match m;
-    try {
-        m = uncertainty::matchClouds(source, target, guess, match);
-    } catch (const Error& e) {
-        // The matcher names the role ("target", "source"); the user wants the file.
-        if (e.where() == "target") throw Error(o.target, e.problem());
-        if (e.where() == "source") throw Error(o.source, e.problem());
-        throw;
-    }
+    return match;
+}
 
+Eigen::Isometry3d initialGuess(const std::string& text) {
+    if (text.empty()) return Eigen::Isometry3d::Identity();
+    const std::vector<double> g = parseNumberList("--guess", text);
+    if (g.size() != 6) throw Error("--guess", "needs 6 values x,y,z,roll,pitch,yaw (deg)");
+    return poseFromXYZRPY(g[0], g[1], g[2], deg2rad(g[3]), deg2rad(g[4]), deg2rad(g[5]));
+}
+
+nlohmann::ordered_json resultJson(const uncertainty::Match& m, const uncertainty::MatchConfig& match) {
     const ndt::RegistrationResult& r = m.result;
     nlohmann::ordered_json j;
     j["transform"] = toJson(r.T_target_source.matrix());
@@ -148,8 +136,8 @@ int runRegister(const RegisterOptions& o) {
     j["converged"] = r.converged;
     j["reliable"] = m.verdict.reliable;
     j["verdict"] = m.verdict.reliable ? "reliable" : m.verdict.reasonText();
-    j["inlier_fraction"] = m.result.inlier_fraction;
-    j["median_residual_m"] = m.result.median_residual_m;
+    j["inlier_fraction"] = r.inlier_fraction;
+    j["median_residual_m"] = r.median_residual_m;
     j["conditioning"] = m.verdict.conditioning;
     if (match.verify) {
         j["second_start_m"] = m.verdict.second_start_m;
@@ -172,13 +160,34 @@ int runRegister(const RegisterOptions& o) {
     }
     j["hessian"] = H;
     j["hessian_order"] = "tx,ty,tz,rx,ry,rz (rotation vector, rad)";
-    j["neighbors"] = ndt::toString(cfg.neighbors);
-    j["resolutions_m"] = res;
+    j["neighbors"] = ndt::toString(match.ndt.neighbors);
+    j["resolutions_m"] = match.resolutions;
+    return j;
+}
+
+int runRegister(const RegisterOptions& o) {
+    const uncertainty::MatchConfig match = matchConfig(o);
+    const Eigen::Isometry3d guess = initialGuess(o.guess);
+    std::optional<Eigen::Isometry3d> gt;
+    if (!o.gt.empty()) gt = readMatrixFile(o.gt);
+    io::ReadInfo sinfo, tinfo;
+    const PointCloud source = voxelDownsample(io::readPointCloud(o.source, {}, &sinfo), o.voxel);
+    const PointCloud target = voxelDownsample(io::readPointCloud(o.target, {}, &tinfo), o.voxel);
+    uncertainty::Match m;
+    try {
+        m = uncertainty::matchClouds(source, target, guess, match);
+    } catch (const Error& e) {
+        // The matcher names the role ("target", "source"); the user wants the file.
+        if (e.where() == "target") throw Error(o.target, e.problem());
+        if (e.where() == "source") throw Error(o.source, e.problem());
+        throw;
+    }
+    nlohmann::ordered_json j = resultJson(m, match);
     j["source_points"] = source.size();
     j["target_points"] = target.size();
     if (gt) {
-        j["translation_error_m"] = translationError(r.T_target_source, *gt);
-        j["rotation_error_deg"] = rad2deg(rotationError(r.T_target_source, *gt));
+        j["translation_error_m"] = translationError(m.result.T_target_source, *gt);
+        j["rotation_error_deg"] = rad2deg(rotationError(m.result.T_target_source, *gt));
     }
     std::cout << j.dump() << std::endl;
     if (!m.verdict.reliable)

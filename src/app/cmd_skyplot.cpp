@@ -6,6 +6,7 @@
 #include <map>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -84,15 +85,7 @@ std::string routeSvg(const std::vector<double>& t, const std::vector<double>& u,
     return s.str();
 }
 
-int runSkyplot(const SkyplotOptions& o) {
-    const int modes = int(!o.at.empty()) + int(!o.at_llh.empty()) + int(!o.trajectory.empty());
-    if (modes != 1) throw Error("skyplot", "give exactly one of --at, --at-llh, --trajectory");
-    if (o.out.empty()) throw Error("--out", "is required");
-    urban::SkyplotConfig sc;
-    sc.azimuth_step_deg = o.step;
-    sc.sparse_max_deg = o.sparse_max;
-    sc.suburban_max_deg = o.suburban_max;
-    if (!(sc.sparse_max_deg < sc.suburban_max_deg)) throw Error("--sparse-max", "must be below --suburban-max");
+urban::BuildingReadOptions buildingOptions(const SkyplotOptions& o) {
     urban::BuildingReadOptions bo;
     bo.height_field = o.height_field;
     if (std::isfinite(o.default_height)) bo.default_height = o.default_height;
@@ -103,17 +96,18 @@ int runSkyplot(const SkyplotOptions& o) {
     bo.ground_field = o.ground_field;
     bo.ground = o.ground;
     bo.crs = o.crs;
-    std::optional<io::Geodetic> origin;
-    if (!o.origin.empty()) {
-        const auto v = parseNumberList("--origin", o.origin, 3);
-        origin = io::Geodetic{v[0], v[1], v[2]};
-    } else if (!o.at_llh.empty()) {
-        const auto v = parseNumberList("--at-llh", o.at_llh, 3);
-        origin = io::Geodetic{v[0], v[1], v[2]};
-    }
-    // Receivers in ENU (z relative to the origin's height) before reading (fail fast).
-    std::vector<double> times;
-    std::vector<Eigen::Vector3d> rx;
+    return bo;
+}
+
+std::optional<io::Geodetic> originOf(const SkyplotOptions& o) {
+    if (o.origin.empty() && o.at_llh.empty()) return std::nullopt;
+    const auto v = o.origin.empty() ? parseNumberList("--at-llh", o.at_llh, 3) : parseNumberList("--origin", o.origin, 3);
+    return io::Geodetic{v[0], v[1], v[2]};
+}
+
+// The receivers in ENU (z relative to the origin's height) with their times, read before the
+// buildings (fail fast).
+void receivers(const SkyplotOptions& o, std::vector<double>& times, std::vector<Eigen::Vector3d>& rx) {
     if (!o.at.empty()) {
         const auto v = parseNumberList("--at", o.at, 3);
         rx.emplace_back(v[0], v[1], v[2]), times.push_back(0.0);
@@ -122,56 +116,67 @@ int runSkyplot(const SkyplotOptions& o) {
     } else {
         for (const auto& p : io::readTum(o.trajectory)) rx.push_back(p.T.translation()), times.push_back(p.t);
     }
+}
+
+nlohmann::ordered_json summaryJson(const urban::RouteSkyplot& r, const urban::SkyplotConfig& sc, std::size_t buildings,
+                                   const io::Geodetic& used) {
+    nlohmann::ordered_json j;
+    j["urbanization_deg"] = r.mean_urbanization;
+    j["class"] = r.mean_class;
+    j["epochs"] = r.urbanization.size();
+    j["buildings"] = buildings;
+    j["origin"] = {used.lat, used.lon, used.h};
+    nlohmann::ordered_json shares;
+    for (const char* c : {"sparse", "sub-urban", "dense-urban"}) shares[c] = r.classShare(c);
+    j["class_share"] = shares;
+    j["thresholds_deg"] = {sc.sparse_max_deg, sc.suburban_max_deg};
+    return j;
+}
+
+int runSkyplot(const SkyplotOptions& o) {
+    const int modes = int(!o.at.empty()) + int(!o.at_llh.empty()) + int(!o.trajectory.empty());
+    if (modes != 1) throw Error("skyplot", "give exactly one of --at, --at-llh, --trajectory");
+    if (o.out.empty()) throw Error("--out", "is required");
+    urban::SkyplotConfig sc;
+    sc.azimuth_step_deg = o.step;
+    sc.sparse_max_deg = o.sparse_max;
+    sc.suburban_max_deg = o.suburban_max;
+    if (!(sc.sparse_max_deg < sc.suburban_max_deg)) throw Error("--sparse-max", "must be below --suburban-max");
+    const urban::BuildingReadOptions bo = buildingOptions(o);
+    const std::optional<io::Geodetic> origin = originOf(o);
+    std::vector<double> times;
+    std::vector<Eigen::Vector3d> rx;
+    receivers(o, times, rx);
     std::vector<std::string> warnings;
     io::Geodetic used{};
     const std::vector<urban::Building> b = urban::readBuildings(o.buildings, bo, origin, &used, &warnings);
     for (const auto& w : warnings) std::cerr << "ndtslam: warning: " << w << "\n";
-    const urban::BuildingIndex index(b);
-    std::vector<double> sum;
-    std::vector<double> u;
-    std::ostringstream ucsv;
+    // Building tops are absolute; the receiver's ENU z is relative to the origin's height.
+    std::vector<Eigen::Vector3d> absolute = rx;
+    for (Eigen::Vector3d& p : absolute) p.z() += used.h;
+    const urban::RouteSkyplot r = urban::routeSkyplot(urban::BuildingIndex(b), absolute, sc);
+    std::ostringstream ucsv, scsv;
     ucsv << std::setprecision(10) << "t,x,y,z,urbanization_deg,class\n";
-    std::map<std::string, int> counts;
-    for (std::size_t i = 0; i < rx.size(); ++i) {
-        // Building tops are absolute; the receiver's ENU z is relative to the origin's height.
-        const Eigen::Vector3d r_abs(rx[i].x(), rx[i].y(), rx[i].z() + used.h);
-        const std::vector<double> m = urban::skyplot(index, r_abs, sc);
-        if (sum.empty()) sum.assign(m.size(), 0.0);
-        for (std::size_t k = 0; k < m.size(); ++k) sum[k] += m[k];
-        u.push_back(urban::urbanization(m));
-        const std::string cls = urban::urbanClass(u.back(), sc);
-        ++counts[cls];
-        ucsv << times[i] << ',' << rx[i].x() << ',' << rx[i].y() << ',' << rx[i].z() << ',' << u.back() << ','
-             << cls << '\n';
-    }
-    for (double& v : sum) v /= double(rx.size());
-    std::ostringstream scsv;
+    for (std::size_t i = 0; i < rx.size(); ++i)
+        ucsv << times[i] << ',' << rx[i].x() << ',' << rx[i].y() << ',' << rx[i].z() << ',' << r.urbanization[i] << ','
+             << r.classes[i] << '\n';
     scsv << "azimuth_deg,elevation_deg\n" << std::setprecision(8);
-    for (std::size_t k = 0; k < sum.size(); ++k) scsv << double(k) * sc.azimuth_step_deg << ',' << sum[k] << '\n';
-    double mean_u = 0.0;
-    for (double v : u) mean_u += v;
-    mean_u /= double(u.size());
-    nlohmann::ordered_json j;
-    j["urbanization_deg"] = mean_u;
-    j["class"] = urban::urbanClass(mean_u, sc);
-    j["epochs"] = u.size();
-    j["buildings"] = b.size();
-    j["origin"] = {used.lat, used.lon, used.h};
-    nlohmann::ordered_json shares;
-    for (const char* c : {"sparse", "sub-urban", "dense-urban"}) shares[c] = double(counts[c]) / double(u.size());
-    j["class_share"] = shares;
-    j["thresholds_deg"] = {sc.sparse_max_deg, sc.suburban_max_deg};
+    for (std::size_t k = 0; k < r.mean_mask.size(); ++k)
+        scsv << double(k) * sc.azimuth_step_deg << ',' << r.mean_mask[k] << '\n';
     std::ostringstream title;
-    title << std::fixed << std::setprecision(1) << "mean mask elevation " << mean_u << "° (" << j["class"].get<std::string>()
-          << ")" << (rx.size() > 1 ? ", mean over the route" : "");
+    title << std::fixed << std::setprecision(1) << "mean mask elevation " << r.mean_urbanization << "° ("
+          << r.mean_class << ")" << (rx.size() > 1 ? ", mean over the route" : "");
     std::vector<std::pair<std::string, std::string>> files = {
-        {"skyplot.csv", scsv.str()}, {"urbanization.csv", ucsv.str()},
-        {"summary.json", j.dump(2) + "\n"}, {"skyplot.svg", skyplotSvg(sum, sc.azimuth_step_deg, title.str())}};
-    if (rx.size() > 1) files.push_back({"urbanization.svg", routeSvg(times, u, sc.sparse_max_deg, sc.suburban_max_deg)});
+        {"skyplot.csv", scsv.str()},
+        {"urbanization.csv", ucsv.str()},
+        {"summary.json", summaryJson(r, sc, b.size(), used).dump(2) + "\n"},
+        {"skyplot.svg", skyplotSvg(r.mean_mask, sc.azimuth_step_deg, title.str())}};
+    if (rx.size() > 1)
+        files.push_back({"urbanization.svg", routeSvg(times, r.urbanization, sc.sparse_max_deg, sc.suburban_max_deg)});
     io::writeFilesAtomically(o.out, files);
     if (!o.quiet)
-        std::cout << "urbanization " << std::fixed << std::setprecision(2) << mean_u << " deg: "
-              << j["class"].get<std::string>() << " (" << b.size() << " buildings, " << u.size() << " epochs)\n";
+        std::cout << "urbanization " << std::fixed << std::setprecision(2) << r.mean_urbanization
+                  << " deg: " << r.mean_class << " (" << b.size() << " buildings, " << rx.size() << " epochs)\n";
     return 0;
 }
 

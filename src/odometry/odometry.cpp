@@ -213,20 +213,12 @@ PreparedScan Odometry::prepare(const PointCloud& scan) const {
     return p;
 }
 
-OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedScan* prepared) {
-    OdometryStep s;
-    s.t = t;
-    auto t0 = Clock::now();
-    PreparedScan own;
-    if (!prepared) {
-        own = prepare(scan);
-        prepared = &own;
-    }
+// Constant-velocity deskew once a velocity exists (after the second scan), then the moving
+// objects out. Per-point times (seconds from the stamp) move each point into the sensor frame
+// at the stamp, so the pose refers to the stamp; done before downsampling, where a voxel could
+// mix both ends of a sweep.
+PointCloud Odometry::undistort(const PointCloud& scan, const PreparedScan& prepared, double dt, OdometryStep& s) {
     PointCloud pre;
-    const double dt = steps_ > 0 ? t - last_t_ : 0.0;
-    // Constant-velocity deskew once a velocity exists (after the second scan). Per-point times
-    // (seconds from the stamp) move each point into the sensor frame at the stamp, so the pose
-    // refers to the stamp; done before downsampling, where a voxel could mix both ends of a sweep.
     const bool by_time = config_.deskew_times && scan.hasTime() && steps_ >= 2 && dt > 0.0;
     if (by_time) {
         std::vector<float> s_frac(scan.size());
@@ -234,7 +226,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
         pre = preprocess(deskew(scan, velocity_, 0, s_frac), config_);
         s.deskewed = true;
     } else {
-        pre = prepared->preprocessed ? prepared->cloud : preprocess(scan, config_);
+        pre = prepared.preprocessed ? prepared.cloud : preprocess(scan, config_);
         if (config_.deskew_azimuth != 0 && steps_ >= 2) {
             pre = deskew(pre, velocity_, config_.deskew_azimuth);
             s.deskewed = true;
@@ -242,12 +234,133 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
     }
     // Moving vehicles out, on the downsampled (and deskewed) scan: a tenth of the raw points.
     if (config_.remove_moving && filter_.detect && filter_.apply) {
-        const bool detected = !by_time && prepared->preprocessed && prepared->objects.has_value();
-        pre = filter_.apply(pre, detected ? prepared->objects : filter_.detect(pre), velocity_, dt, s.moving_removed);
+        const bool detected = !by_time && prepared.preprocessed && prepared.objects.has_value();
+        pre = filter_.apply(pre, detected ? prepared.objects : filter_.detect(pre), velocity_, dt, s.moving_removed);
         if (filter_.moving) s.moving_objects = filter_.moving();
     }
+    return pre;
+}
+
+// Paper mode: reference = the last matched scan (every scan is a keyframe; the previous one
+// unless it was skipped), guess = constant velocity.
+void Odometry::matchToPreviousScan(const PointCloud& cloud, OdometryStep& s) {
+    const std::vector<double>& res = steps_ == 1 ? config_.first_resolutions : config_.resolutions;
+    const Eigen::Isometry3d& ref = keyframes_.back().pose;
+    const bool ref_is_last = ref.matrix() == last_pose_.matrix();
+    const Eigen::Isometry3d guess = ref_is_last ? velocity_ : ref.inverse() * last_pose_ * velocity_;
+    s.registration = ndt::alignMultiResolution(cloud, *keyframes_.back().cloud, guess, config_.ndt, res);
+    s.T_world_sensor = ref * s.registration.T_target_source;
+    s.keyframe = true;
+}
+
+// Default mode: the scan against the local map from the constant-velocity prediction, the wide
+// schedule where there is no motion estimate yet or the match was poor, then the road.
+void Odometry::matchToLocalMap(const PointCloud& cloud, OdometryStep& s) {
+    const Eigen::Isometry3d guess = last_pose_ * velocity_;
+    // Laser rings on the road pull NDT towards the pose of the scan that made the map's rings
+    // (GroundConfig::ndt_ground_band): none of the ground while the map is the first scan
+    // alone, every ndt_ground_stride-th ground point afterwards.
+    PointCloud above;
+    const bool first_map = keyframes_.size() < 2;
+    const GroundConfig& gc = config_.ground;
+    const bool no_ground = gc.enabled && gc.ndt_ground_band > 0.0 && (first_map || gc.ndt_ground_stride > 1);
+    if (no_ground) above = withoutGround(cloud, gc.cell, gc.ndt_ground_band, first_map ? 0 : gc.ndt_ground_stride);
+    const bool use_above = no_ground && above.size() >= std::size_t(std::max(10, config_.min_points));
+    const PointCloud& source = use_above ? above : cloud;
+    if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
+        s.registration = alignShared(wideLevels(), source, guess, 1);
+    } else {
+        s.registration = alignShared(levels_, source, guess, config_.coarse_stride);
+        // A poor match (few points in cells, or no convergence) means the prediction was off
+        // (a turn at keyframe rate, a stop): retry with the wide schedule from the prediction
+        // and from no motion, keep the most likely (NVTL at the finest level).
+        if (s.registration.matched_fraction < config_.reinit_min_matched * matched_average_ ||
+            !s.registration.converged) {
+            for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
+                const ndt::RegistrationResult r = alignShared(wideLevels(), source, g, 1);
+                if (r.nvtl > s.registration.nvtl) s.registration = r;
+            }
+            s.reinitialized = true;
+        }
+    }
+    s.T_world_sensor = s.registration.T_target_source;
+    if (use_above && first_map) {
+        // Walls and objects alone leave z, roll and pitch weak: those come from the
+        // prediction, and the road sets them below.
+        const Eigen::Vector3d a = rpyFromRotation(s.T_world_sensor.linear()), b = rpyFromRotation(guess.linear());
+        const Eigen::Vector3d p = s.T_world_sensor.translation();
+        s.T_world_sensor = poseFromXYZRPY(p.x(), p.y(), guess.translation().z(), b.x(), b.y(), a.z());
+    }
+    if (gc.enabled) {
+        const GroundFit g = refineOnGround(ground_, cloud, s.T_world_sensor, gc);
+        if (g.applied) {
+            s.T_world_sensor = g.T_world_sensor;
+            s.ground_matches = g.matches;
+        }
+    }
+}
+
+const ndt::Levels& Odometry::wideLevels() {
+    if (first_levels_.empty()) first_levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.first_resolutions);
+    return first_levels_;
+}
+
+// The verdict, the uncertainty and the degeneracy of the match; in a tunnel the pose keeps the
+// constant-velocity prediction along the weak directions.
+void Odometry::judge(OdometryStep& s) {
+    const double m = s.registration.matched_fraction;
+    matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
+    s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
+    s.verdict = uncertainty::judgeMatch(s.registration, config_.verdict);
+    if (s.points < std::size_t(config_.min_points)) {  // too few to tell a wrong match
+        s.verdict.reliable = false;
+        s.verdict.reasons.push_back("only " + std::to_string(s.points) + " points after preprocessing (needs " +
+                                    std::to_string(config_.min_points) + ")");
+    }
+    const uncertainty::Degeneracy dg = uncertainty::degeneracy(s.plane_hessian, config_.degenerate);
+    s.ratio_t = dg.ratio_t;
+    s.ratio_r = dg.ratio_r;
+    s.degenerate = s.degenerate || dg.degenerate;
+    if (dg.degenerate && config_.remap_degenerate && steps_ >= 2)
+        s.T_world_sensor = uncertainty::remapDegenerate(s.T_world_sensor, last_pose_ * velocity_, s.plane_hessian,
+                                                        config_.degenerate);
+}
+
+// The relative motion (edge, next prediction) from the final pose, both kept in SO(3); the
+// scan as a keyframe where it is one.
+void Odometry::advance(OdometryStep& s, std::shared_ptr<const PointCloud> cloud) {
+    s.T_world_sensor = orthonormalized(s.T_world_sensor);
+    s.T_prev_curr = orthonormalized(last_pose_.inverse() * s.T_world_sensor);
+    velocity_ = s.T_prev_curr;
+    last_pose_ = s.T_world_sensor;
+    ++steps_;
+    if (config_.mode != Mode::Default) {
+        addKeyframe(s.T_world_sensor, std::move(cloud));
+        return;
+    }
+    const Eigen::Isometry3d d = last_keyframe_pose_.inverse() * s.T_world_sensor;
+    const double angle = rad2deg(Eigen::AngleAxisd(d.linear()).angle());
+    if (d.translation().norm() < config_.keyframe_distance && angle < config_.keyframe_angle_deg) return;
+    s.keyframe = true;
+    addKeyframe(s.T_world_sensor, std::move(cloud));
+    last_keyframe_pose_ = s.T_world_sensor;
+    const auto t0 = Clock::now();
+    rebuildLocalMap();
+    s.map_ms = msSince(t0);
+}
+
+OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedScan* prepared) {
+    OdometryStep s;
+    s.t = t;
+    const auto t0 = Clock::now();
+    PreparedScan own;
+    if (!prepared) {
+        own = prepare(scan);
+        prepared = &own;
+    }
+    const double dt = steps_ > 0 ? t - last_t_ : 0.0;
+    auto cloud = std::make_shared<const PointCloud>(undistort(scan, *prepared, dt, s));
     last_t_ = t;
-    auto cloud = std::make_shared<const PointCloud>(std::move(pre));
     s.points = cloud->size();
     // Work done in prepare() counts as preprocessing wherever it ran.
     s.preprocess_ms = msSince(t0) + (prepared == &own ? 0.0 : prepared->ms);
@@ -265,7 +378,6 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
         ++steps_;
         return s;
     }
-
     if (steps_ == 0) {  // the first scan defines the world frame
         s.keyframe = true;
         s.verdict.reliable = true;
@@ -275,108 +387,14 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
         ++steps_;
         return s;
     }
-    t0 = Clock::now();
-    if (config_.mode == Mode::Paper) {
-        // Reference = previous scan (every scan is a keyframe), input = current scan,
-        // guess = constant velocity.
-        // The reference is the last matched scan (the previous one unless it was skipped).
-        const std::vector<double>& res = steps_ == 1 ? config_.first_resolutions : config_.resolutions;
-        const Eigen::Isometry3d& ref = keyframes_.back().pose;
-        const bool ref_is_last = ref.matrix() == last_pose_.matrix();
-        const Eigen::Isometry3d guess = ref_is_last ? velocity_ : ref.inverse() * last_pose_ * velocity_;
-        s.registration = ndt::alignMultiResolution(*cloud, *keyframes_.back().cloud, guess, config_.ndt, res);
-        s.T_world_sensor = ref * s.registration.T_target_source;
-        s.keyframe = true;
-    } else {
-        const Eigen::Isometry3d guess = last_pose_ * velocity_;
-        auto wide = [&]() -> const ndt::Levels& {
-            if (first_levels_.empty())
-                first_levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.first_resolutions);
-            return first_levels_;
-        };
-        // Laser rings on the road pull NDT towards the pose of the scan that made the map's
-        // rings (GroundConfig::ndt_ground_band): none of the ground while the map is the first
-        // scan alone, every ndt_ground_stride-th ground point afterwards.
-        PointCloud above;
-        const bool first_map = keyframes_.size() < 2;
-        const bool no_ground = config_.ground.enabled && config_.ground.ndt_ground_band > 0.0 &&
-                               (first_map || config_.ground.ndt_ground_stride > 1);
-        if (no_ground)
-            above = withoutGround(*cloud, config_.ground.cell, config_.ground.ndt_ground_band,
-                                  first_map ? 0 : config_.ground.ndt_ground_stride);
-        const PointCloud& source = no_ground && above.size() >= std::size_t(std::max(10, config_.min_points)) ? above : *cloud;
-        if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
-            s.registration = alignShared(wide(), source, guess, 1);
-        } else {
-            s.registration = alignShared(levels_, source, guess, config_.coarse_stride);
-            // A poor match (few points in cells, or no convergence) means the prediction was
-            // off (a turn at keyframe rate, a stop): retry with the wide schedule from the
-            // prediction and from no motion, keep the most likely (NVTL at the finest level).
-            if (s.registration.matched_fraction < config_.reinit_min_matched * matched_average_ ||
-                !s.registration.converged) {
-                for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
-                    const ndt::RegistrationResult r = alignShared(wide(), source, g, 1);
-                    if (r.nvtl > s.registration.nvtl) s.registration = r;
-                }
-                s.reinitialized = true;
-            }
-        }
-        s.T_world_sensor = s.registration.T_target_source;
-        if (no_ground && &source == &above && first_map) {
-            // Walls and objects alone leave z, roll and pitch weak: those come from the
-            // prediction, and the road sets them below.
-            const Eigen::Vector3d a = rpyFromRotation(s.T_world_sensor.linear()), b = rpyFromRotation(guess.linear());
-            const Eigen::Vector3d p = s.T_world_sensor.translation();
-            s.T_world_sensor = poseFromXYZRPY(p.x(), p.y(), guess.translation().z(), b.x(), b.y(), a.z());
-        }
-        if (config_.ground.enabled) {
-            const GroundFit g = refineOnGround(ground_, *cloud, s.T_world_sensor, config_.ground);
-            if (g.applied) {
-                s.T_world_sensor = g.T_world_sensor;
-                s.ground_matches = g.matches;
-            }
-        }
-    }
-    const double m = s.registration.matched_fraction;
-    matched_average_ = matched_average_ < 0.0 ? m : 0.5 * (matched_average_ + m);  // the last few steps
-    s.register_ms = msSince(t0);
-    s.uncertainty = uncertainty::paperUncertainty(s.registration, config_.paper);
-    s.verdict = uncertainty::judgeMatch(s.registration, config_.verdict);
-    if (s.points < std::size_t(config_.min_points)) {  // too few to tell a wrong match
-        s.verdict.reliable = false;
-        s.verdict.reasons.push_back("only " + std::to_string(s.points) + " points after preprocessing (needs " +
-                                    std::to_string(config_.min_points) + ")");
-    }
-    const uncertainty::Degeneracy dg = uncertainty::degeneracy(s.plane_hessian, config_.degenerate);
-    s.ratio_t = dg.ratio_t;
-    s.ratio_r = dg.ratio_r;
-    s.degenerate = s.degenerate || dg.degenerate;
-    if (dg.degenerate && config_.remap_degenerate && steps_ >= 2) {
-        // A tunnel: where the scan cannot tell, go on with constant velocity.
-        s.T_world_sensor = uncertainty::remapDegenerate(s.T_world_sensor, last_pose_ * velocity_, s.plane_hessian,
-                                                        config_.degenerate);
-    }
-    // The relative motion (edge, next prediction) from the final pose, both kept in SO(3).
-    s.T_world_sensor = orthonormalized(s.T_world_sensor);
-    s.T_prev_curr = orthonormalized(last_pose_.inverse() * s.T_world_sensor);
-    velocity_ = s.T_prev_curr;
-    last_pose_ = s.T_world_sensor;
-
-    if (config_.mode == Mode::Default) {
-        const Eigen::Isometry3d d = last_keyframe_pose_.inverse() * s.T_world_sensor;
-        const double angle = rad2deg(Eigen::AngleAxisd(d.linear()).angle());
-        if (d.translation().norm() >= config_.keyframe_distance || angle >= config_.keyframe_angle_deg) {
-            s.keyframe = true;
-            addKeyframe(s.T_world_sensor, cloud);
-            last_keyframe_pose_ = s.T_world_sensor;
-            t0 = Clock::now();
-            rebuildLocalMap();
-            s.map_ms = msSince(t0);
-        }
-    } else {
-        addKeyframe(s.T_world_sensor, cloud);
-    }
-    ++steps_;
+    const auto t1 = Clock::now();
+    if (config_.mode == Mode::Paper)
+        matchToPreviousScan(*cloud, s);
+    else
+        matchToLocalMap(*cloud, s);
+    s.register_ms = msSince(t1);
+    judge(s);
+    advance(s, std::move(cloud));
     return s;
 }
 

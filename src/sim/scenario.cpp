@@ -187,6 +187,154 @@ int pickType(Rng& rng, double bus_share) {
     return 0;
 }
 
+// One try at the platoon: vehicles_min vehicles within +-16 m (jam: +-19 m) of the ego along
+// the route (inside the count radius in curves too), in both lanes, bumper gaps >= 1.5 m
+// (jam: 1 m), packed front to back in alternating lanes with random slack (little in a jam).
+// Empty when they do not fit; `occupied` gets each lane's [from, to] stretches.
+std::vector<Actor> packPlatoon(const ScenarioConfig& cfg, Rng& rng, double amp,
+                               std::vector<std::pair<double, double>> (&occupied)[2]) {
+    const auto& types = vehicleTypes();
+    const double lanes[2] = {kEgoLateral, kEgoLateral + 3.5};
+    const double span = cfg.dense_traffic ? 19.0 : 16.0;
+    std::vector<Actor> placed;
+    occupied[0] = {{-2.5, 2.5}};  // the ego (a car)
+    occupied[1].clear();
+    const double clearance = (cfg.dense_traffic ? 1.0 : 1.5) + 2.0 * amp, slack = cfg.dense_traffic ? 1.5 : 14.0;
+    double cursor[2] = {-span - clearance, -span - clearance};
+    int lane = rng.integer(0, 1);
+    for (int v = 0; v < cfg.vehicles_min; ++v) {
+        bool ok = false;
+        for (int tries = 0; tries < 4 && !ok; ++tries, lane = 1 - lane) {
+            Actor a;
+            a.type = tries < 2 ? pickType(rng, cfg.bus_share) : 0;
+            const double half = types[std::size_t(a.type)].length / 2.0;
+            double g = cursor[lane] + clearance + rng.uniform(0.0, slack) + half;
+            if (lane == 0 && g - half - clearance < 2.5 && g + half + clearance > -2.5)
+                g = 2.5 + clearance + half + rng.uniform(0.0, slack / 2);  // past the ego
+            if (g + half > span) continue;
+            a.kind = Actor::Kind::Platoon;
+            a.gap = g, a.amplitude = amp, a.wavelength = rng.uniform(60.0, 200.0);
+            a.phase = rng.uniform(0.0, 2.0 * kPi);
+            a.lateral = a.lateral_to = lanes[lane];
+            occupied[lane].push_back({g - half, g + half});
+            cursor[lane] = g + half;
+            placed.push_back(a);
+            ok = true;
+        }
+        if (!ok) return {};
+    }
+    return placed;
+}
+
+// Lane changes (normal traffic): into the other lane when its stretch is free.
+void changeLanes(const ScenarioConfig& cfg, Rng& rng, double amp, std::vector<Actor>& placed,
+                 std::vector<std::pair<double, double>> (&occupied)[2]) {
+    const auto& types = vehicleTypes();
+    const double lanes[2] = {kEgoLateral, kEgoLateral + 3.5};
+    for (Actor& a : placed) {
+        if (!rng.chance(0.5)) continue;
+        const int from = a.lateral == lanes[0] ? 0 : 1, to = 1 - from;
+        const double half = types[std::size_t(a.type)].length / 2.0;
+        bool free = true;
+        for (const auto& [lo, hi] : occupied[to])
+            free = free && (a.gap + half + 2.0 * amp + 1.5 < lo || a.gap - half - 2.0 * amp - 1.5 > hi);
+        if (!free) continue;
+        a.lateral_to = lanes[to];
+        a.t_change = rng.uniform(0.1, 0.9) * cfg.duration;
+        occupied[to].push_back({a.gap - half, a.gap + half});
+    }
+}
+
+void placePlatoon(Scenario& sc, Rng& rng) {
+    const ScenarioConfig& cfg = sc.config;
+    const double amp = cfg.dense_traffic ? 0.2 : 2.0;
+    for (int attempt = 0; attempt < 200; ++attempt) {
+        std::vector<std::pair<double, double>> occupied[2];
+        std::vector<Actor> placed = packPlatoon(cfg, rng, amp, occupied);
+        if (int(placed.size()) != cfg.vehicles_min) continue;
+        if (!cfg.dense_traffic) changeLanes(cfg, rng, amp, placed, occupied);
+        sc.actors = placed;
+        break;
+    }
+    if (int(sc.actors.size()) != cfg.vehicles_min) throw Error("sim traffic", "cannot place the platoon");
+}
+
+// Vehicles within the count radius per scan so far; oncoming and parked vehicles are added
+// only while the count stays within vehicles_max.
+class TrafficBudget {
+public:
+    explicit TrafficBudget(Scenario& sc) : sc_(sc), count_(std::size_t(sc.scans()), 0) {
+        for (int k = 0; k < sc.scans(); ++k) count_[std::size_t(k)] = sc.vehiclesAround(sc.scanTime(k));
+    }
+    bool tryAdd(const Actor& a) {
+        sc_.actors.push_back(a);
+        const std::size_t idx = sc_.actors.size() - 1;
+        std::vector<int> inside;
+        for (int k = 0; k < sc_.scans(); ++k) {
+            const double t = sc_.scanTime(k);
+            if (!sc_.actorExists(idx, t)) continue;
+            const Eigen::Vector2d e = sc_.lidarPose(t).translation().head<2>();
+            if ((sc_.actorPose(idx, t).translation().head<2>() - e).norm() <= sc_.config.count_radius)
+                inside.push_back(k);
+        }
+        for (int k : inside)
+            if (count_[std::size_t(k)] + 1 > sc_.config.vehicles_max) {
+                sc_.actors.pop_back();
+                return false;
+            }
+        for (int k : inside) ++count_[std::size_t(k)];
+        return true;
+    }
+
+private:
+    Scenario& sc_;
+    std::vector<int> count_;
+};
+
+// Oncoming traffic: Poisson arrivals per lane, spawned 120 m ahead of the ego.
+void addOncoming(Scenario& sc, Rng& rng, TrafficBudget& budget) {
+    const ScenarioConfig& cfg = sc.config;
+    const double headway = cfg.dense_traffic ? 2.5 : 6.0;
+    for (int lane = 0; lane < 2; ++lane) {
+        double last_s0 = -1e9, last_t0 = -1e9, last_v = 0;
+        for (double t = rng.uniform(0.0, headway); t < cfg.duration; t += -headway * std::log(1.0 - rng.uniform())) {
+            Actor a;
+            a.kind = Actor::Kind::Oncoming;
+            a.type = pickType(rng, cfg.bus_share);
+            a.speed = cfg.speed_max * rng.uniform(0.7, 1.1);
+            a.lateral = a.lateral_to = -(kEgoLateral + 3.5 * lane);
+            a.t0 = t;
+            a.s0 = std::min(sc.egoS(t) + 120.0, sc.city.route.length());
+            a.t_end = t + 260.0 / std::max(1.0, a.speed);
+            // 12 m at least behind the previous vehicle of the lane; one that would catch up
+            // follows it at its speed.
+            const double gap = a.s0 - (last_s0 - last_v * (t - last_t0));
+            if (gap < 12.0) continue;
+            if (a.speed > last_v && (gap - 12.0) / (a.speed - last_v) < 260.0 / a.speed) a.speed = last_v;
+            if (budget.tryAdd(a)) last_s0 = a.s0, last_t0 = a.t0, last_v = a.speed;
+        }
+    }
+}
+
+// Parked vehicles at the kerbs, now and then, not across an intersection.
+void addParked(Scenario& sc, Rng& rng, TrafficBudget& budget) {
+    const ScenarioConfig& cfg = sc.config;
+    const double route_end = std::min(sc.egoS(cfg.duration) + 60.0, sc.city.route.length());
+    for (double s = rng.uniform(20.0, 60.0); s < route_end; s += rng.uniform(25.0, 90.0)) {
+        Actor a;
+        a.kind = Actor::Kind::Parked;
+        a.type = pickType(rng, 0.5 * cfg.bus_share);
+        a.s0 = s;
+        a.t0 = -1.0;
+        const double kerb = sc.city.config.carriageway / 2.0 + 1.3;
+        a.lateral = a.lateral_to = rng.chance(0.5) ? kerb : -kerb;
+        bool straight = true;  // the route must be straight around the spot
+        for (double d = -8.0; d <= 8.0; d += 2.0)
+            straight = straight && std::abs(sc.city.route.curvatureAt(s + d)) < 1e-3;
+        if (straight) budget.tryAdd(a);
+    }
+}
+
 }  // namespace
 
 Scenario makeScenario(const ScenarioConfig& cfg) {
@@ -206,123 +354,10 @@ Scenario makeScenario(const ScenarioConfig& cfg) {
                          poseFromXYZRPY(0, 0, 0, 0, 0, deg2rad(cfg.lidar.mount_yaw_deg));
     Rng rng(hash64(cfg.seed, std::uint64_t(cfg.urbanization) + 11, cfg.dense_traffic ? 2 : 1));
     driveProfile(sc, rng);
-    const auto& types = vehicleTypes();
-    const double lanes[2] = {kEgoLateral, kEgoLateral + 3.5};
-
-    // Platoon: vehicles_min vehicles within +-16 m (jam: +-19 m) of the ego along the route
-    // (inside the count radius in curves too), in both lanes, bumper gaps >= 1.5 m (jam: 1 m).
-    {
-        const double amp = cfg.dense_traffic ? 0.2 : 2.0;
-        const double span = cfg.dense_traffic ? 19.0 : 16.0;
-        for (int attempt = 0; attempt < 200; ++attempt) {
-            std::vector<Actor> placed;
-            std::vector<std::pair<double, double>> occupied[2];  // [from, to] per lane
-            occupied[0].push_back({-2.5, 2.5});                   // the ego (a car)
-            bool ok = true;
-            // Packed front to back in alternating lanes, with random slack (little in a jam).
-            const double clearance = (cfg.dense_traffic ? 1.0 : 1.5) + 2.0 * amp, slack = cfg.dense_traffic ? 1.5 : 14.0;
-            double cursor[2] = {-span - clearance, -span - clearance};
-            int lane = rng.integer(0, 1);
-            for (int v = 0; v < cfg.vehicles_min && ok; ++v) {
-                ok = false;
-                for (int tries = 0; tries < 4 && !ok; ++tries, lane = 1 - lane) {
-                    Actor a;
-                    a.type = tries < 2 ? pickType(rng, cfg.bus_share) : 0;
-                    const double half = types[std::size_t(a.type)].length / 2.0;
-                    double g = cursor[lane] + clearance + rng.uniform(0.0, slack) + half;
-                    if (lane == 0 && g - half - clearance < 2.5 && g + half + clearance > -2.5)
-                        g = 2.5 + clearance + half + rng.uniform(0.0, slack / 2);  // past the ego
-                    if (g + half > span) continue;
-                    a.kind = Actor::Kind::Platoon;
-                    a.gap = g, a.amplitude = amp, a.wavelength = rng.uniform(60.0, 200.0);
-                    a.phase = rng.uniform(0.0, 2.0 * kPi);
-                    a.lateral = a.lateral_to = lanes[lane];
-                    occupied[lane].push_back({g - half, g + half});
-                    cursor[lane] = g + half;
-                    placed.push_back(a);
-                    ok = true;
-                }
-            }
-            if (!ok) continue;
-            // Lane changes (normal traffic): into the other lane when its stretch is free.
-            if (!cfg.dense_traffic)
-                for (Actor& a : placed) {
-                    if (!rng.chance(0.5)) continue;
-                    const int from = a.lateral == lanes[0] ? 0 : 1, to = 1 - from;
-                    const double half = types[std::size_t(a.type)].length / 2.0;
-                    bool free = true;
-                    for (const auto& [lo, hi] : occupied[to])
-                        free = free && (a.gap + half + 2.0 * amp + 1.5 < lo || a.gap - half - 2.0 * amp - 1.5 > hi);
-                    if (!free) continue;
-                    a.lateral_to = lanes[to];
-                    a.t_change = rng.uniform(0.1, 0.9) * cfg.duration;
-                    occupied[to].push_back({a.gap - half, a.gap + half});
-                }
-            sc.actors = placed;
-            break;
-        }
-        if (int(sc.actors.size()) != cfg.vehicles_min) throw Error("sim traffic", "cannot place the platoon");
-    }
-
-    // Counts per scan so far; oncoming and parked vehicles are added only while the count stays
-    // within vehicles_max.
-    const int N = sc.scans();
-    std::vector<int> count(std::size_t(N), 0);
-    for (int k = 0; k < N; ++k) count[std::size_t(k)] = sc.vehiclesAround(sc.scanTime(k));
-    auto tryAdd = [&](const Actor& a) {
-        sc.actors.push_back(a);
-        const std::size_t idx = sc.actors.size() - 1;
-        std::vector<int> inside;
-        for (int k = 0; k < N; ++k) {
-            const double t = sc.scanTime(k);
-            if (!sc.actorExists(idx, t)) continue;
-            const Eigen::Vector2d e = sc.lidarPose(t).translation().head<2>();
-            if ((sc.actorPose(idx, t).translation().head<2>() - e).norm() <= cfg.count_radius) inside.push_back(k);
-        }
-        for (int k : inside)
-            if (count[std::size_t(k)] + 1 > cfg.vehicles_max) {
-                sc.actors.pop_back();
-                return false;
-            }
-        for (int k : inside) ++count[std::size_t(k)];
-        return true;
-    };
-    // Oncoming traffic: Poisson arrivals per lane, spawned 120 m ahead of the ego.
-    const double headway = cfg.dense_traffic ? 2.5 : 6.0;
-    for (int lane = 0; lane < 2; ++lane) {
-        double last_s0 = -1e9, last_t0 = -1e9, last_v = 0;
-        for (double t = rng.uniform(0.0, headway); t < cfg.duration; t += -headway * std::log(1.0 - rng.uniform())) {
-            Actor a;
-            a.kind = Actor::Kind::Oncoming;
-            a.type = pickType(rng, cfg.bus_share);
-            a.speed = cfg.speed_max * rng.uniform(0.7, 1.1);
-            a.lateral = a.lateral_to = -(kEgoLateral + 3.5 * lane);
-            a.t0 = t;
-            a.s0 = std::min(sc.egoS(t) + 120.0, sc.city.route.length());
-            a.t_end = t + 260.0 / std::max(1.0, a.speed);
-            // 12 m at least behind the previous vehicle of the lane; one that would catch up
-            // follows it at its speed.
-            const double gap = a.s0 - (last_s0 - last_v * (t - last_t0));
-            if (gap < 12.0) continue;
-            if (a.speed > last_v && (gap - 12.0) / (a.speed - last_v) < 260.0 / a.speed) a.speed = last_v;
-            if (tryAdd(a)) last_s0 = a.s0, last_t0 = a.t0, last_v = a.speed;
-        }
-    }
-    // Parked vehicles at the kerbs, now and then.
-    const double route_end = sc.egoS(cfg.duration) + 60.0;
-    for (double s = rng.uniform(20.0, 60.0); s < std::min(route_end, sc.city.route.length()); s += rng.uniform(25.0, 90.0)) {
-        Actor a;
-        a.kind = Actor::Kind::Parked;
-        a.type = pickType(rng, 0.5 * cfg.bus_share);
-        a.s0 = s;
-        a.t0 = -1.0;
-        const double kerb = sc.city.config.carriageway / 2.0 + 1.3;
-        a.lateral = a.lateral_to = rng.chance(0.5) ? kerb : -kerb;
-        // Not across an intersection: the route must be straight around the spot.
-        bool straight = true;
-        for (double d = -8.0; d <= 8.0; d += 2.0) straight = straight && std::abs(sc.city.route.curvatureAt(s + d)) < 1e-3;
-        if (straight) tryAdd(a);
-    }
+    placePlatoon(sc, rng);
+    TrafficBudget budget(sc);
+    addOncoming(sc, rng, budget);
+    addParked(sc, rng, budget);
     return sc;
 }
 

@@ -116,4 +116,27 @@ std::string urbanClass(double u, const SkyplotConfig& c) {
     return "dense-urban";
 }
 
+RouteSkyplot routeSkyplot(const BuildingIndex& index, const std::vector<Eigen::Vector3d>& receivers,
+                          const SkyplotConfig& config) {
+    RouteSkyplot r;
+    if (receivers.empty()) throw Error("skyplot", "no receiver positions");
+    for (const Eigen::Vector3d& p : receivers) {
+        const std::vector<double> m = skyplot(index, p, config);
+        if (r.mean_mask.empty()) r.mean_mask.assign(m.size(), 0.0);
+        for (std::size_t k = 0; k < m.size(); ++k) r.mean_mask[k] += m[k];
+        r.urbanization.push_back(urbanization(m));
+        r.classes.push_back(urbanClass(r.urbanization.back(), config));
+    }
+    for (double& v : r.mean_mask) v /= double(receivers.size());
+    for (double v : r.urbanization) r.mean_urbanization += v;
+    r.mean_urbanization /= double(receivers.size());
+    r.mean_class = urbanClass(r.mean_urbanization, config);
+    return r;
+}
+
+double RouteSkyplot::classShare(const std::string& cls) const {
+    if (classes.empty()) return 0.0;
+    return double(std::count(classes.begin(), classes.end(), cls)) / double(classes.size());
+}
+
 }  // namespace ndtslam::urban

@@ -193,6 +193,13 @@ public:
     double matchedAverage() const { return matched_average_; }
 
 private:
+    // The steps of process(), in order.
+    PointCloud undistort(const PointCloud& scan, const PreparedScan& prepared, double dt, OdometryStep& s);
+    void matchToPreviousScan(const PointCloud& cloud, OdometryStep& s);
+    void matchToLocalMap(const PointCloud& cloud, OdometryStep& s);
+    const ndt::Levels& wideLevels();  // first_resolutions on the local map, built when first needed
+    void judge(OdometryStep& s);
+    void advance(OdometryStep& s, std::shared_ptr<const PointCloud> cloud);
     void rebuildLocalMap();
     void addKeyframe(const Eigen::Isometry3d& pose, std::shared_ptr<const PointCloud> cloud);
     OdometryConfig config_;

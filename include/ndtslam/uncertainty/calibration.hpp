@@ -2,6 +2,7 @@
 // Fitting the uncertainty models against ground truth (`ndtslam calibrate`): the paper's C_p,
 // C_t, C_N and C_r (eq 5-10) and the drift model of the 95 % radius with its traffic term.
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,5 +56,47 @@ PaperFit fitPaper(const std::vector<CalibrationRun>& runs, double target);
 
 // The p-quantile of the chi-square distribution with 3 degrees of freedom.
 double chi2Quantile3(double p);
+
+// Everything `calibrate` fits on its training runs, each at the target coverage: the paper's
+// C_p (C_p sqrt(U) just covering the error in that share of epochs), the scale of the graph's
+// radius (from runs that carry it; 0 when none does), the drift model's rate per metre with
+// its floor and traffic gain, and the paper's model refitted whole.
+struct FittedModel {
+    double target = 0.95;
+    double cp = 1.0, graph_scale = 0.0;
+    double floor = 0.0, gain = 0.0, per_m = 0.0;
+    PaperFit paper;
+    std::size_t epochs = 0;  // training epochs
+    double drift(const CalibrationRun& run, std::size_t i) const;  // the drift model's radius
+};
+// `gain`: the traffic gain to use, or fitted (fitTrafficGain) when not given.
+FittedModel fitModel(const std::vector<CalibrationRun>& train, double target, double floor,
+                     std::optional<double> gain = std::nullopt);
+
+// How a bound did over a set of epochs: how often it covered the error, and its mean over
+// the error's mean (above 1 it over-estimates) on the same epochs.
+struct BoundTally {
+    std::size_t epochs = 0, covered = 0;
+    double bound_sum = 0.0, error_sum = 0.0;
+    void add(double bound, double error);
+    BoundTally& operator+=(const BoundTally& o);
+    std::optional<double> coverage() const;        // none without epochs
+    std::optional<double> boundOverError() const;  // none without error
+};
+
+// Each bound on one run (or a pool of runs). The paper's bounds count every epoch; the run's
+// own radius and the scaled graph radius those where the run's radius95_m > 0; the drift
+// model those where its radius is > 0.
+struct CoverageTally {
+    BoundTally paper_cp1;     // C_p sqrt(U) with C_p = 1, the paper's
+    BoundTally paper_fitted;  // with the fitted C_p
+    BoundTally paper_refit;   // with C_t, C_N and then C_p refitted
+    BoundTally run_radius;    // the radius95_m the run wrote
+    BoundTally scaled_graph;  // the graph's radius times the fitted scale (graph runs only)
+    BoundTally drift;         // the fitted drift model
+    bool graph = true;        // every run counted carries the graph's radius
+    CoverageTally& operator+=(const CoverageTally& o);
+};
+CoverageTally tallyCoverage(const CalibrationRun& run, const FittedModel& model);
 
 }  // namespace ndtslam::uncertainty

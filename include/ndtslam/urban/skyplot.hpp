@@ -45,4 +45,18 @@ std::vector<double> skyplot(const BuildingIndex& index, const Eigen::Vector3d& r
 double urbanization(const std::vector<double>& mask);
 std::string urbanClass(double urbanization_deg, const SkyplotConfig& config);
 
+// Skyplots along a route (receivers with absolute heights, in the buildings' frame): the mean
+// mask elevation per azimuth step over the route (the paper's Figure 3), each receiver's
+// urbanization (eq 14) and class, and the route's mean urbanization and its class.
+struct RouteSkyplot {
+    std::vector<double> mean_mask;
+    std::vector<double> urbanization;
+    std::vector<std::string> classes;
+    double mean_urbanization = 0.0;
+    std::string mean_class;
+    double classShare(const std::string& cls) const;  // share of receivers in the class
+};
+RouteSkyplot routeSkyplot(const BuildingIndex& index, const std::vector<Eigen::Vector3d>& receivers,
+                          const SkyplotConfig& config);
+
 }  // namespace ndtslam::urban
