@@ -30,14 +30,14 @@ else()
 endif()
 # ROS headers stay in the one file that reads bags.
 if(RosbagStorage_FOUND)
-  target_sources(ndtslam_io PRIVATE io/rosbag_io.cpp)
+  target_sources(ndtslam_io PRIVATE io/rosbag_io.cpp io/rosbag_write.cpp)
   target_link_libraries(ndtslam_io PRIVATE RosbagStorage::RosbagStorage)
 else()
   target_sources(ndtslam_io PRIVATE io/rosbag_none.cpp)
 endif()
 ndtslam_target_options(ndtslam_io NO_NATIVE)
 
-ndtslam_library(ndt ndt/voxel_map.cpp ndt/registration.cpp ndt/line_search.cpp)
+ndtslam_library(ndt ndt/voxel_map.cpp ndt/registration.cpp ndt/registration_setup.cpp ndt/line_search.cpp)
 target_link_libraries(ndtslam_ndt PUBLIC ndtslam_core PRIVATE TBB::tbb $<BUILD_INTERFACE:nanoflann::nanoflann>)
 ndtslam_target_options(ndtslam_ndt)
 
@@ -50,7 +50,7 @@ ndtslam_library(uncertainty uncertainty/paper_model.cpp uncertainty/degeneracy.c
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 
-ndtslam_library(odometry odometry/odometry.cpp odometry/ground.cpp odometry/sensor.cpp odometry/vertical.cpp)
+ndtslam_library(odometry odometry/odometry.cpp odometry/odometry_config.cpp odometry/ground.cpp odometry/sensor.cpp odometry/vertical.cpp)
 target_link_libraries(ndtslam_odometry PUBLIC ndtslam_uncertainty ndtslam_ndt ndtslam_core)
 ndtslam_target_options(ndtslam_odometry)
 
@@ -74,7 +74,7 @@ endif()
 
 # The simulator: Embree stays private to the ray caster.
 if(NDTSLAM_WITH_SIM)
-  ndtslam_library(sim sim/city.cpp sim/scenario.cpp sim/lidar.cpp sim/simulate.cpp)
+  ndtslam_library(sim sim/city.cpp sim/city_generate.cpp sim/scenario.cpp sim/lidar.cpp sim/simulate.cpp)
   target_link_libraries(ndtslam_sim PUBLIC ndtslam_urban ndtslam_io ndtslam_core
                         PRIVATE embree TBB::tbb $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
                         ${GeographicLib_LIBRARIES})

@@ -83,44 +83,48 @@ std::optional<double> initialHeading(const std::vector<Eigen::Vector3d>& p, doub
 
 }  // namespace
 
-EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
-                    const EvalConfig& config) {
+namespace {
+
+// Poses of both at the common epochs (those of the reference, the other interpolated).
+struct Associated {
+    std::vector<double> times;
+    std::vector<Eigen::Isometry3d> E, G;
+};
+
+Associated associate(const io::Trajectory& estimate, const io::Trajectory& gt, const EvalConfig& config) {
     if (estimate.empty() || gt.empty()) throw Error("eval", "empty trajectory");
     const double lo = std::max(estimate.front().t, gt.front().t);
     const double hi = std::min(estimate.back().t, gt.back().t);
     if (!(lo <= hi))
         throw Error("eval", "estimate (" + std::to_string(estimate.front().t) + " .. " +
                                 std::to_string(estimate.back().t) + " s) and ground truth (" +
-                                std::to_string(gt.front().t) + " .. " +
-                                std::to_string(gt.back().t) + " s) do not overlap in time");
-    // 1. Associate.
-    std::vector<double> times;
-    std::vector<Eigen::Isometry3d> E, G;
-    const io::Trajectory& ref = config.at == AssociateAt::GroundTruth ? gt : estimate;
-    const io::Trajectory& other = config.at == AssociateAt::GroundTruth ? estimate : gt;
+                                std::to_string(gt.front().t) + " .. " + std::to_string(gt.back().t) +
+                                " s) do not overlap in time");
+    Associated a;
+    const bool at_gt = config.at == AssociateAt::GroundTruth;
+    const io::Trajectory& ref = at_gt ? gt : estimate;
+    const io::Trajectory& other = at_gt ? estimate : gt;
     for (const io::StampedPose& p : ref) {
         const auto q = interpolate(other, p.t, config.max_dt);
         if (!q) continue;
-        times.push_back(p.t);
-        (config.at == AssociateAt::GroundTruth ? G : E).push_back(p.T);
-        (config.at == AssociateAt::GroundTruth ? E : G).push_back(*q);
+        a.times.push_back(p.t);
+        (at_gt ? a.G : a.E).push_back(p.T);
+        (at_gt ? a.E : a.G).push_back(*q);
     }
-    if (times.size() < 2)
-        throw Error("eval", "fewer than 2 epochs associate within --max-dt " +
-                                std::to_string(config.max_dt) + " s");
-    std::vector<Eigen::Vector3d> pe(times.size()), pg(times.size());
-    for (std::size_t i = 0; i < times.size(); ++i) {
-        pe[i] = E[i].translation();
-        pg[i] = G[i].translation();
-    }
-    // 2. Align the estimate into the GT frame.
-    EvalResult r;
+    if (a.times.size() < 2)
+        throw Error("eval", "fewer than 2 epochs associate within --max-dt " + std::to_string(config.max_dt) + " s");
+    return a;
+}
+
+// The estimate's frame in the ground truth's, as the alignment asks.
+Eigen::Isometry3d alignment(const std::vector<Eigen::Vector3d>& pe, const std::vector<Eigen::Vector3d>& pg,
+                            const Associated& a, const EvalConfig& config) {
     Eigen::Isometry3d A = Eigen::Isometry3d::Identity();
     if (config.alignment == Alignment::Initial && config.gt_attitude) {
         // The paper: the frames calibrated at the start, nothing fitted: the first pose.
         // (Aligning the heading only would leave the vehicle's initial roll and pitch out:
         // a 0.75 deg slope at the start becomes 1.3 % of the distance in altitude error.)
-        A = G[0] * E[0].inverse();
+        A = a.G[0] * a.E[0].inverse();
     } else if (config.alignment == Alignment::Initial) {
         // Positions only (GNSS): first position and heading aligned. Headings are the
         // directions of travel over the first 2 m (frame-independent: GNSS has no attitude).
@@ -136,10 +140,13 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
         }
         A.matrix() = Eigen::umeyama(src, dst, false);  // rigid (Umeyama 1991), as evo -a
     }
-    r.T_gt_est = A;
-    for (auto& p : pe) p = A * p;
-    for (auto& T : E) T = A * T;
-    // 3. Per-epoch errors along the GT heading.
+    return A;
+}
+
+// Per-epoch errors along the ground truth's heading, and their statistics (the paper's 2D and
+// 3D are sums of the absolute components).
+void epochErrors(const std::vector<double>& times, const std::vector<Eigen::Vector3d>& pe,
+                 const std::vector<Eigen::Vector3d>& pg, EvalResult& r) {
     std::vector<double> lat, lon, alt, hor, e3, p2, p3;
     double heading = initialHeading(pg, 2.0).value_or(0.0);
     for (std::size_t i = 0; i < times.size(); ++i) {
@@ -165,7 +172,6 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
         p2.push_back(std::abs(e.lateral) + std::abs(e.longitudinal));
         p3.push_back(p2.back() + std::abs(e.altitude));
     }
-    r.duration_s = times.back() - times.front();
     r.lateral = statsOf(lat);
     r.longitudinal = statsOf(lon);
     r.altitude = statsOf(alt);
@@ -173,6 +179,40 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
     r.error_3d = statsOf(e3);
     r.paper_2d = statsOf(p2);
     r.paper_3d = statsOf(p3);
+}
+
+// Relative pose errors between consecutive epochs, per epoch and as RMSE.
+void relativeErrors(const std::vector<Eigen::Isometry3d>& E, const std::vector<Eigen::Isometry3d>& G,
+                    EvalResult& r) {
+    double st = 0.0, sr = 0.0;
+    for (std::size_t i = 0; i + 1 < E.size(); ++i) {
+        const Eigen::Isometry3d err = (G[i].inverse() * G[i + 1]).inverse() * (E[i].inverse() * E[i + 1]);
+        st += err.translation().squaredNorm();
+        const double a = rotationError(err, Eigen::Isometry3d::Identity());
+        sr += a * a;
+        r.epochs[i + 1].rpe_trans = err.translation().norm();
+        r.epochs[i + 1].rpe_rot = a;
+    }
+    const double n = double(E.size() - 1);
+    r.rpe_trans_rmse_m = std::sqrt(st / n);
+    r.rpe_rot_rmse_deg = rad2deg(std::sqrt(sr / n));
+}
+
+}  // namespace
+
+EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt, const EvalConfig& config) {
+    Associated a = associate(estimate, gt, config);
+    std::vector<Eigen::Vector3d> pe(a.times.size()), pg(a.times.size());
+    for (std::size_t i = 0; i < a.times.size(); ++i) {
+        pe[i] = a.E[i].translation();
+        pg[i] = a.G[i].translation();
+    }
+    EvalResult r;
+    r.T_gt_est = alignment(pe, pg, a, config);
+    for (auto& p : pe) p = r.T_gt_est * p;
+    for (auto& T : a.E) T = r.T_gt_est * T;
+    epochErrors(a.times, pe, pg, r);
+    r.duration_s = a.times.back() - a.times.front();
     // The paper's "gradient" is the mean error divided by the duration (Table 2: 6.64 / 395).
     if (r.duration_s > 0.0) {
         r.gradient_2d = r.horizontal.mean / r.duration_s;
@@ -181,23 +221,8 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
         r.paper_gradient_3d = r.paper_3d.mean / r.duration_s;
     }
     r.ate_rmse_m = r.error_3d.rmse;
-    {
-        double st = 0.0, sr = 0.0;
-        for (std::size_t i = 0; i + 1 < E.size(); ++i) {
-            const Eigen::Isometry3d dg = G[i].inverse() * G[i + 1];
-            const Eigen::Isometry3d de = E[i].inverse() * E[i + 1];
-            const Eigen::Isometry3d err = dg.inverse() * de;
-            st += err.translation().squaredNorm();
-            const double a = rotationError(err, Eigen::Isometry3d::Identity());
-            sr += a * a;
-            r.epochs[i + 1].rpe_trans = err.translation().norm();
-            r.epochs[i + 1].rpe_rot = a;
-        }
-        const double n = double(E.size() - 1);
-        r.rpe_trans_rmse_m = std::sqrt(st / n);
-        r.rpe_rot_rmse_deg = rad2deg(std::sqrt(sr / n));
-    }
-    if (const auto k = kittiMetric(G, E)) {
+    relativeErrors(a.E, a.G, r);
+    if (const auto k = kittiMetric(a.G, a.E)) {
         r.kitti_t_err_pct = k->t_err_pct;
         r.kitti_r_err_deg_per_100m = k->r_err_deg_per_100m;
     }

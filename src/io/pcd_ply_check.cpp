@@ -14,96 +14,126 @@ namespace ndtslam::io {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The keys of a PCD v0.7 header that matter here.
+struct PcdHeader {
+    std::uintmax_t width = 0, height = 1, points = 0;
+    std::vector<std::uintmax_t> sizes, counts;
+    std::vector<std::string> fields, types;
+    std::string data;
+    bool have_width = false;
+    std::uintmax_t pointBytes() const;
+    std::uintmax_t values() const;  // numbers per point
+};
+
+std::uintmax_t PcdHeader::pointBytes() const {
+    std::uintmax_t bytes = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) bytes += sizes[i] * (i < counts.size() ? counts[i] : 1);
+    return bytes;
+}
+
+std::uintmax_t PcdHeader::values() const {
+    std::uintmax_t v = 0;
+    for (std::size_t i = 0; i < sizes.size(); ++i) v += i < counts.size() ? counts[i] : 1;
+    return v;
+}
+
+// Reads header lines up to DATA. PCL's parser tolerates lines it does not know and then
+// mis-reads the data (fuzzing found heap corruption behind such headers): only the PCD v0.7
+// keys pass.
+PcdHeader readPcdHeader(std::istream& f, const std::string& path) {
+    PcdHeader h;
+    std::string line;
+    while (h.data.empty() && std::getline(f, line)) {
+        std::istringstream ss(line);
+        std::string key;
+        ss >> key;
+        if (key.empty() || key[0] == '#' || key == "VERSION" || key == "VIEWPOINT") continue;
+        if (key == "FIELDS" || key == "TYPE") {
+            for (std::string t; ss >> t;) (key == "FIELDS" ? h.fields : h.types).push_back(t);
+            continue;
+        }
+        if (key != "WIDTH" && key != "HEIGHT" && key != "POINTS" && key != "SIZE" && key != "COUNT" && key != "DATA")
+            throw Error(path, "not a valid PCD file (unknown header line '" + line.substr(0, 60) + "')");
+        h.have_width = h.have_width || key == "WIDTH";
+        std::vector<std::uintmax_t> v;
+        for (long double x = 0; key != "DATA" && ss >> x;) {
+            if (!(x >= 0) || x > 1e15L) throw Error(path, "invalid header line '" + line + "'");
+            v.push_back(std::uintmax_t(x));
+        }
+        if (key == "WIDTH") h.width = v.empty() ? 0 : v[0];
+        else if (key == "HEIGHT") h.height = v.empty() ? 0 : v[0];
+        else if (key == "POINTS") h.points = v.empty() ? 0 : v[0];
+        else if (key == "SIZE") h.sizes.insert(h.sizes.end(), v.begin(), v.end());
+        else if (key == "COUNT") h.counts.insert(h.counts.end(), v.begin(), v.end());
+        else ss >> h.data;
+    }
+    return h;
+}
+
+void checkPcdFields(const PcdHeader& h, const std::string& path) {
+    if (h.data.empty()) throw Error(path, "not a valid PCD file (no DATA line)");
+    if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed")
+        throw Error(path, "not a valid PCD file (DATA '" + h.data + "', expected ascii, binary or binary_compressed)");
+    if (h.fields.empty() || h.sizes.size() != h.fields.size() || h.types.size() != h.fields.size() ||
+        (!h.counts.empty() && h.counts.size() != h.fields.size()))
+        throw Error(path, "not a valid PCD file (FIELDS, SIZE, TYPE and COUNT disagree in length)");
+    for (std::size_t i = 0; i < h.fields.size(); ++i) {
+        const std::uintmax_t z = h.sizes[i];
+        const std::string& t = h.types[i];
+        if ((z != 1 && z != 2 && z != 4 && z != 8) || (t != "I" && t != "U" && t != "F") || (t == "F" && z < 4) ||
+            (!h.counts.empty() && (h.counts[i] < 1 || h.counts[i] > 1000000)))
+            throw Error(path, "not a valid PCD file (field '" + h.fields[i] + "' has SIZE " + std::to_string(z) +
+                                  " TYPE " + t + ")");
+    }
+    if (!h.have_width || h.width == 0 || h.height == 0 || (h.points != 0 && h.points != h.width * h.height))
+        throw Error(path, "not a valid PCD file (WIDTH x HEIGHT must be positive and equal POINTS)");
+}
+
+// Every point takes at least its bytes (binary) or two characters a value (ascii).
+void checkPcdSize(const PcdHeader& h, const std::string& path) {
+    const std::uintmax_t n = std::max(h.points, h.width * h.height), point_bytes = h.pointBytes();
+    const std::uintmax_t file_size = fs::file_size(path);
+    const std::uintmax_t min_bytes = h.data == "ascii" ? 2 * std::max<std::uintmax_t>(h.values(), 1) : point_bytes;
+    if (h.data != "binary_compressed" && min_bytes > 0 && n > file_size / min_bytes)
+        throw Error(path, "header declares " + std::to_string(n) + " points, more than the " +
+                              std::to_string(file_size) + "-byte file can hold");
+    if (h.data == "binary_compressed" && n * point_bytes > 100 * file_size + (1u << 20))
+        throw Error(path, "header declares " + std::to_string(n) + " points, more than the compressed " +
+                              std::to_string(file_size) + "-byte file can expand to");
+}
+
+void checkPcdAscii(std::istream& f, const PcdHeader& h, const std::string& path) {
+    std::string line;
+    const std::uintmax_t values = h.values();
+    for (std::size_t row = 1; std::getline(f, line); ++row) {
+        std::istringstream ss(line);
+        std::uintmax_t k = 0;
+        for (std::string tok; ss >> tok; ++k) {
+            char* end = nullptr;
+            std::strtod(tok.c_str(), &end);
+            if (end == tok.c_str() || *end != '\0')
+                throw Error(path, "data line " + std::to_string(row) + ": '" + tok + "' is not a number");
+        }
+        if (k != 0 && k != values)
+            throw Error(path, "data line " + std::to_string(row) + " has " + std::to_string(k) +
+                                  " values, the header says " + std::to_string(values));
+    }
+}
+
+}  // namespace
+
 // Our own pass over the PCD header and, for ascii data, the data lines, before PCL sees the
 // file: PCL's readHeader allocates WIDTH x HEIGHT x point size bytes whatever the file holds (a
 // 200-byte file declaring 4e9 points ends in std::bad_alloc), and its ascii reader turns
 // unparsable numbers into values silently.
 void checkPcd(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
-    std::string line, data;
-    std::uintmax_t width = 0, height = 1, points = 0, point_bytes = 0, values = 0;
-    std::vector<std::uintmax_t> sizes, counts;
-    std::vector<std::string> fields, types;
-    bool have_width = false;
-    while (data.empty() && std::getline(f, line)) {
-        std::istringstream ss(line);
-        std::string key;
-        ss >> key;
-        // PCL's parser tolerates lines it does not know and then mis-reads the data (fuzzing
-        // found heap corruption behind such headers): only the PCD v0.7 keys pass.
-        if (key.empty() || key[0] == '#' || key == "VERSION" || key == "VIEWPOINT") continue;
-        if (key == "FIELDS" || key == "TYPE") {
-            std::string t;
-            while (ss >> t) (key == "FIELDS" ? fields : types).push_back(t);
-            continue;
-        }
-        if (key != "WIDTH" && key != "HEIGHT" && key != "POINTS" && key != "SIZE" && key != "COUNT" && key != "DATA")
-            throw Error(path, "not a valid PCD file (unknown header line '" + line.substr(0, 60) + "')");
-        have_width = have_width || key == "WIDTH";
-        auto numbers = [&](std::vector<std::uintmax_t>& out) {
-            long double x = 0;
-            while (ss >> x) {
-                if (!(x >= 0) || x > 1e15L) throw Error(path, "invalid header line '" + line + "'");
-                out.push_back(std::uintmax_t(x));
-            }
-        };
-        std::vector<std::uintmax_t> v;
-        if (key == "WIDTH") numbers(v), width = v.empty() ? 0 : v[0];
-        else if (key == "HEIGHT") numbers(v), height = v.empty() ? 0 : v[0];
-        else if (key == "POINTS") numbers(v), points = v.empty() ? 0 : v[0];
-        else if (key == "SIZE") numbers(sizes);
-        else if (key == "COUNT") numbers(counts);
-        else if (key == "DATA") ss >> data;
-    }
-    if (data.empty()) throw Error(path, "not a valid PCD file (no DATA line)");
-    if (data != "ascii" && data != "binary" && data != "binary_compressed")
-        throw Error(path, "not a valid PCD file (DATA '" + data + "', expected ascii, binary or binary_compressed)");
-    if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size() ||
-        (!counts.empty() && counts.size() != fields.size()))
-        throw Error(path, "not a valid PCD file (FIELDS, SIZE, TYPE and COUNT disagree in length)");
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-        const std::uintmax_t z = sizes[i];
-        const std::string& t = types[i];
-        if ((z != 1 && z != 2 && z != 4 && z != 8) || (t != "I" && t != "U" && t != "F") || (t == "F" && z < 4) ||
-            (!counts.empty() && (counts[i] < 1 || counts[i] > 1000000)))
-            throw Error(path, "not a valid PCD file (field '" + fields[i] + "' has SIZE " + std::to_string(z) +
-                                  " TYPE " + t + ")");
-    }
-    if (!have_width || width == 0 || height == 0 || (points != 0 && points != width * height))
-        throw Error(path, "not a valid PCD file (WIDTH x HEIGHT must be positive and equal POINTS)");
-    for (std::size_t i = 0; i < sizes.size(); ++i) {
-        const std::uintmax_t c = i < counts.size() ? counts[i] : 1;
-        point_bytes += sizes[i] * c;
-        values += c;
-    }
-    const std::uintmax_t n = std::max(points, width * height);
-    const std::uintmax_t file_size = fs::file_size(path);
-    // Every point takes at least point_bytes (binary) or two characters a value (ascii).
-    const std::uintmax_t min_bytes = data == "ascii" ? 2 * std::max<std::uintmax_t>(values, 1) : point_bytes;
-    if (data != "binary_compressed" && min_bytes > 0 && n > file_size / min_bytes)
-        throw Error(path, "header declares " + std::to_string(n) + " points, more than the " +
-                              std::to_string(file_size) + "-byte file can hold");
-    if (data == "binary_compressed" && n * point_bytes > 100 * file_size + (1u << 20))
-        throw Error(path, "header declares " + std::to_string(n) + " points, more than the compressed " +
-                              std::to_string(file_size) + "-byte file can expand to");
-    if (data != "ascii") return;
-    std::size_t row = 0;
-    while (std::getline(f, line)) {
-        ++row;
-        std::istringstream ss(line);
-        std::string tok;
-        std::uintmax_t k = 0;
-        while (ss >> tok) {
-            char* end = nullptr;
-            std::strtod(tok.c_str(), &end);
-            if (end == tok.c_str() || *end != '\0')
-                throw Error(path, "data line " + std::to_string(row) + ": '" + tok + "' is not a number");
-            ++k;
-        }
-        if (k != 0 && k != values)
-            throw Error(path, "data line " + std::to_string(row) + " has " + std::to_string(k) + " values, the header says " +
-                                  std::to_string(values));
-    }
+    const PcdHeader h = readPcdHeader(f, path);
+    checkPcdFields(h, path);
+    checkPcdSize(h, path);
+    if (h.data == "ascii") checkPcdAscii(f, h, path);
 }
 
 // PCL's PLY parser reads past the end of a short file and trusts its header (found by

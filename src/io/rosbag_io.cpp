@@ -1,5 +1,5 @@
-// ROS1 bags through librosbag_storage (Debian's ROS packages): the only file that includes
-// ROS headers. Every ROS exception becomes an Error naming the bag.
+// Reading ROS1 bags through librosbag_storage (Debian's ROS packages). Every ROS exception
+// becomes an Error naming the bag.
 #include "ndtslam/io/rosbag_io.hpp"
 
 #include <nav_msgs/Odometry.h>
@@ -18,6 +18,7 @@
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/pointcloud2.hpp"
+#include "rosbag_guard.hpp"
 
 // The header stamp of any stamped message without deserializing the rest: std_msgs/Header
 // is serialized first (seq, stamp.sec, stamp.nsec). MD5 "*" makes rosbag accept any type.
@@ -59,25 +60,11 @@ struct Serializer<ndtslam::io::detail::StampOnly> {
 
 namespace ndtslam::io {
 
+using detail::guarded;
+
 namespace {
 
 constexpr const char* kCloudType = "sensor_msgs/PointCloud2";
-
-// Runs f, turning ROS and boost exceptions into one Error naming the bag.
-template <typename F>
-auto guarded(const std::string& path, F&& f) -> decltype(f()) {
-    try {
-        return f();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::bad_alloc&) {
-        throw Error(path, "not a readable ROS bag (a record declares an impossible size)");
-    } catch (const std::exception& e) {
-        std::string w = e.what();
-        if (w.empty()) w = "unreadable";
-        throw Error(path, "not a readable ROS bag: " + w);
-    }
-}
 
 // The record structure of a v2.0 bag, walked before rosbag sees the file: rosbag allocates
 // whatever a record header declares (fuzzing found a 90-byte file asking for 2.3 GB). Every
@@ -390,117 +377,6 @@ BagGroundTruth readBagGroundTruth(const std::string& path, const std::string& to
             throw Error(path, "topic '" + gt.topic + "' has type " + gt.type +
                                   ", expected sensor_msgs/NavSatFix or nav_msgs/Odometry");
         return gt;
-    });
-}
-
-struct BagWriter::Impl {
-    rosbag::Bag bag;
-    std::string staged;
-    bool open = false;
-    std::uint32_t seq = 0;
-};
-
-BagWriter::BagWriter(const std::string& path) : impl_(std::make_unique<Impl>()), path_(path) {
-    impl_->staged = path + ".partial";
-    guarded(path, [&] {
-        impl_->bag.open(impl_->staged, rosbag::bagmode::Write);
-        impl_->bag.setCompression(rosbag::compression::LZ4);
-        impl_->open = true;
-        return 0;
-    });
-}
-
-BagWriter::~BagWriter() {
-    if (!impl_->open) return;
-    try {
-        impl_->bag.close();
-    } catch (...) {
-    }
-    std::remove(impl_->staged.c_str());
-}
-
-void BagWriter::writeCloud(const std::string& topic, double stamp, const PointCloud& c, const std::string& frame_id) {
-    sensor_msgs::PointCloud2 m;
-    m.header.stamp = ros::Time(stamp);
-    m.header.seq = impl_->seq++;
-    m.header.frame_id = frame_id;
-    m.height = 1;
-    m.width = std::uint32_t(c.size());
-    const bool with_t = c.hasTime();
-    const char* names[] = {"x", "y", "z", "intensity", "time"};
-    const int nf = with_t ? 5 : 4;
-    for (int f = 0; f < nf; ++f) {
-        sensor_msgs::PointField pf;
-        pf.name = names[f];
-        pf.offset = std::uint32_t(4 * f);
-        pf.datatype = sensor_msgs::PointField::FLOAT32;
-        pf.count = 1;
-        m.fields.push_back(pf);
-    }
-    m.is_bigendian = false;
-    m.point_step = std::uint32_t(4 * nf);
-    m.row_step = m.point_step * m.width;
-    m.is_dense = true;
-    m.data.resize(std::size_t(m.row_step));
-    for (std::size_t k = 0; k < c.size(); ++k) {
-        const float v[5] = {c.points[k].x(), c.points[k].y(), c.points[k].z(),
-                            c.hasIntensity() ? c.intensity[k] : 0.0f, with_t ? c.time[k] : 0.0f};
-        std::memcpy(m.data.data() + k * m.point_step, v, m.point_step);
-    }
-    guarded(path_, [&] {
-        impl_->bag.write(topic, m.header.stamp, m);
-        return 0;
-    });
-}
-
-void BagWriter::writeFix(const std::string& topic, const GnssFix& g) {
-    sensor_msgs::NavSatFix m;
-    m.header.stamp = ros::Time(g.t);
-    m.header.frame_id = "gnss";
-    m.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
-    m.status.service = sensor_msgs::NavSatStatus::SERVICE_GPS;
-    m.latitude = g.lat;
-    m.longitude = g.lon;
-    m.altitude = g.h;
-    if (g.sd_e && g.sd_n && g.sd_u) {
-        m.position_covariance = {*g.sd_e * *g.sd_e, 0, 0, 0, *g.sd_n * *g.sd_n, 0, 0, 0, *g.sd_u * *g.sd_u};
-        m.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN;
-    }
-    guarded(path_, [&] {
-        impl_->bag.write(topic, m.header.stamp, m);
-        return 0;
-    });
-}
-
-void BagWriter::writeOdometry(const std::string& topic, double stamp, const Eigen::Isometry3d& pose,
-                              const std::string& frame_id, const std::string& child_frame_id) {
-    nav_msgs::Odometry m;
-    m.header.stamp = ros::Time(stamp);
-    m.header.frame_id = frame_id;
-    m.child_frame_id = child_frame_id;
-    const Eigen::Quaterniond q(pose.linear());
-    m.pose.pose.position.x = pose.translation().x();
-    m.pose.pose.position.y = pose.translation().y();
-    m.pose.pose.position.z = pose.translation().z();
-    m.pose.pose.orientation.x = q.x();
-    m.pose.pose.orientation.y = q.y();
-    m.pose.pose.orientation.z = q.z();
-    m.pose.pose.orientation.w = q.w();
-    guarded(path_, [&] {
-        impl_->bag.write(topic, m.header.stamp, m);
-        return 0;
-    });
-}
-
-void BagWriter::close() {
-    guarded(path_, [&] {
-        impl_->bag.close();
-        impl_->open = false;
-        if (std::rename(impl_->staged.c_str(), path_.c_str()) != 0) {
-            std::remove(impl_->staged.c_str());
-            throw Error(path_, "cannot move into place");
-        }
-        return 0;
     });
 }
 

@@ -110,6 +110,12 @@ struct LidarSimulator::Impl {
             cos_r.push_back(std::cos(reported));
         }
     }
+    // This sweep's scene: the city, plus every vehicle near the ego at its poses at the start
+    // and the end of the sweep (motion blur between them).
+    RTCScene sweepScene(double t_mid, double period) const;
+    // The returns of firing j of scan k (all lasers at one azimuth) into pts and inten.
+    void castFiring(RTCScene scene, RTCIntersectContext& ctx, int k, int j, double t_mid, double period,
+                    std::vector<Eigen::Vector3f>& pts, std::vector<float>& inten) const;
     ~Impl() {
         for (RTCScene p : prototypes) rtcReleaseScene(p);
         if (city) rtcReleaseScene(city);
@@ -135,19 +141,13 @@ double LidarSimulator::castStatic(const Eigen::Vector3d& o, const Eigen::Vector3
     return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1.0 : double(rh.ray.tfar);
 }
 
-PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
-    const Scenario& sc = impl_->sc;
+RTCScene LidarSimulator::Impl::sweepScene(double t_mid, double period) const {
     const LidarConfig& L = sc.config.lidar;
-    const double period = 1.0 / L.rate_hz, t_mid = sc.scanTime(k);
-    RTCDevice dev = impl_->device;
-
-    // This sweep's scene: the city, plus every vehicle near the ego at its poses at the start
-    // and the end of the sweep.
-    RTCScene top = rtcNewScene(dev);
+    RTCScene top = rtcNewScene(device);
     rtcSetSceneBuildQuality(top, RTC_BUILD_QUALITY_LOW);
     {
-        RTCGeometry inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(inst, impl_->city);
+        RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(inst, city);
         setTransform(inst, 0, Eigen::Isometry3d::Identity());
         rtcCommitGeometry(inst);
         rtcAttachGeometry(top, inst);  // instance id 0
@@ -158,8 +158,8 @@ PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
         if (!sc.actorExists(a, t_mid)) continue;
         const Eigen::Isometry3d T0 = sc.actorPose(a, t_mid - period / 2), T1 = sc.actorPose(a, t_mid + period / 2);
         if ((T0.translation() - ego).norm() > L.max_range + 15.0) continue;
-        RTCGeometry inst = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(inst, impl_->prototypes[std::size_t(sc.actors[a].type)]);
+        RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(inst, prototypes[std::size_t(sc.actors[a].type)]);
         rtcSetGeometryTimeStepCount(inst, 2);
         setTransform(inst, 0, T0);
         setTransform(inst, 1, T1);
@@ -168,53 +168,63 @@ PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
         rtcReleaseGeometry(inst);
     }
     rtcCommitScene(top);
-    checkDevice(dev, "scan scene");
+    checkDevice(device, "scan scene");
+    return top;
+}
 
+void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, int k, int j, double t_mid,
+                                      double period, std::vector<Eigen::Vector3f>& pts,
+                                      std::vector<float>& inten) const {
+    const LidarConfig& L = sc.config.lidar;
+    const int F = L.firings, NL = L.lasers;
+    const double tau = (j + 0.5) / F;  // sweep fraction of this firing
+    const double t = L.distortion ? t_mid + (tau - 0.5) * period : t_mid;
+    const Eigen::Isometry3d T = sc.lidarPose(t);
+    const double phi = kPi - 2.0 * kPi * tau;  // clockwise from -x through +x
+    const double cp = std::cos(phi), sp = std::sin(phi);
+    const Eigen::Vector3d o = T.translation();
+    for (int i = 0; i < NL; ++i) {
+        const Eigen::Vector3d ds(cos_e[std::size_t(i)] * cp, cos_e[std::size_t(i)] * sp, sin_e[std::size_t(i)]);
+        const Eigen::Vector3d dw = T.linear() * ds;
+        RTCRayHit rh{};
+        rh.ray.org_x = float(o.x()), rh.ray.org_y = float(o.y()), rh.ray.org_z = float(o.z());
+        rh.ray.dir_x = float(dw.x()), rh.ray.dir_y = float(dw.y()), rh.ray.dir_z = float(dw.z());
+        rh.ray.tnear = float(L.min_range);
+        rh.ray.tfar = float(L.max_range);
+        rh.ray.time = float(L.distortion ? tau : 0.5);
+        rh.ray.mask = ~0u;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(top, &ctx, &rh);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+        const std::size_t idx = std::size_t(j) * std::size_t(NL) + std::size_t(i);
+        const std::uint64_t h = hash64(sc.config.seed, std::uint64_t(k), idx);
+        if (hashUniform(h) < L.dropout) continue;
+        // Gaussian range noise from two more hashes (Box-Muller).
+        const double u1 = 1.0 - hashUniform(hash64(h, 1)), u2 = hashUniform(hash64(h, 2));
+        const double range =
+            double(rh.ray.tfar) + L.range_noise * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+        if (range < L.min_range || range > L.max_range) continue;
+        const float refl = rh.hit.instID[0] == 0 ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
+        Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+        const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
+        const Eigen::Vector3d dr(cos_r[std::size_t(i)] * cp, cos_r[std::size_t(i)] * sp, sin_r[std::size_t(i)]);
+        pts[idx] = (range * dr).cast<float>();
+        inten[idx] = float(refl * (0.4 + 0.6 * cosi));
+    }
+}
+
+PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
+    const LidarConfig& L = impl_->sc.config.lidar;
+    const double period = 1.0 / L.rate_hz, t_mid = impl_->sc.scanTime(k);
+    RTCScene top = impl_->sweepScene(t_mid, period);
     const int F = L.firings, NL = L.lasers;
     std::vector<Eigen::Vector3f> pts(std::size_t(F) * std::size_t(NL));
     std::vector<float> inten(pts.size(), -1.0f);  // < 0: no return
-    const std::uint64_t seed = sc.config.seed;
     tbb::parallel_for(tbb::blocked_range<int>(0, F, 32), [&](const tbb::blocked_range<int>& r) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        for (int j = r.begin(); j != r.end(); ++j) {
-            const double tau = (j + 0.5) / F;  // sweep fraction of this firing
-            const double t = L.distortion ? t_mid + (tau - 0.5) * period : t_mid;
-            const Eigen::Isometry3d T = sc.lidarPose(t);
-            const double phi = kPi - 2.0 * kPi * tau;  // clockwise from -x through +x
-            const double cp = std::cos(phi), sp = std::sin(phi);
-            const Eigen::Vector3d o = T.translation();
-            for (int i = 0; i < NL; ++i) {
-                const Eigen::Vector3d ds(impl_->cos_e[std::size_t(i)] * cp, impl_->cos_e[std::size_t(i)] * sp,
-                                         impl_->sin_e[std::size_t(i)]);
-                const Eigen::Vector3d dw = T.linear() * ds;
-                RTCRayHit rh{};
-                rh.ray.org_x = float(o.x()), rh.ray.org_y = float(o.y()), rh.ray.org_z = float(o.z());
-                rh.ray.dir_x = float(dw.x()), rh.ray.dir_y = float(dw.y()), rh.ray.dir_z = float(dw.z());
-                rh.ray.tnear = float(L.min_range);
-                rh.ray.tfar = float(L.max_range);
-                rh.ray.time = float(L.distortion ? tau : 0.5);
-                rh.ray.mask = ~0u;
-                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                rtcIntersect1(top, &ctx, &rh);
-                if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-                const std::size_t idx = std::size_t(j) * std::size_t(NL) + std::size_t(i);
-                const std::uint64_t h = hash64(seed, std::uint64_t(k), idx);
-                if (hashUniform(h) < L.dropout) continue;
-                // Gaussian range noise from two more hashes (Box-Muller).
-                const double u1 = 1.0 - hashUniform(hash64(h, 1)), u2 = hashUniform(hash64(h, 2));
-                const double range = double(rh.ray.tfar) + L.range_noise * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-                if (range < L.min_range || range > L.max_range) continue;
-                const float refl = rh.hit.instID[0] == 0 ? impl_->reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
-                Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-                const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
-                const Eigen::Vector3d dr(impl_->cos_r[std::size_t(i)] * cp, impl_->cos_r[std::size_t(i)] * sp,
-                                         impl_->sin_r[std::size_t(i)]);
-                pts[idx] = (range * dr).cast<float>();
-                inten[idx] = float(refl * (0.4 + 0.6 * cosi));
-            }
-        }
+        for (int j = r.begin(); j != r.end(); ++j) impl_->castFiring(top, ctx, k, j, t_mid, period, pts, inten);
     });
     rtcReleaseScene(top);
 

@@ -74,6 +74,110 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
 
 }  // namespace
 
+namespace {
+
+// The scans (with_scans), times.txt and gt.tum of every scan, and the vehicles around each.
+struct ScanFiles {
+    std::size_t points = 0;
+    double vehicle_sum = 0.0;
+    nlohmann::ordered_json counts = nlohmann::ordered_json::array(), moving = nlohmann::ordered_json::array();
+};
+ScanFiles writeScans(const Scenario& sc, const fs::path& tmp, bool with_scans,
+                     const std::function<void(int, int)>& progress) {
+    const LidarSimulator lidar(sc);
+    const int N = sc.scans();
+    std::ostringstream times, gt;
+    times << std::setprecision(12);
+    ScanFiles f;
+    for (int k = 0; k < N; ++k) {
+        if (with_scans) {
+            const PointCloud scan = lidar.scan(k);
+            char name[32];
+            std::snprintf(name, sizeof(name), "%06d.bin", k);
+            writeBin(tmp / "velodyne" / name, scan);
+            f.points += scan.size();
+        }
+        const double t = sc.scanTime(k);
+        times << t << '\n';
+        gt << io::tumLine(t, sc.lidarPose(t));
+        int m = 0;
+        const int n = sc.vehiclesAround(t, &m);
+        f.counts.push_back(n);
+        f.moving.push_back(m);
+        f.vehicle_sum += n;
+        if (progress) progress(k + 1, N);
+    }
+    writeText(tmp / "times.txt", times.str());
+    writeText(tmp / "gt.tum", gt.str());
+    return f;
+}
+
+// 1 Hz RTK/INS: LiDAR position (lever arm applied) with the vehicle's attitude and first-order
+// Gauss-Markov errors (10 s correlation time), as gt_llh.csv.
+std::string gnssLog(const Scenario& sc, const GeographicLib::LocalCartesian& enu) {
+    const ScenarioConfig& c = sc.config;
+    Rng rng(hash64(c.seed, 77, std::uint64_t(c.urbanization)));
+    const double a = std::exp(-1.0 / 10.0), b = std::sqrt(1.0 - a * a);
+    Eigen::Vector3d err(rng.normal(0, c.gnss_sd_horizontal), rng.normal(0, c.gnss_sd_horizontal),
+                        rng.normal(0, c.gnss_sd_vertical));
+    std::ostringstream llh;
+    llh << "# time,lat,lon,h,roll,pitch,heading  (deg, ellipsoidal m; heading clockwise from north)\n"
+        << std::setprecision(12);
+    for (double t = sc.scanTime(0); t <= sc.scanTime(sc.scans() - 1) + 1e-9; t += 1.0) {
+        const Eigen::Vector3d p = sc.lidarPose(t).translation() + err;
+        const Eigen::Vector3d rpy = rpyFromRotation(sc.egoPose(t).linear());
+        double lat = 0, lon = 0, h = 0;
+        enu.Reverse(p.x(), p.y(), p.z(), lat, lon, h);
+        const double heading = std::fmod(90.0 - rad2deg(rpy.z()) + 360.0, 360.0);
+        llh << t << ',' << lat << ',' << lon << ',' << h << ',' << rad2deg(rpy.x()) << ',' << rad2deg(rpy.y()) << ','
+            << heading << '\n';
+        err = a * err + b * Eigen::Vector3d(rng.normal(0, c.gnss_sd_horizontal), rng.normal(0, c.gnss_sd_horizontal),
+                                            rng.normal(0, c.gnss_sd_vertical));
+    }
+    return llh.str();
+}
+
+// Building footprints in lon/lat (GeoJSON is WGS84 by definition), with height and ground.
+std::string buildingsGeoJson(const Scenario& sc, const GeographicLib::LocalCartesian& enu) {
+    nlohmann::ordered_json features = nlohmann::ordered_json::array();
+    for (const urban::Building& bd : sc.city.buildings) {
+        nlohmann::ordered_json ring = nlohmann::ordered_json::array();
+        Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+        for (const auto& p : bd.rings[0]) centre += p / double(bd.rings[0].size());
+        for (std::size_t i = 0; i <= bd.rings[0].size(); ++i) {
+            const auto& p = bd.rings[0][i % bd.rings[0].size()];
+            double lat = 0, lon = 0, h = 0;
+            enu.Reverse(p.x(), p.y(), 0.0, lat, lon, h);
+            ring.push_back({lon, lat});
+        }
+        const double ground = sc.city.groundHeight(centre.x(), centre.y());
+        features.push_back(
+            {{"type", "Feature"},
+             {"properties", {{"id", bd.id}, {"height", bd.top - ground}, {"ground", sc.config.origin_h + ground}}},
+             {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
+    }
+    return nlohmann::ordered_json{{"type", "FeatureCollection"}, {"features", features}}.dump() + "\n";
+}
+
+std::string scenarioJson(const Scenario& sc, bool with_scans, const ScanFiles& f) {
+    const int N = sc.scans();
+    nlohmann::ordered_json j = configJson(sc);
+    j["scans"] = N;
+    j["scans_on_disk"] = with_scans;
+    if (with_scans) j["points"] = f.points;
+    const double s_end = sc.egoS(sc.scanTime(N - 1));
+    j["route_length_m"] = s_end - sc.knot_s.front();
+    j["stops"] = std::count_if(sc.city.stop_s.begin(), sc.city.stop_s.end(), [&](double s) { return s < s_end; });
+    j["buildings"] = sc.city.buildings.size();
+    j["actors"] = sc.actors.size();
+    j["mean_vehicles"] = N > 0 ? f.vehicle_sum / N : 0.0;
+    j["vehicles_per_scan"] = f.counts;
+    j["moving_per_scan"] = f.moving;
+    return j.dump(1) + "\n";
+}
+
+}  // namespace
+
 void writeSimulation(const Scenario& sc, const std::string& out, bool with_scans,
                      const std::function<void(int, int)>& progress) {
     std::error_code ec;
@@ -85,92 +189,11 @@ void writeSimulation(const Scenario& sc, const std::string& out, bool with_scans
     fs::create_directories(with_scans ? tmp / "velodyne" : tmp, ec);
     if (ec) throw Error(tmp.string(), "cannot create folder: " + ec.message());
     try {
-        const ScenarioConfig& c = sc.config;
-        const LidarSimulator lidar(sc);
-        const int N = sc.scans();
-        std::ostringstream times, gt;
-        times << std::setprecision(12);
-        nlohmann::ordered_json counts = nlohmann::ordered_json::array(), moving = nlohmann::ordered_json::array();
-        double vehicle_sum = 0.0;
-        std::size_t points = 0;
-        for (int k = 0; k < N; ++k) {
-            if (with_scans) {
-                const PointCloud scan = lidar.scan(k);
-                char name[32];
-                std::snprintf(name, sizeof(name), "%06d.bin", k);
-                writeBin(tmp / "velodyne" / name, scan);
-                points += scan.size();
-            }
-            const double t = sc.scanTime(k);
-            times << t << '\n';
-            gt << io::tumLine(t, sc.lidarPose(t));
-            int m = 0;
-            const int n = sc.vehiclesAround(t, &m);
-            counts.push_back(n);
-            moving.push_back(m);
-            vehicle_sum += n;
-            if (progress) progress(k + 1, N);
-        }
-        writeText(tmp / "times.txt", times.str());
-        writeText(tmp / "gt.tum", gt.str());
-
-        // 1 Hz RTK/INS: LiDAR position (lever arm applied) with the vehicle's attitude and
-        // first-order Gauss-Markov errors (10 s correlation time).
-        const GeographicLib::LocalCartesian enu(c.origin_lat, c.origin_lon, c.origin_h);
-        Rng rng(hash64(c.seed, 77, std::uint64_t(c.urbanization)));
-        const double a = std::exp(-1.0 / 10.0), b = std::sqrt(1.0 - a * a);
-        Eigen::Vector3d err(rng.normal(0, c.gnss_sd_horizontal), rng.normal(0, c.gnss_sd_horizontal),
-                            rng.normal(0, c.gnss_sd_vertical));
-        std::ostringstream llh;
-        llh << "# time,lat,lon,h,roll,pitch,heading  (deg, ellipsoidal m; heading clockwise from north)\n"
-            << std::setprecision(12);
-        for (double t = sc.scanTime(0); t <= sc.scanTime(N - 1) + 1e-9; t += 1.0) {
-            const Eigen::Vector3d p = sc.lidarPose(t).translation() + err;
-            const Eigen::Vector3d rpy = rpyFromRotation(sc.egoPose(t).linear());
-            double lat = 0, lon = 0, h = 0;
-            enu.Reverse(p.x(), p.y(), p.z(), lat, lon, h);
-            double heading = 90.0 - rad2deg(rpy.z());
-            heading = std::fmod(heading + 360.0, 360.0);
-            llh << t << ',' << lat << ',' << lon << ',' << h << ',' << rad2deg(rpy.x()) << ','
-                << rad2deg(rpy.y()) << ',' << heading << '\n';
-            err = a * err + b * Eigen::Vector3d(rng.normal(0, c.gnss_sd_horizontal), rng.normal(0, c.gnss_sd_horizontal),
-                                                rng.normal(0, c.gnss_sd_vertical));
-        }
-        writeText(tmp / "gt_llh.csv", llh.str());
-
-        // Building footprints in lon/lat (GeoJSON is WGS84 by definition).
-        nlohmann::ordered_json features = nlohmann::ordered_json::array();
-        for (const urban::Building& bd : sc.city.buildings) {
-            nlohmann::ordered_json ring = nlohmann::ordered_json::array();
-            Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-            for (const auto& p : bd.rings[0]) centre += p / double(bd.rings[0].size());
-            for (std::size_t i = 0; i <= bd.rings[0].size(); ++i) {
-                const auto& p = bd.rings[0][i % bd.rings[0].size()];
-                double lat = 0, lon = 0, h = 0;
-                enu.Reverse(p.x(), p.y(), 0.0, lat, lon, h);
-                ring.push_back({lon, lat});
-            }
-            const double ground = sc.city.groundHeight(centre.x(), centre.y());
-            features.push_back({{"type", "Feature"},
-                                {"properties", {{"id", bd.id}, {"height", bd.top - ground}, {"ground", c.origin_h + ground}}},
-                                {"geometry", {{"type", "Polygon"}, {"coordinates", {ring}}}}});
-        }
-        nlohmann::ordered_json geo = {{"type", "FeatureCollection"}, {"features", features}};
-        writeText(tmp / "buildings.geojson", geo.dump() + "\n");
-
-        nlohmann::ordered_json j = configJson(sc);
-        j["scans"] = N;
-        j["scans_on_disk"] = with_scans;
-        if (with_scans) j["points"] = points;
-        const double s_end = sc.egoS(sc.scanTime(N - 1));
-        j["route_length_m"] = s_end - sc.knot_s.front();
-        j["stops"] = std::count_if(sc.city.stop_s.begin(), sc.city.stop_s.end(), [&](double s) { return s < s_end; });
-        j["buildings"] = sc.city.buildings.size();
-        j["actors"] = sc.actors.size();
-        j["mean_vehicles"] = N > 0 ? vehicle_sum / N : 0.0;
-        j["vehicles_per_scan"] = counts;
-        j["moving_per_scan"] = moving;
-        writeText(tmp / "scenario.json", j.dump(1) + "\n");
+        const ScanFiles f = writeScans(sc, tmp, with_scans, progress);
+        const GeographicLib::LocalCartesian enu(sc.config.origin_lat, sc.config.origin_lon, sc.config.origin_h);
+        writeText(tmp / "gt_llh.csv", gnssLog(sc, enu));
+        writeText(tmp / "buildings.geojson", buildingsGeoJson(sc, enu));
+        writeText(tmp / "scenario.json", scenarioJson(sc, with_scans, f));
     } catch (...) {
         fs::remove_all(tmp, ec);
         throw;

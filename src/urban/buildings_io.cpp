@@ -64,30 +64,35 @@ void collectRings(const OGRGeometry* g, std::vector<std::vector<Eigen::Vector3d>
 }
 
 // Source CRS -> WGS84 -> local ENU about the origin (the first point when none is given).
+// Errors name the file and the `item` ("building", "feature") with its id.
 class Projector {
 public:
-    Projector(const std::string& path, const OGRSpatialReference* src, const std::optional<io::Geodetic>& origin,
-              io::Geodetic* used)
-        : path_(path), used_(used) {
+    Projector(const std::string& path, std::string item, const OGRSpatialReference* src,
+              const std::optional<io::Geodetic>& origin, io::Geodetic* used)
+        : path_(path), item_(std::move(item)), used_(used) {
         wgs84_.importFromEPSG(4326);
         wgs84_.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);  // lon, lat
-        if (src) {
-            src_.reset(src->Clone());
-            src_->SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-            ct_.reset(OGRCreateCoordinateTransformation(src_.get(), &wgs84_));
-            if (!ct_) throw Error(path, "cannot transform its coordinate system to WGS84 (try --crs)");
-        }
+        setSource(src);
         if (origin) {
             enu_.reset(new GeographicLib::LocalCartesian(origin->lat, origin->lon, origin->h));
             if (used_) *used_ = *origin;
         }
     }
-    Eigen::Vector2d operator()(double x, double y, const std::string& id) {
-        double z = 0.0;
+    // The coordinate system of the points that follow (none: they are lon/lat already).
+    void setSource(const OGRSpatialReference* src) {
+        ct_.reset();
+        src_.reset();
+        if (!src) return;
+        src_.reset(src->Clone());
+        src_->SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+        ct_.reset(OGRCreateCoordinateTransformation(src_.get(), &wgs84_));
+        if (!ct_) throw Error(path_, "cannot transform its coordinate system to WGS84 (try --crs)");
+    }
+    Eigen::Vector2d operator()(double x, double y, const std::string& id, double z = 0.0) {
         if (ct_ && !ct_->Transform(1, &x, &y, &z))
-            throw Error(path_, "building " + id + ": coordinate transformation failed");
+            throw Error(path_, item_ + " " + id + ": coordinate transformation failed");
         if (!std::isfinite(x) || !std::isfinite(y) || std::abs(y) > 90.0)
-            throw Error(path_, "building " + id + " has invalid coordinates (wrong --crs?)");
+            throw Error(path_, item_ + " " + id + " has invalid coordinates (wrong --crs?)");
         if (!enu_) {
             enu_.reset(new GeographicLib::LocalCartesian(y, x, 0.0));
             if (used_) *used_ = io::Geodetic{y, x, 0.0};
@@ -98,7 +103,7 @@ public:
     }
 
 private:
-    std::string path_;
+    std::string path_, item_;
     io::Geodetic* used_;
     OGRSpatialReference wgs84_;
     std::unique_ptr<OGRSpatialReference> src_;
@@ -151,26 +156,66 @@ void cityRings(const nlohmann::json& b, std::vector<std::vector<int>>& rings) {
     for (const auto& c : b) cityRings(c, rings);
 }
 
-std::vector<Building> readCityJson(const std::string& path, const nlohmann::json& j,
-                                   const BuildingReadOptions& opt,
-                                   const std::optional<io::Geodetic>& origin, io::Geodetic* used) {
-    // CRS: --crs, else metadata.referenceSystem (1.x) or metadata.crs.epsg (0.x).
-    OGRSpatialReference srs;
+// CRS: --crs, else metadata.referenceSystem (1.x) or metadata.crs.epsg (0.x).
+std::string cityJsonCrs(const nlohmann::json& j, const BuildingReadOptions& opt, const std::string& path) {
     std::string crs = opt.crs;
     if (crs.empty() && j.contains("metadata")) {
         const auto& m = j["metadata"];
         if (m.contains("referenceSystem") && m["referenceSystem"].is_string()) {
             const std::string rs = m["referenceSystem"].get<std::string>();
-            const auto p = rs.find_last_of(":/");
-            crs = "EPSG:" + rs.substr(p + 1);
+            crs = "EPSG:" + rs.substr(rs.find_last_of(":/") + 1);
         } else if (m.contains("crs") && m["crs"].contains("epsg")) {
             crs = "EPSG:" + std::to_string(m["crs"]["epsg"].get<int>());
         }
     }
     if (crs.empty()) throw Error(path, "names no coordinate system: give --crs EPSG:NNNN");
+    return crs;
+}
+
+// The most detailed geometry of a city object that has boundaries (null when none has).
+const nlohmann::json* mostDetailedGeometry(const nlohmann::json& obj, const std::string& path) {
+    const nlohmann::json* best = nullptr;
+    double best_lod = -1e300;
+    for (const auto& g : obj["geometry"]) {
+        if (!g.is_object() || !g.contains("boundaries")) continue;
+        double lod = 0;
+        if (g.contains("lod") && g["lod"].is_string()) {
+            const std::string text = g["lod"].get<std::string>();
+            char* end = nullptr;
+            lod = std::strtod(text.c_str(), &end);
+            if (end == text.c_str()) throw Error(path, "geometry lod '" + text + "' is not a number");
+        } else if (g.contains("lod")) {
+            lod = g["lod"].get<double>();
+        }
+        if (lod > best_lod) best_lod = lod, best = &g;
+    }
+    return best;
+}
+
+// Footprint: the largest surface lying at the building's lowest height (the ground surface of
+// LoD1/LoD2 solids); else the convex hull of all vertices.
+std::vector<Eigen::Vector3d> footprint(const std::vector<std::vector<Eigen::Vector3d>>& surfaces, double zmin) {
+    const std::vector<Eigen::Vector3d>* foot = nullptr;
+    double area = 0.0;
+    std::vector<Eigen::Vector3d> all;
+    for (const auto& r : surfaces) {
+        all.insert(all.end(), r.begin(), r.end());
+        if (r.size() < 3) continue;
+        bool ground = true;
+        for (const auto& p : r) ground = ground && p.z() < zmin + 0.05;
+        if (ground && ringArea(r) > area) area = ringArea(r), foot = &r;
+    }
+    return foot ? *foot : hull(all);
+}
+
+std::vector<Building> readCityJson(const std::string& path, const nlohmann::json& j,
+                                   const BuildingReadOptions& opt,
+                                   const std::optional<io::Geodetic>& origin, io::Geodetic* used) {
+    OGRSpatialReference srs;
+    const std::string crs = cityJsonCrs(j, opt, path);
     if (srs.SetFromUserInput(crs.c_str()) != OGRERR_NONE)
         throw Error(path, "unknown coordinate system " + crs + " (give --crs EPSG:NNNN)");
-    Projector project(path, &srs, origin, used);
+    Projector project(path, "building", &srs, origin, used);
     Eigen::Vector3d scale(1, 1, 1), translate(0, 0, 0);
     if (j.contains("transform")) {
         for (int a = 0; a < 3; ++a) {
@@ -191,39 +236,21 @@ std::vector<Building> readCityJson(const std::string& path, const nlohmann::json
         const std::string type = obj.value("type", "");
         if (type != "Building" && type != "BuildingPart") continue;
         if (!obj.contains("geometry") || obj["geometry"].empty()) continue;  // its parts carry it
-        // The most detailed geometry.
-        const nlohmann::json* best = nullptr;
-        double best_lod = -1;
-        for (const auto& g : obj["geometry"]) {
-            double lod = 0;
-            if (g.contains("lod")) lod = g["lod"].is_string() ? std::stod(g["lod"].get<std::string>()) : g["lod"].get<double>();
-            if (lod > best_lod) best_lod = lod, best = &g;
-        }
+        const nlohmann::json* best = mostDetailedGeometry(obj, path);
+        if (!best) continue;
         std::vector<std::vector<int>> rings;
-        cityRings((*best)["boundaries"], rings);
-        if (rings.empty()) continue;
+        cityRings(best->at("boundaries"), rings);
         double zmin = 1e300, zmax = -1e300;
-        std::vector<Eigen::Vector3d> all;
-        std::vector<std::vector<Eigen::Vector3d>> pts;
+        std::vector<std::vector<Eigen::Vector3d>> surfaces;
         for (const auto& r : rings) {
             std::vector<Eigen::Vector3d> ring;
-            for (int i : r) ring.push_back(vertex(i)), zmin = std::min(zmin, ring.back().z()),
-                                                       zmax = std::max(zmax, ring.back().z());
-            all.insert(all.end(), ring.begin(), ring.end());
-            pts.push_back(std::move(ring));
+            for (int i : r) {
+                ring.push_back(vertex(i));
+                zmin = std::min(zmin, ring.back().z()), zmax = std::max(zmax, ring.back().z());
+            }
+            surfaces.push_back(std::move(ring));
         }
-        // Footprint: the largest surface lying at the building's lowest height (the ground
-        // surface of LoD1/LoD2 solids); else the convex hull of all vertices.
-        const std::vector<Eigen::Vector3d>* foot = nullptr;
-        double area = 0.0;
-        for (const auto& r : pts) {
-            if (r.size() < 3) continue;
-            bool ground = true;
-            for (const auto& p : r) ground = ground && p.z() < zmin + 0.05;
-            if (ground && ringArea(r) > area) area = ringArea(r), foot = &r;
-        }
-        const std::vector<Eigen::Vector3d> hulled = foot ? std::vector<Eigen::Vector3d>{} : hull(all);
-        const std::vector<Eigen::Vector3d>& fp = foot ? *foot : hulled;
+        const std::vector<Eigen::Vector3d> fp = footprint(surfaces, zmin);
         if (fp.size() < 3) continue;
         Building b;
         b.id = id;
@@ -235,6 +262,73 @@ std::vector<Building> readCityJson(const std::string& path, const nlohmann::json
     }
     if (out.empty()) throw Error(path, "contains no buildings with geometry");
     return out;
+}
+
+// CityJSON (not read by OGR): a .json / .cityjson object with CityObjects and vertices
+// ("CityModel" in CityJSON 0.1-0.2). None for other files.
+std::optional<std::vector<Building>> readCityJsonFile(const std::string& path, const BuildingReadOptions& opt,
+                                                      const std::optional<io::Geodetic>& origin,
+                                                      io::Geodetic* used_origin) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext != ".json" && ext != ".cityjson") return std::nullopt;
+    std::ifstream in(path);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (ext == ".cityjson" && j.is_discarded()) throw Error(path, "not valid JSON");
+    if (j.is_discarded() || !j.is_object() || !j.contains("CityObjects") || !j.contains("vertices"))
+        return std::nullopt;
+    try {
+        return readCityJson(path, j, opt, origin, used_origin);
+    } catch (const nlohmann::json::exception& e) {
+        throw Error(path, std::string("malformed CityJSON: ") + e.what());
+    }
+}
+
+// A feature's height above its ground: the height field, else building:levels x 3 m, else the
+// default (counted in `defaulted`).
+double featureHeight(OGRFeature* f, const BuildingReadOptions& opt, const std::string& path,
+                     std::size_t& defaulted) {
+    bool has_h = false;
+    double height = attribute(f, opt.height_field, has_h);
+    if (!has_h) {
+        bool has_levels = false;
+        const double levels = attribute(f, "building:levels", has_levels);
+        if (has_levels) height = 3.0 * levels, has_h = true;
+    }
+    if (!has_h) {
+        if (!opt.default_height)
+            throw Error(path, "feature " + std::to_string(f->GetFID()) + " has no '" + opt.height_field +
+                                  "' or building:levels (use --height-field or --default-height)");
+        height = *opt.default_height;
+        ++defaulted;
+    }
+    if (!std::isfinite(height) || height < 0.0)
+        throw Error(path, "feature " + std::to_string(f->GetFID()) + " has an invalid height");
+    return height;
+}
+
+// Each outer ring with its holes is one building (a tower on its podium stays two).
+void featureBuildings(long fid, const std::vector<std::vector<Eigen::Vector3d>>& rings,
+                      const std::vector<std::size_t>& outers, double ground, double height,
+                      const BuildingReadOptions& opt, const std::string& path, Projector& project,
+                      std::vector<Building>& out) {
+    for (std::size_t oi = 0; oi < outers.size(); ++oi) {
+        const std::size_t end = oi + 1 < outers.size() ? outers[oi + 1] : rings.size();
+        Building b;
+        b.id = std::to_string(fid);
+        double zmax = -1e300;
+        for (std::size_t r = outers[oi]; r < end; ++r) {
+            if (rings[r].size() < 3) throw Error(path, "feature " + b.id + " has a ring of fewer than 3 points");
+            std::vector<Eigen::Vector2d> ring2;
+            for (const Eigen::Vector3d& p : rings[r]) {
+                ring2.push_back(project(p.x(), p.y(), b.id, p.z()));
+                zmax = std::max(zmax, p.z());
+            }
+            b.rings.push_back(std::move(ring2));
+        }
+        b.top = opt.height_from_z ? zmax : ground + height;
+        out.push_back(std::move(b));
+    }
 }
 
 }  // namespace
@@ -249,55 +343,23 @@ std::vector<Building> readBuildings(const std::string& path, const BuildingReadO
         QuietGdal() { CPLPushErrorHandler(CPLQuietErrorHandler); }
         ~QuietGdal() { CPLPopErrorHandler(); }
     } quiet;
-    {
-        // CityJSON (not read by OGR): a .json / .cityjson object with CityObjects and vertices.
-        std::string ext = std::filesystem::path(path).extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-        if (ext == ".json" || ext == ".cityjson") {
-            std::ifstream in(path);
-            nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-            if (ext == ".cityjson" && j.is_discarded()) throw Error(path, "not valid JSON");
-            // "CityModel" in CityJSON 0.1-0.2.
-            if (!j.is_discarded() && j.is_object() && j.contains("CityObjects") && j.contains("vertices")) {
-                try {
-                    return readCityJson(path, j, opt, origin, used_origin);
-                } catch (const nlohmann::json::exception& e) {
-                    throw Error(path, std::string("malformed CityJSON: ") + e.what());
-                }
-            }
-        }
-    }
+    if (auto city = readCityJsonFile(path, opt, origin, used_origin)) return std::move(*city);
     static std::once_flag registered;  // demo and batch read buildings on several threads
     std::call_once(registered, [] { GDALAllRegister(); });
     std::unique_ptr<GDALDataset, DatasetCloser> ds(
         static_cast<GDALDataset*>(GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
     if (!ds) throw Error(path, "not a vector format GDAL/OGR can read");
-    OGRSpatialReference wgs84;
-    wgs84.importFromEPSG(4326);
-    wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);  // lon, lat
     OGRSpatialReference forced;
     if (!opt.crs.empty()) {
         if (forced.SetFromUserInput(opt.crs.c_str()) != OGRERR_NONE)
             throw Error("--crs", "unknown coordinate system '" + opt.crs + "'");
         forced.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
     }
-    std::unique_ptr<GeographicLib::LocalCartesian> enu;
-    if (origin) {
-        enu.reset(new GeographicLib::LocalCartesian(origin->lat, origin->lon, origin->h));
-        if (used_origin) *used_origin = *origin;
-    }
+    Projector project(path, "feature", nullptr, origin, used_origin);
     std::vector<Building> out;
     std::size_t features = 0, defaulted = 0;
     for (OGRLayer* layer : ds->GetLayers()) {
-        const OGRSpatialReference* src = !opt.crs.empty() ? &forced : layer->GetSpatialRef();
-        std::unique_ptr<OGRSpatialReference> src_copy;
-        std::unique_ptr<OGRCoordinateTransformation> ct;
-        if (src) {
-            src_copy.reset(src->Clone());
-            src_copy->SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-            ct.reset(OGRCreateCoordinateTransformation(src_copy.get(), &wgs84));
-            if (!ct) throw Error(path, "cannot transform its coordinate system to WGS84");
-        }
+        project.setSource(!opt.crs.empty() ? &forced : layer->GetSpatialRef());
         layer->ResetReading();
         for (std::unique_ptr<OGRFeature> f(layer->GetNextFeature()); f; f.reset(layer->GetNextFeature())) {
             ++features;
@@ -308,55 +370,8 @@ std::vector<Building> readBuildings(const std::string& path, const BuildingReadO
             bool has_ground = false;
             double ground = attribute(f.get(), opt.ground_field, has_ground);
             if (!has_ground) ground = opt.ground;
-            double height = 0.0;
-            bool has_h = false;
-            if (!opt.height_from_z) {
-                height = attribute(f.get(), opt.height_field, has_h);
-                if (!has_h) {
-                    bool has_levels = false;
-                    const double levels = attribute(f.get(), "building:levels", has_levels);
-                    if (has_levels) height = 3.0 * levels, has_h = true;
-                }
-                if (!has_h) {
-                    if (!opt.default_height)
-                        throw Error(path, "feature " + std::to_string(f->GetFID()) + " has no '" +
-                                              opt.height_field + "' or building:levels (use --height-field or --default-height)");
-                    height = *opt.default_height;
-                    ++defaulted;
-                }
-                if (!std::isfinite(height) || height < 0.0)
-                    throw Error(path, "feature " + std::to_string(f->GetFID()) + " has an invalid height");
-            }
-            // Each outer ring with its holes is one building (a tower on its podium stays two).
-            for (std::size_t oi = 0; oi < outers.size(); ++oi) {
-                const std::size_t end = oi + 1 < outers.size() ? outers[oi + 1] : rings.size();
-                Building b;
-                b.id = std::to_string(f->GetFID());
-                double zmax = -1e300;
-                for (std::size_t r = outers[oi]; r < end; ++r) {
-                    if (rings[r].size() < 3) throw Error(path, "feature " + b.id + " has a ring of fewer than 3 points");
-                    std::vector<Eigen::Vector2d> ring2;
-                    for (Eigen::Vector3d p : rings[r]) {
-                        double x = p.x(), y = p.y(), z = p.z();
-                        if (ct && !ct->Transform(1, &x, &y, &z))
-                            throw Error(path, "feature " + b.id + ": coordinate transformation failed");
-                        if (!std::isfinite(x) || !std::isfinite(y) || std::abs(y) > 90.0)
-                            throw Error(path, "feature " + b.id + " has invalid coordinates");
-                        if (!enu) {
-                            const io::Geodetic g{y, x, 0.0};
-                            enu.reset(new GeographicLib::LocalCartesian(g.lat, g.lon, g.h));
-                            if (used_origin) *used_origin = g;
-                        }
-                        double e = 0, n = 0, u = 0;
-                        enu->Forward(y, x, 0.0, e, n, u);
-                        ring2.emplace_back(e, n);
-                        zmax = std::max(zmax, p.z());
-                    }
-                    b.rings.push_back(std::move(ring2));
-                }
-                b.top = opt.height_from_z ? zmax : ground + height;
-                out.push_back(std::move(b));
-            }
+            const double height = opt.height_from_z ? 0.0 : featureHeight(f.get(), opt, path, defaulted);
+            featureBuildings(long(f->GetFID()), rings, outers, ground, height, opt, path, project, out);
         }
     }
     if (features == 0) throw Error(path, "contains no features (empty layer)");
