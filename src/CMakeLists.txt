@@ -90,7 +90,7 @@ target_link_libraries(ndtslam_pipeline PUBLIC ndtslam_graph ndtslam_odometry ndt
 ndtslam_target_options(ndtslam_pipeline)
 # The study's report (report.html, summary.json) from the demo's finished outputs.
 ndtslam_library(report report/report.cpp report/common.cpp report/scenarios.cpp report/findings.cpp
-                report/versus.cpp report/calibration.cpp)
+                report/versus.cpp report/calibration.cpp report/markdown.cpp)
 target_link_libraries(ndtslam_report PUBLIC ndtslam_io ndtslam_core nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_report)
 

@@ -112,6 +112,17 @@ TEST(Report, TablesFindingsAndRowsFollowFromTheInputs) {
                         "&plusmn; 0.005</td>"),
               std::string::npos);
     EXPECT_NE(html.find("<svg id='sky'></svg>"), std::string::npos);  // the skyplot inlined
+    // study.md: the same tables in Markdown (Table 2's published row beside ours).
+    const std::string md = readFile(d.file("out/study.md"));
+    EXPECT_NE(md.find("| The mean 3D error grows with traffic at every urbanization level | yes |"), std::string::npos);
+    EXPECT_NE(md.find("| published (paper) | 3.44 ± 1.88 | 3.19 ± 1.79 | 3.05 ± 1.02 | 6.64 ± 3.29 | 9.69 ± 4.12 | "
+                      "0.024 ± 0.010 |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| ours, paper mode | 2.00 ± 0.50 | 1.00 ± 0.25 | 1.00 ± 0.10 | n/a | 4.00 ± 1.00 | 0.020 ± 0.005 |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| exp1-sparse-normal | 9.69 | 4.00 | 3.00 | 1.50 |"), std::string::npos) << md;
 }
 
 TEST(Report, AFindingTheNumbersContradictIsNotReproduced) {

@@ -118,6 +118,13 @@ std::string Plotter::plot(const std::string& name, const std::string& script) {
     return stripSvgHeader(slurp(svg));
 }
 
+std::string Plotter::file(const std::string& name) const {
+    std::ifstream f(scratch_ + "/" + name + ".svg", std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
 std::string Plotter::figure(const std::string& title, const std::string& name,
                             const std::string& script) {
     if (!enabled_) return "";

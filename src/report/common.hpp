@@ -37,6 +37,8 @@ class Plotter {
     std::string figure(const std::string& title, const std::string& name,
                        const std::string& script);
     const std::string& scratch() const { return scratch_; }
+    // The whole SVG file a plot wrote ("" when it was not drawn).
+    std::string file(const std::string& name) const;
 
   private:
     std::string scratch_;
@@ -56,6 +58,9 @@ std::string findingsTable(const json& findings);
 std::string versusSection(const json& entries, const Published& published, json& rows);
 std::string calibrationSection(const std::vector<CalibrationFit>& fits,
                                const std::vector<Scenario>& scenarios, json& summary);
+// study.md: the findings, paper mode vs default mode, each drive's table and the calibration
+// study, from the summary.
+std::string studyMarkdown(const json& summary, const Published& published);
 
 // The three urbanization levels, each with its normal- and dense-traffic scenario.
 struct Level {

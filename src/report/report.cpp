@@ -113,8 +113,12 @@ json writeReport(const std::string& dir, const Study& study, std::vector<std::st
     const std::string cross = detail::crossSection(summary["scenarios"], published, plots);
     const std::string html = pageHead(study.quick) + detail::findingsTable(found) + versus + cal +
                              cross + body + warningList(warnings) + "</body></html>\n";
-    io::writeFilesAtomically(dir,
-                             {{"report.html", html}, {"summary.json", summary.dump(2) + "\n"}});
+    std::vector<std::pair<std::string, std::string>> files = {{"report.html", html},
+                                                              {"summary.json", summary.dump(2) + "\n"},
+                                                              {"study.md", detail::studyMarkdown(summary, published)}};
+    for (const char* fig : {"fig14", "fig15"})  // the cross-scenario figures on their own
+        if (const std::string svg = plots.file(fig); !svg.empty()) files.push_back({std::string(fig) + ".svg", svg});
+    io::writeFilesAtomically(dir, files);
     return summary;
 }
 

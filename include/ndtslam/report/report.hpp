@@ -35,7 +35,8 @@ double jsonNumber(const nlohmann::ordered_json& j, const std::string& key,
                   const std::string& sub = "");
 
 // Writes DIR/report.html (self-contained, plots as inline SVG from gnuplot, or tables only
-// with a warning when gnuplot is missing) and DIR/summary.json; returns the summary. Warnings
+// with a warning when gnuplot is missing), DIR/summary.json, DIR/study.md (the tables as
+// Markdown) and the cross-scenario figures DIR/fig14.svg and fig15.svg; returns the summary. Warnings
 // are appended to `warnings` (and listed on the page). Throws Error naming a missing or
 // broken input file.
 nlohmann::ordered_json writeReport(const std::string& dir, const Study& study,
