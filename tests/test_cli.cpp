@@ -355,6 +355,23 @@ TEST(Cli, EvalAppliesTheLidarToGroundTruthExtrinsic) {
     EXPECT_NEAR(b["error_3d"]["mean"].get<double>(), 0.0, 1e-6);
 }
 
+// --max-dt is the largest gap eval interpolates across: an estimate every 1 s and ground truth
+// every 0.5 s associate at all 21 ground-truth epochs with gaps of 0.5 s allowed, and only at
+// the 11 that coincide with an estimate sample with 0.4 s.
+TEST(Cli, EvalInterpolatesOnlyAcrossMaxDt) {
+    TempDir tmp;
+    std::string gt, est;
+    for (int i = 0; i <= 20; ++i) gt += std::to_string(0.5 * i) + " " + std::to_string(0.5 * i) + " 0 0 0 0 0 1\n";
+    for (int i = 0; i <= 10; ++i) est += std::to_string(i) + " " + std::to_string(i) + " 0 0 0 0 0 1\n";
+    writeFile(tmp.file("gt.tum"), gt);
+    writeFile(tmp.file("est.tum"), est);
+    const std::string base = "eval --quiet --estimate " + tmp.file("est.tum") + " --gt " + tmp.file("gt.tum") + " ";
+    ASSERT_EQ(runCommand(base + "--max-dt 0.5 --out " + tmp.file("a")).exit_code, 0);
+    ASSERT_EQ(runCommand(base + "--max-dt 0.4 --out " + tmp.file("b")).exit_code, 0);
+    EXPECT_EQ(nlohmann::json::parse(readFile(tmp.file("a/summary.json")))["epochs"], 21);
+    EXPECT_EQ(nlohmann::json::parse(readFile(tmp.file("b/summary.json")))["epochs"], 11);
+}
+
 TEST(Cli, RunConfigRoundTripsAndRejectsUnknownKeys) {
     TempDir tmp;
     const CommandResult p = runCommand("run --print-config --mode paper");

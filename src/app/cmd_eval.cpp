@@ -29,7 +29,7 @@ struct EvalOptions {
     std::string gt_calib, gt_times, est_calib, est_times;
     std::string align = "initial";
     std::string at = "gt";
-    double max_dt = 0.5;
+    double max_dt = eval::EvalConfig{}.max_dt;
     std::string gt_columns = "time=0,lat=1,lon=2,h=3";
     std::string origin, extrinsic, reliability, gt_topic;
     std::vector<std::string> compare;
@@ -239,6 +239,7 @@ eval::EvalConfig evalConfig(const EvalOptions& o) {
     else
         throw Error("--at", "expected gt or estimate, got '" + o.at + "'");
     if (!(o.max_dt > 0.0)) throw Error("--max-dt", "must be positive seconds");
+    cfg.max_dt = o.max_dt;
     if (!o.origin.empty()) {
         if (o.gt_format != "gnss-csv" && !io::looksLikeBag(o.gt))
             throw Error("--origin", "applies to --gt-format gnss-csv and NavSatFix bags only");
@@ -369,7 +370,7 @@ Action addEvalCommand(CLI::App& app) {
     sub->add_option("--align", o->align, "initial (paper) | se3 (Umeyama) | none");
     sub->add_option("--at", o->at, "compare at gt epochs (paper) or estimate epochs");
     sub->add_flag("--quiet", o->quiet, "no table on stdout (table.md has it)");
-    sub->add_option("--max-dt", o->max_dt, "max gap (s) to interpolate across (default 0.5)");
+    sub->add_option("--max-dt", o->max_dt, "max gap (s) to interpolate across")->capture_default_str();
     return [o] { return runEval(*o); };
 }
 

@@ -60,12 +60,13 @@ struct RegisterOptions {
     std::string neighbors;
     int threads = 1;
     double voxel = 0.2;
-    double epsilon = NAN;
-    double step = -1.0;
-    int max_iterations = -1;
-    int min_points = -1;
-    double eigen_ratio = -1.0;
-    double outlier_ratio = -1.0;
+    // NDT's own defaults, so that --help shows them.
+    double epsilon = ndt::NdtConfig{}.transformation_epsilon;
+    double step = ndt::NdtConfig{}.step_size;
+    int max_iterations = ndt::NdtConfig{}.max_iterations;
+    int min_points = ndt::NdtConfig{}.min_points_per_cell;
+    double eigen_ratio = ndt::NdtConfig{}.min_eigen_ratio;
+    double outlier_ratio = ndt::NdtConfig{}.outlier_ratio;
     std::string gt;
 };
 
@@ -97,15 +98,18 @@ uncertainty::MatchConfig matchConfig(const RegisterOptions& o) {
     if (!o.neighbors.empty()) cfg.neighbors = ndt::neighborSearchFromString(o.neighbors);
     if (o.threads < 1) throw Error("--threads", "must be at least 1");
     cfg.num_threads = o.threads;
-    if (!std::isnan(o.epsilon)) {
-        if (!(o.epsilon > 0.0)) throw Error("--epsilon", "must be positive metres");
-        cfg.transformation_epsilon = o.epsilon;
-    }
-    if (o.step >= 0.0) cfg.step_size = o.step;
-    if (o.max_iterations >= 0) cfg.max_iterations = o.max_iterations;
-    if (o.min_points >= 0) cfg.min_points_per_cell = o.min_points;
-    if (o.eigen_ratio >= 0.0) cfg.min_eigen_ratio = o.eigen_ratio;
-    if (o.outlier_ratio >= 0.0) cfg.outlier_ratio = o.outlier_ratio;
+    if (!(o.epsilon > 0.0)) throw Error("--epsilon", "must be positive metres");
+    if (!(o.step > 0.0)) throw Error("--step", "must be positive");
+    if (o.max_iterations < 1) throw Error("--max-iterations", "must be at least 1");
+    if (o.min_points < 3) throw Error("--min-points", "must be at least 3");
+    if (!(o.eigen_ratio > 0.0 && o.eigen_ratio <= 1.0)) throw Error("--eigen-ratio", "must be in (0, 1]");
+    if (!(o.outlier_ratio > 0.0 && o.outlier_ratio < 1.0)) throw Error("--outlier-ratio", "must be in (0, 1)");
+    cfg.transformation_epsilon = o.epsilon;
+    cfg.step_size = o.step;
+    cfg.max_iterations = o.max_iterations;
+    cfg.min_points_per_cell = o.min_points;
+    cfg.min_eigen_ratio = o.eigen_ratio;
+    cfg.outlier_ratio = o.outlier_ratio;
     if (!(o.voxel >= 0.0)) throw Error("--voxel", "must be >= 0 (0 = no downsampling)");
     if (o.coarse_stride < 1) throw Error("--coarse-stride", "must be at least 1");
     uncertainty::MatchConfig match;
@@ -215,15 +219,15 @@ Action addRegisterCommand(CLI::App& app) {
                     "cells scored per point: direct1|direct7|direct27|radius (default direct1)");
     sub->add_option("--threads", o->threads, "worker threads (result identical for any count)");
     sub->add_option("--voxel", o->voxel, "voxel downsampling of both clouds in m (0 = off)");
-    sub->add_option("--epsilon", o->epsilon, "transformation epsilon (default 0.01)");
-    sub->add_option("--step", o->step, "line-search step bound in m (default 0.1)");
-    sub->add_option("--max-iterations", o->max_iterations, "per resolution (default 35)");
+    sub->add_option("--epsilon", o->epsilon, "transformation epsilon")->capture_default_str();
+    sub->add_option("--step", o->step, "line-search step bound in m")->capture_default_str();
+    sub->add_option("--max-iterations", o->max_iterations, "per resolution")->capture_default_str();
     sub->add_option("--gt", o->gt,
                     "ground-truth T_target_source (4x4 text): adds translation/rotation error");
-    sub->add_option("--min-points", o->min_points, "points needed for a cell (default 5)");
-    sub->add_option("--eigen-ratio", o->eigen_ratio,
-                    "covariance eigenvalue floor relative to the largest (default 1e-2)");
-    sub->add_option("--outlier-ratio", o->outlier_ratio, "uniform outlier share (default 0.55)");
+    sub->add_option("--min-points", o->min_points, "points needed for a cell")->capture_default_str();
+    sub->add_option("--eigen-ratio", o->eigen_ratio, "covariance eigenvalue floor relative to the largest")
+        ->capture_default_str();
+    sub->add_option("--outlier-ratio", o->outlier_ratio, "uniform outlier share")->capture_default_str();
     return [o] { return runRegister(*o); };
 }
 

@@ -24,8 +24,8 @@ namespace {
 struct SkyplotOptions {
     std::string buildings, at, at_llh, trajectory, origin, out;
     std::string height_field = "height", height_from, ground_field, crs;
-    double default_height = NAN, ground = 0.0, step = 1.0;
-    double sparse_max = 15.0, suburban_max = 46.0;
+    double default_height = NAN, ground = 0.0, step = urban::SkyplotConfig{}.azimuth_step_deg;
+    double sparse_max = urban::SkyplotConfig{}.sparse_max_deg, suburban_max = urban::SkyplotConfig{}.suburban_max_deg;
     bool quiet = false;
 };
 
@@ -197,10 +197,10 @@ Action addSkyplotCommand(CLI::App& app) {
     sub->add_option("--ground-field", o->ground_field, "ground elevation attribute (m)");
     sub->add_option("--ground", o->ground, "ground elevation in the receiver's datum (default 0)");
     sub->add_option("--crs", o->crs, "EPSG:NNNN for files that do not name their CRS");
-    sub->add_option("--azimuth-step", o->step, "deg (default 1)");
-    sub->add_option("--sparse-max", o->sparse_max, "class threshold, deg (default 15)");
+    sub->add_option("--azimuth-step", o->step, "deg")->capture_default_str();
+    sub->add_option("--sparse-max", o->sparse_max, "class threshold, deg")->capture_default_str();
     sub->add_flag("--quiet", o->quiet, "no summary line on stdout");
-    sub->add_option("--suburban-max", o->suburban_max, "class threshold, deg (default 46)");
+    sub->add_option("--suburban-max", o->suburban_max, "class threshold, deg")->capture_default_str();
     return [o] { return runSkyplot(*o); };
 }
 
