@@ -41,7 +41,7 @@ ndtslam_library(ndt ndt/voxel_map.cpp ndt/registration.cpp ndt/registration_setu
 target_link_libraries(ndtslam_ndt PUBLIC ndtslam_core PRIVATE TBB::tbb $<BUILD_INTERFACE:nanoflann::nanoflann>)
 ndtslam_target_options(ndtslam_ndt)
 
-ndtslam_library(eval eval/metrics.cpp)
+ndtslam_library(eval eval/metrics.cpp eval/realism.cpp)
 target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
 ndtslam_target_options(ndtslam_eval)
 
@@ -74,8 +74,9 @@ endif()
 
 # The simulator: Embree stays private to the ray caster.
 if(NDTSLAM_WITH_SIM)
-  ndtslam_library(sim sim/city.cpp sim/city_generate.cpp sim/scenario.cpp sim/lidar.cpp sim/simulate.cpp)
-  target_link_libraries(ndtslam_sim PUBLIC ndtslam_urban ndtslam_io ndtslam_core
+  ndtslam_library(sim sim/city.cpp sim/city_generate.cpp sim/scenario.cpp sim/lidar.cpp sim/simulate.cpp
+                  sim/realism.cpp)
+  target_link_libraries(ndtslam_sim PUBLIC ndtslam_urban ndtslam_io ndtslam_core ndtslam_eval ndtslam_odometry
                         PRIVATE embree TBB::tbb $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
                         ${GeographicLib_LIBRARIES})
   target_include_directories(ndtslam_sim SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
@@ -100,7 +101,7 @@ if(NDTSLAM_BUILD_CLI)
   add_executable(ndtslam_cli app/main.cpp app/commands.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
                  app/output.cpp app/progress.cpp app/cmd_skyplot.cpp
                  app/cmd_info.cpp app/cmd_simulate.cpp app/cmd_demo.cpp
-                 app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp app/batch_manifest.cpp app/batch_aggregate.cpp)
+                 app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp app/batch_manifest.cpp app/batch_aggregate.cpp app/cmd_realism.cpp)
   set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(ndtslam_cli PRIVATE ndtslam_pipeline ndtslam_report ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry
                         ndtslam_graph ndtslam_urban ndtslam_buildings ndtslam_sim yaml-cpp CLI11::CLI11

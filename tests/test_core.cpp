@@ -12,6 +12,7 @@
 #include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/core/voxel_hash.hpp"
+#include "test_util.hpp"
 
 using namespace ndtslam;
 
@@ -128,7 +129,9 @@ PointCloud randomCloud(std::size_t n, float range, unsigned seed) {
 }  // namespace
 
 TEST(CloudArchive, RoundTripWithinHalfAQuantumInMemoryAndOnDisk) {
-    const std::string dir = ::testing::TempDir();
+    // A folder of this test's own: other tests create and remove archives in /tmp meanwhile.
+    const ndtslam::test::TempDir tmp;
+    const std::string dir = tmp.path;
     for (const std::string& folder : {std::string(), dir}) {
         CloudArchive a(folder);
         EXPECT_EQ(a.onDisk(), !folder.empty());

@@ -8,18 +8,23 @@
 set -u
 NDTSLAM=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 DATA=$(cd "$2" && pwd)
+T=""  # the temp folder, once made: skip() and fail() may run before it exists
 skip() {
     echo "SKIPPED: $*"
-    for f in "$T"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -5 "$f"; }; done
+    [ -n "$T" ] && for f in "$T"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -5 "$f"; }; done
     exit 77
 }
-fail() { echo "FAILED: $*"; for f in "$T"/*.log; do echo "== $f"; tail -20 "$f"; done; exit 1; }
+fail() {
+    echo "FAILED: $*"
+    [ -n "$T" ] && for f in "$T"/*.log; do [ -f "$f" ] && { echo "== $f"; tail -20 "$f"; }; done
+    exit 1
+}
 for b in munged mungekey slurmctld slurmd sbatch scontrol; do
     command -v "$b" > /dev/null 2>&1 || skip "$b not installed (scripts/setup installs slurmctld slurmd slurm-client munge)"
 done
 [ "$(id -u)" = 0 ] || skip "slurmd needs root here"
 T=$(mktemp -d /tmp/ndtslam-slurm-XXXXXX)
-[ -d /sys/fs/cgroup ] || { rmdir "$T"; skip "no cgroup filesystem at /sys/fs/cgroup (slurmd needs it; a chroot without /sys?)"; }
+[ -d /sys/fs/cgroup ] || { rmdir "$T"; T=""; skip "no cgroup filesystem at /sys/fs/cgroup (slurmd needs it; a chroot without /sys?)"; }
 chmod 755 "$T"
 stop() {
     for p in slurmd slurmctld munged; do

@@ -1,0 +1,53 @@
+#pragma once
+// Whether simulated scans behave like real ones: per-scan statistics of two sequences side by
+// side (`ndtslam realism REAL SIM`). Besides the scans' shape (eval/realism.hpp): how well the
+// scan's planes constrain each direction (the plane Hessian's smallest / largest eigenvalue
+// per block, the degeneracy ratios), and the error of the paper's scan-to-scan NDT on each
+// step against the ground truth, from zero motion and from the true previous step.
+#include <string>
+#include <vector>
+
+#include "ndtslam/eval/realism.hpp"
+#include "ndtslam/io/sequence.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
+
+namespace ndtslam::sim {
+
+struct RealismConfig {
+    std::size_t scans = 60;  // the first this many scans of each sequence
+    // m: both sequences voxel-downsampled before the statistics (0 = as read), so that a real
+    // sequence stored downsampled (as tests/data's KITTI frames, 0.2 m) meets simulated scans
+    // at the same density.
+    double voxel = 0.0;
+    eval::ShapeConfig shape;
+};
+
+// Per-scan (or per-step) values of one sequence.
+struct SequenceStats {
+    std::size_t scans = 0;
+    std::vector<double> points, ground_share, linear, planar, scattered, ratio_t, ratio_r;
+    std::vector<std::vector<double>> range_share;  // per range bin, per scan
+    // Paper-mode NDT (PCL-like radius search, one 2 m level) of each scan onto the previous one,
+    // translation error in m against the ground truth's relative motion.
+    std::vector<double> step_error_zero, step_error_true_guess;
+    std::vector<double> step_length;  // the true motion per step (m)
+};
+
+// Statistics of scans [0, config.scans) of `scans`; `gt` holds the sensor poses (interpolated
+// at the scan times; a scan outside it has no step error).
+SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory& gt,
+                            const RealismConfig& config);
+
+// The ground truth beside a sequence folder: gt.tum (a simulation), else KITTI's poses.txt with
+// calib.txt and times.txt (LiDAR frame). Error naming the folder when there is none.
+io::Trajectory folderGroundTruth(const std::string& folder);
+
+// One row of the comparison: a statistic's median (and 90th percentile) in both.
+struct RealismRow {
+    std::string statistic;
+    eval::Spread real, simulated;
+};
+std::vector<RealismRow> compareRealism(const SequenceStats& real, const SequenceStats& simulated,
+                                       const RealismConfig& config);
+
+}  // namespace ndtslam::sim

@@ -1,0 +1,113 @@
+// `ndtslam realism REAL SIM`: per-scan statistics of a real and a simulated sequence side by
+// side (sim/realism.hpp), as a Markdown table on stdout and, with --out, realism.md and
+// realism.json.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/io/files.hpp"
+#include "ndtslam/sim/realism.hpp"
+#include "output.hpp"
+
+namespace ndtslam::app {
+
+namespace {
+
+struct RealismOptions {
+    std::string real, simulated, out;
+    std::size_t scans = sim::RealismConfig{}.scans;
+    double voxel = sim::RealismConfig{}.voxel;
+    bool quiet = false;
+};
+
+std::string number(double v) {
+    if (std::isnan(v)) return "n/a";
+    std::ostringstream s;
+    if (std::abs(v) >= 1000.0)
+        s << std::fixed << std::setprecision(0) << v;
+    else
+        s << std::setprecision(3) << v;  // three significant digits
+    return s.str();
+}
+
+std::string markdown(const std::vector<sim::RealismRow>& rows, const RealismOptions& o) {
+    std::ostringstream md;
+    md << "| statistic (per scan or step) | real median | real p10-p90 | simulated median | "
+          "simulated p10-p90 | "
+          "simulated / real |\n|---|---:|---:|---:|---:|---:|\n";
+    for (const sim::RealismRow& r : rows)
+        md << "| " << r.statistic << " | " << number(r.real.median) << " | " << number(r.real.p10)
+           << "-" << number(r.real.p90) << " | " << number(r.simulated.median) << " | "
+           << number(r.simulated.p10) << "-" << number(r.simulated.p90) << " | "
+           << (r.real.median != 0.0 ? number(r.simulated.median / r.real.median)
+                                    : std::string("n/a"))
+           << " |\n";
+    md << "\nreal: " << o.real << "; simulated: " << o.simulated << "; the first " << o.scans
+       << " scans of each"
+       << (o.voxel > 0.0 ? ", both downsampled to " + number(o.voxel) + " m voxels" : std::string())
+       << ".\n";
+    return md.str();
+}
+
+nlohmann::ordered_json toJson(const std::vector<sim::RealismRow>& rows) {
+    auto spread = [](const eval::Spread& s) {
+        auto v = [](double x) {
+            return std::isnan(x) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(x);
+        };
+        return nlohmann::ordered_json{
+            {"median", v(s.median)}, {"p10", v(s.p10)}, {"p90", v(s.p90)}, {"mean", v(s.mean)}};
+    };
+    nlohmann::ordered_json j = nlohmann::ordered_json::array();
+    for (const sim::RealismRow& r : rows)
+        j.push_back({{"statistic", r.statistic},
+                     {"real", spread(r.real)},
+                     {"simulated", spread(r.simulated)}});
+    return j;
+}
+
+int runRealism(const RealismOptions& o) {
+    if (o.real.empty() || o.simulated.empty())
+        throw Error("REAL SIM", "two sequence folders are required");
+    if (o.scans < 2) throw Error("--scans", "must be at least 2");
+    sim::RealismConfig c;
+    c.scans = o.scans;
+    if (!(o.voxel >= 0.0)) throw Error("--voxel", "must be >= 0 m (0 = as read)");
+    c.voxel = o.voxel;
+    const io::Trajectory real_gt = sim::folderGroundTruth(o.real),
+                         sim_gt = sim::folderGroundTruth(o.simulated);
+    const auto real = openScans(o.real), simulated = openScans(o.simulated);
+    const std::vector<sim::RealismRow> rows = sim::compareRealism(
+        sim::sequenceStats(*real, real_gt, c), sim::sequenceStats(*simulated, sim_gt, c), c);
+    const std::string md = markdown(rows, o);
+    if (!o.out.empty())
+        io::writeFilesAtomically(
+            o.out, {{"realism.md", md}, {"realism.json", toJson(rows).dump(2) + "\n"}});
+    if (!o.quiet) std::cout << md;
+    return 0;
+}
+
+}  // namespace
+
+Action addRealismCommand(CLI::App& app) {
+    auto o = std::make_shared<RealismOptions>();
+    CLI::App* sub = app.add_subcommand("realism",
+                                       "Compare the scans of a real and a simulated sequence "
+                                       "(shape, degeneracy, NDT step errors)");
+    sub->add_option("REAL", o->real,
+                    "real sequence folder with ground truth (KITTI layout, or with gt.tum)");
+    sub->add_option("SIM", o->simulated, "simulated sequence folder (ndtslam simulate)");
+    sub->add_option("--scans", o->scans, "the first this many scans of each")
+        ->capture_default_str();
+    sub->add_option("--voxel", o->voxel, "m: downsample both before the statistics (0 = as read)")
+        ->capture_default_str();
+    sub->add_option("--out", o->out, "folder for realism.md and realism.json");
+    sub->add_flag("--quiet", o->quiet, "no table on stdout");
+    return [o] { return runRealism(*o); };
+}
+
+}  // namespace ndtslam::app

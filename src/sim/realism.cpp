@@ -1,0 +1,114 @@
+#include "ndtslam/sim/realism.hpp"
+
+#include <filesystem>
+
+#include "ndtslam/core/error.hpp"
+#include "ndtslam/eval/metrics.hpp"
+#include "ndtslam/ndt/registration.hpp"
+#include "ndtslam/odometry/odometry.hpp"
+#include "ndtslam/uncertainty/degeneracy.hpp"
+
+namespace ndtslam::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void addShape(const PointCloud& raw, const RealismConfig& c, SequenceStats& s) {
+    const eval::ScanShape shape = eval::scanShape(raw, c.shape);
+    s.points.push_back(double(shape.points));
+    s.ground_share.push_back(shape.ground_share);
+    s.linear.push_back(shape.linear);
+    s.planar.push_back(shape.planar);
+    s.scattered.push_back(shape.scattered);
+    if (s.range_share.empty()) s.range_share.resize(shape.range_share.size());
+    for (std::size_t b = 0; b < shape.range_share.size(); ++b)
+        s.range_share[b].push_back(shape.range_share[b]);
+    const uncertainty::Degeneracy d = uncertainty::degeneracy(uncertainty::planeHessian(raw), {});
+    s.ratio_t.push_back(d.ratio_t);
+    s.ratio_r.push_back(d.ratio_r);
+}
+
+// The paper's scan-to-scan match of `cur` onto `prev` from `guess` (T_prev_cur).
+Eigen::Isometry3d paperMatch(const PointCloud& cur, const PointCloud& prev,
+                             const Eigen::Isometry3d& guess) {
+    const odometry::OdometryConfig paper = odometry::OdometryConfig::paperMode();
+    return ndt::alignMultiResolution(cur, prev, guess, paper.ndt, paper.resolutions)
+        .T_target_source;
+}
+
+}  // namespace
+
+SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory& gt,
+                            const RealismConfig& c) {
+    SequenceStats s;
+    s.scans = std::min(c.scans, scans.size());
+    const odometry::OdometryConfig paper = odometry::OdometryConfig::paperMode();
+    PointCloud prev;
+    std::optional<Eigen::Isometry3d> prev_pose, prev_step;
+    for (std::size_t i = 0; i < s.scans; ++i) {
+        const PointCloud raw =
+            c.voxel > 0.0 ? voxelDownsample(scans.load(i), c.voxel) : scans.load(i);
+        addShape(raw, c, s);
+        PointCloud cur = odometry::preprocess(raw, paper);
+        const std::optional<Eigen::Isometry3d> pose = eval::interpolate(gt, scans.time(i), 0.5);
+        if (pose && prev_pose && cur.size() >= 10 && prev.size() >= 10) {
+            const Eigen::Isometry3d truth = prev_pose->inverse() * *pose;
+            s.step_length.push_back(truth.translation().norm());
+            s.step_error_zero.push_back(
+                (paperMatch(cur, prev, Eigen::Isometry3d::Identity()).translation() -
+                 truth.translation())
+                    .norm());
+            if (prev_step)
+                s.step_error_true_guess.push_back(
+                    (paperMatch(cur, prev, *prev_step).translation() - truth.translation()).norm());
+        }
+        if (pose && prev_pose) prev_step = prev_pose->inverse() * *pose;
+        prev_pose = pose;
+        prev = std::move(cur);
+    }
+    return s;
+}
+
+io::Trajectory folderGroundTruth(const std::string& folder) {
+    const fs::path d(folder);
+    std::error_code ec;
+    if (fs::is_regular_file(d / "gt.tum", ec)) return io::readTum((d / "gt.tum").string());
+    if (fs::is_regular_file(d / "poses.txt", ec)) {
+        const std::string calib =
+            fs::is_regular_file(d / "calib.txt", ec) ? (d / "calib.txt").string() : "";
+        const std::string times =
+            fs::is_regular_file(d / "times.txt", ec) ? (d / "times.txt").string() : "";
+        return io::readKittiPoses((d / "poses.txt").string(), calib, times);
+    }
+    throw Error(folder,
+                "has no ground truth (gt.tum, or KITTI's poses.txt with calib.txt and times.txt)");
+}
+
+std::vector<RealismRow> compareRealism(const SequenceStats& r, const SequenceStats& m,
+                                       const RealismConfig& c) {
+    std::vector<RealismRow> rows = {
+        {"points per scan", eval::spread(r.points), eval::spread(m.points)},
+        {"ground share", eval::spread(r.ground_share), eval::spread(m.ground_share)},
+        {"cells linear", eval::spread(r.linear), eval::spread(m.linear)},
+        {"cells planar", eval::spread(r.planar), eval::spread(m.planar)},
+        {"cells scattered", eval::spread(r.scattered), eval::spread(m.scattered)},
+        {"degeneracy ratio t", eval::spread(r.ratio_t), eval::spread(m.ratio_t)},
+        {"degeneracy ratio r", eval::spread(r.ratio_r), eval::spread(m.ratio_r)},
+    };
+    for (std::size_t b = 0; b < r.range_share.size() && b < m.range_share.size(); ++b) {
+        const std::string lo = b == 0 ? "0" : std::to_string(int(c.shape.range_edges[b - 1]));
+        const std::string hi =
+            b < c.shape.range_edges.size() ? std::to_string(int(c.shape.range_edges[b])) : "inf";
+        rows.push_back({"range " + lo + "-" + hi + " m", eval::spread(r.range_share[b]),
+                        eval::spread(m.range_share[b])});
+    }
+    rows.push_back({"step length m", eval::spread(r.step_length), eval::spread(m.step_length)});
+    rows.push_back({"NDT step error m, from zero motion", eval::spread(r.step_error_zero),
+                    eval::spread(m.step_error_zero)});
+    rows.push_back({"NDT step error m, from the true step", eval::spread(r.step_error_true_guess),
+                    eval::spread(m.step_error_true_guess)});
+    return rows;
+}
+
+}  // namespace ndtslam::sim
