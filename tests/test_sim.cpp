@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "ndtslam/core/error.hpp"
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
@@ -315,4 +316,33 @@ TEST(Sim, MountPitchTiltsTheSensorAboutTheVehiclesLateralAxis) {
     EXPECT_NEAR(sc.T_vehicle_lidar.translation().z(), c.lidar.mount_height, 1e-12);
     // The lateral axis stays horizontal.
     EXPECT_NEAR((sc.T_vehicle_lidar.linear().transpose() * Eigen::Vector3d::UnitY()).z(), 0.0, 1e-12);
+}
+
+// The HDL-64E preset as KITTI mounts it: every point's elevation lies on one of 64 lasers spaced
+// evenly from -24.8 to +2.0 deg, the mount is 1.73 m up, and scenario.json names the preset so
+// that a replay casts the same sensor.
+TEST(Sim, Hdl64ePresetCastsItsLasers) {
+    sim::ScenarioConfig c = shortPreset("exp5-suburban-normal", 0.2);
+    c.lidar = sim::lidarPreset("hdl64e");
+    const sim::Scenario sc = sim::makeScenario(c);
+    EXPECT_NEAR(sc.T_vehicle_lidar.translation().z(), 1.73, 1e-12);
+    const PointCloud scan = sim::LidarSimulator(sc).scan(1);
+    ASSERT_GT(scan.size(), 30000u);
+    const double step = (2.0 + 24.8) / 63.0;
+    double lo = 90.0, hi = -90.0;
+    for (std::size_t i = 0; i < scan.size(); i += 7) {
+        const Eigen::Vector3d p = scan.points[i].cast<double>();
+        const double e = rad2deg(std::asin(p.z() / p.norm()));
+        lo = std::min(lo, e), hi = std::max(hi, e);
+        const double k = (e + 24.8) / step;  // the laser index, a whole number
+        EXPECT_NEAR(k, std::round(k), 0.02) << i;
+    }
+    EXPECT_NEAR(lo, -24.8, 0.01);
+    EXPECT_NEAR(hi, 2.0, 0.01);
+    EXPECT_THROW(sim::lidarPreset("hdl128"), Error);
+    TempDir d;
+    sim::writeSimulation(sc, d.file("sim"), false, {});
+    const sim::ScenarioConfig back = sim::readScenarioConfig(d.file("sim"));
+    EXPECT_EQ(back.lidar.preset, "hdl64e");
+    EXPECT_EQ(back.lidar.lasers, 64);
 }

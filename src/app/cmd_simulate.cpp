@@ -17,7 +17,7 @@ namespace ndtslam::app {
 namespace {
 
 struct SimulateOptions {
-    std::string scenario, out, bag;
+    std::string scenario, out, bag, lidar = "hdl32e";
     std::uint64_t seed = 1;
     double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
@@ -73,6 +73,7 @@ int runSimulate(const SimulateOptions& o) {
         if (!(o.duration > 0.0) || o.duration > 4000.0) throw Error("--duration", "must be in (0, 4000] seconds");
         c.duration = o.duration;
     }
+    c.lidar = sim::lidarPreset(o.lidar);
     c.lidar.distortion = !o.no_distortion;
     if (!(std::abs(o.mount_pitch) <= 10.0)) throw Error("--mount-pitch", "must be within +-10 deg");
     c.lidar.mount_pitch_deg = o.mount_pitch;
@@ -98,12 +99,15 @@ int runSimulate(const SimulateOptions& o) {
 
 Action addSimulateCommand(CLI::App& app) {
     auto o = std::make_shared<SimulateOptions>();
-    CLI::App* sub = app.add_subcommand("simulate", "Synthetic HDL-32E drive of one of the paper's six scenarios");
+    CLI::App* sub =
+        app.add_subcommand("simulate", "Synthetic LiDAR drive (the paper's HDL-32E by default) of one of its six scenarios");
     sub->add_option("--scenario", o->scenario, "exp1-sparse-normal ... exp6-suburban-dense (--list)");
     sub->add_option("--out", o->out, "output sequence folder");
     sub->add_option("--seed", o->seed, "random seed (default 1): same seed, same files");
     sub->add_option("--duration", o->duration, "seconds (default: the paper's duration)");
     sub->add_flag("--no-distortion", o->no_distortion, "every firing at the sweep's mid time");
+    sub->add_option("--lidar", o->lidar, "hdl32e | hdl64e | vlp16 | os1-64: the sensor and its mount")
+        ->capture_default_str();
     sub->add_option("--mount-pitch", o->mount_pitch,
                     "deg: the sensor tilted about the vehicle's lateral axis (+ up towards the front; default 0)");
     sub->add_option("--elevation-bias", o->elevation_bias,

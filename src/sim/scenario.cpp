@@ -16,6 +16,42 @@ const std::vector<VehicleType>& vehicleTypes() {
     return types;
 }
 
+std::vector<std::string> lidarNames() { return {"hdl32e", "hdl64e", "vlp16", "os1-64"}; }
+
+LidarConfig lidarPreset(const std::string& name, const std::string& where) {
+    LidarConfig c;  // hdl32e
+    c.preset = name;
+    if (name == "hdl32e") return c;
+    c.mount_yaw_deg = 0.0;  // x forward, as KITTI's and most cars' mounts
+    if (name == "hdl64e") {
+        c.model = "HDL-64E";
+        c.lasers = 64;
+        c.elevation_min_deg = -24.8, c.elevation_max_deg = 2.0;
+        c.firings = 2083;  // 0.17 deg at 10 Hz
+        c.max_range = 120.0;
+        c.mount_height = 1.73;  // KITTI's Velodyne above the road
+        return c;
+    }
+    if (name == "vlp16") {
+        c.model = "VLP-16";
+        c.lasers = 16;
+        c.elevation_min_deg = -15.0, c.elevation_max_deg = 15.0;
+        c.firings = 1800;  // 0.2 deg at 10 Hz
+        return c;
+    }
+    if (name == "os1-64") {
+        c.model = "OS1-64";
+        c.lasers = 64;
+        c.elevation_min_deg = -16.6, c.elevation_max_deg = 16.6;
+        c.firings = 1024;
+        c.max_range = 120.0;
+        return c;
+    }
+    std::string list;
+    for (const auto& n : lidarNames()) list += (list.empty() ? "" : ", ") + n;
+    throw Error(where, "unknown sensor '" + name + "' (expected one of " + list + ")");
+}
+
 std::vector<std::string> presetNames() {
     return {"exp1-sparse-normal",  "exp2-sparse-dense",    "exp3-dense-normal",
             "exp4-dense-dense",    "exp5-suburban-normal", "exp6-suburban-dense"};

@@ -62,7 +62,7 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
                  {"empty_lot", cc.empty_lot}, {"tree_spacing_m", cc.tree_spacing},
                  {"hill_amplitude_m", cc.hill_amplitude}, {"hill_wavelength_m", cc.hill_wavelength},
                  {"ramp_height_m", cc.ramp_height}, {"ramp_length_m", cc.ramp_length}, {"ramp_east_m", sc.city.ramp_x}};
-    j["lidar"] = {{"model", "HDL-32E"}, {"lasers", l.lasers}, {"elevation_deg", {l.elevation_min_deg, l.elevation_max_deg}},
+    j["lidar"] = {{"preset", l.preset}, {"model", l.model}, {"lasers", l.lasers}, {"elevation_deg", {l.elevation_min_deg, l.elevation_max_deg}},
                   {"firings", l.firings}, {"rate_hz", l.rate_hz}, {"range_m", {l.min_range, l.max_range}},
                   {"range_noise_m", l.range_noise}, {"dropout", l.dropout}, {"mount_height_m", l.mount_height},
                   {"mount_yaw_deg", l.mount_yaw_deg}, {"mount_pitch_deg", l.mount_pitch_deg},
@@ -216,6 +216,7 @@ ScenarioConfig readScenarioConfig(const std::string& dir) {
         ScenarioConfig c = scenarioPreset(j.at("name").get<std::string>());
         c.seed = j.at("seed").get<std::uint64_t>();
         c.duration = j.at("duration_s").get<double>();
+        c.lidar = lidarPreset(j.at("lidar").value("preset", std::string("hdl32e")), path + ": lidar.preset");
         c.lidar.distortion = j.at("lidar").at("distortion").get<bool>();
         c.lidar.mount_pitch_deg = j.at("lidar").value("mount_pitch_deg", 0.0);
         c.lidar.elevation_bias_deg = j.at("lidar").value("elevation_bias_deg", 0.0);

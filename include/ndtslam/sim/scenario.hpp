@@ -9,7 +9,10 @@
 namespace ndtslam::sim {
 
 // Velodyne HDL-32E as the paper's Figure 5 mounts it: on the roof, x pointing backwards.
+// lidarPreset gives the other sensors.
 struct LidarConfig {
+    std::string preset = "hdl32e";  // the lidarPreset name (scenario.json records it)
+    std::string model = "HDL-32E";
     int lasers = 32;
     double elevation_min_deg = -30.67, elevation_max_deg = 10.67;
     int firings = 2250;          // per revolution: 0.16 deg azimuth step at 10 Hz
@@ -65,6 +68,13 @@ struct ScenarioConfig {
 };
 
 std::vector<std::string> presetNames();
+
+// Spinning sensors by name: hdl32e (the paper's, above), hdl64e (as KITTI mounts it: 1.73 m
+// up, x forward, lasers from +2.0 to -24.8 deg), vlp16 (+-15 deg) and os1-64 (+-16.6 deg,
+// 1024 firings). Lasers are spaced evenly over the elevation span. Error naming `where` for an
+// unknown name.
+LidarConfig lidarPreset(const std::string& name, const std::string& where = "--lidar");
+std::vector<std::string> lidarNames();
 // exp1-sparse-normal ... exp6-suburban-dense with the paper's durations (395, 400, 124, 124,
 // 64, 64 s). Throws Error listing the names for an unknown one.
 ScenarioConfig scenarioPreset(const std::string& name);
