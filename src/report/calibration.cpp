@@ -66,7 +66,7 @@ json fitRows(const CalibrationFit& f, const std::vector<Scenario>& scenarios, Ta
              std::string& h) {
     const json j = readJson(f.json);
     json groups = json::array(), pooled;
-    for (const json& row : j["rows"]) {
+    for (const json& row : j.value("rows", json::array())) {
         if (row["set"] != "held out, pooled") continue;
         const std::string name = row["name"].get<std::string>();
         if (name.rfind("group ", 0) != 0) {

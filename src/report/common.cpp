@@ -29,11 +29,14 @@ std::string slurp(const std::string& path) {
 }
 
 json readJson(const std::string& path) {
+    json j;
     try {
-        return json::parse(slurp(path));
+        j = json::parse(slurp(path));
     } catch (const json::exception& e) {
         throw Error(path, std::string("not valid JSON: ") + e.what());
     }
+    if (!j.is_object()) throw Error(path, "not a JSON object");
+    return j;
 }
 
 std::string esc(const std::string& s) {

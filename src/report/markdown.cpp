@@ -16,10 +16,10 @@ std::string pct(const json& v) {
 
 // "mean ± std" of an eval summary's statistic (or a gradient with its _std).
 std::string meanStd(const json& eval, const std::string& key, int prec) {
-    const double mean =
-        eval[key].is_object() ? jsonNumber(eval, key, "mean") : jsonNumber(eval, key);
-    const double sd =
-        eval[key].is_object() ? jsonNumber(eval, key, "std") : jsonNumber(eval, key + "_std");
+    // A statistic ({mean, std, ...}) or a number with its key_std; either may be missing.
+    const bool stats = eval.is_object() && eval.contains(key) && eval.at(key).is_object();
+    const double mean = stats ? jsonNumber(eval, key, "mean") : jsonNumber(eval, key);
+    const double sd = stats ? jsonNumber(eval, key, "std") : jsonNumber(eval, key + "_std");
     if (std::isnan(mean)) return "n/a";
     return num(mean, prec) + (std::isnan(sd) ? "" : " ± " + num(sd, prec));
 }

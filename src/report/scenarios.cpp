@@ -81,13 +81,14 @@ json scenarioEntry(const Scenario& s, const json& ep, const json& ed) {
     if (s.simulated) {
         const json sc = readJson(s.dir + "/sim/scenario.json");
         const json sky = readJson(s.dir + "/skyplot/summary.json");
-        entry["urbanization_deg"] = sky["urbanization_deg"];
-        entry["class"] = sky["class"];
-        entry["traffic_class"] = sc["traffic"];
-        entry["mean_vehicles"] = sc["mean_vehicles"];
-        entry["duration_s"] = sc["duration_s"];
+        // value(): a file that lacks a field gives null (n/a in the page), never a missing key.
+        entry["urbanization_deg"] = sky.value("urbanization_deg", json());
+        entry["class"] = sky.value("class", "n/a");
+        entry["traffic_class"] = sc.value("traffic", "n/a");
+        entry["mean_vehicles"] = sc.value("mean_vehicles", json());
+        entry["duration_s"] = sc.value("duration_s", json());
     } else {
-        entry["duration_s"] = ep["duration_s"];
+        entry["duration_s"] = ep.value("duration_s", json());
     }
     entry["detected_vehicles"] =
         rd.contains("traffic_mean_vehicles") ? rd["traffic_mean_vehicles"] : json();
@@ -109,7 +110,7 @@ std::string intro(const Scenario& s, const json& e) {
              num(e["detected_vehicles"], 1) + ").";
     else
         h += "Real data: KITTI odometry sequence 00, the first " +
-             e["paper_mode"]["epochs"].dump() +
+             e["paper_mode"].value("epochs", json()).dump() +
              " scans (CC BY-NC-SA 3.0), against the KITTI ground truth.";
     h += " The table sets the paper's published numbers (where it has this experiment) beside ours "
          "in both modes; "
