@@ -204,4 +204,12 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         // No output, not even a half-written one.
         EXPECT_TRUE(!fs::exists(out) || listFiles(out).empty()) << c.args;
     }
+    // The case whose --out is an existing file: the file is left as it was, with nothing beside
+    // it (no staging folder or partial file named after it).
+    EXPECT_EQ(readFile(F("afile")), "x");
+    for (const auto& e : fs::directory_iterator(fs::path(F("afile")).parent_path())) {
+        if (e.path().filename().string().rfind("afile", 0) == 0) {
+            EXPECT_EQ(e.path().filename(), "afile") << e.path();
+        }
+    }
 }
