@@ -249,19 +249,24 @@ TEST(Rosbag, BrokenBagsAreErrorsNamingTheBag) {
         std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
         for (std::size_t i = bytes.size() / 3; i < bytes.size() / 3 + 200; ++i) bytes[i] = char(0xff);
         writeFile(d.file("flipped.bag"), bytes);
-        broken.push_back(d.file("flipped.bag"));
     }
+    // Every cut, the bare header, junk and text: an error naming the bag (the record walk
+    // finds a record running past the end, or no records, before rosbag reads anything).
     for (const auto& b : broken) {
+        std::string error;
         try {
             auto seq = io::openBagSequence(b, {});
             for (std::size_t i = 0; i < seq->size(); ++i) seq->load(i);
-            // A cut in the last chunk's index may leave a readable prefix; what is read must be right.
-            EXPECT_LE(seq->size(), 3u) << b;
-            EXPECT_EQ(seq->load(0).points.front(), expectedPoint(0, 0)) << b;
         } catch (const Error& e) {
-            EXPECT_NE(std::string(e.what()).find(b), std::string::npos) << e.what();
+            error = e.what();
         }
+        EXPECT_NE(error.find(b), std::string::npos) << b << " read without an error: " << error;
     }
+    // Bytes overwritten inside a message's point data keep the record structure intact, and a
+    // bag has no checksums: it reads, all 3 scans, and the first scan's first point is right.
+    auto flipped = io::openBagSequence(d.file("flipped.bag"), {});
+    EXPECT_EQ(flipped->size(), 3u);
+    EXPECT_EQ(flipped->load(0).points.front(), expectedPoint(0, 0));
     // The same through the CLI: exit 2, one line naming the bag, no output folder.
     for (const auto& b : {d.file("cut50.bag"), d.file("junk.bag"), d.file("text.bag")}) {
         const auto r = runCommand("run '" + b + "' --out '" + d.file("out") + "' --quiet");
