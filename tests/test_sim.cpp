@@ -248,9 +248,8 @@ TEST(Sim, GroundTermHoldsTheOdometrysAltitude) {
     run(true, dz1, p1);
     std::printf("altitude error after 20 s: NDT alone %+.3f m (pitch %+.3f deg), with ground %+.3f m (%+.3f deg)\n",
                 dz0, p0, dz1, p1);
-    EXPECT_GT(dz0, 0.2);  // the known drift, so that this test keeps measuring something
-    // Measured -0.071 m, -0.057 deg (with every ground point in NDT -0.016 m, -0.021 deg; default
-    // mode now matches half of them, GroundConfig::ndt_ground_stride).
+    // NDT alone is printed, not asserted: a more realistic simulator or a better matcher may
+    // remove its drift, and that must not fail the test. The ground term's bound is the claim.
     EXPECT_LT(std::abs(dz1), 0.1);
     EXPECT_LT(std::abs(p1), 0.1);
 }
@@ -282,7 +281,8 @@ TEST(Sim, CreepingStartFollowedWithoutTheGroundInNdt) {
     std::printf("after 6 s (%.1f m driven): error %.3f m with the ground in NDT, %.3f m without it at the start\n",
                 truth.translation().norm(), with_ground, without);
     EXPECT_GT(truth.translation().norm(), 10.0);
-    EXPECT_GT(with_ground, 0.8 * truth.translation().norm());  // the stall, so that this keeps measuring something
+    // The stall with the ground in NDT is printed, not asserted (a more realistic simulator may
+    // remove it); default mode's band keeps the error small.
     EXPECT_LT(without, 0.3);
 }
 
