@@ -2,8 +2,8 @@
 // Ground constraint for the odometry's height, roll and pitch (beyond the paper).
 //
 // NDT on voxel-downsampled city scans drifts in pitch: the estimate noses down and climbs a few
-// decimetres a minute (the paper's altitude problem; README "The pitch drift"). The road is the
-// one surface every scan sees around the vehicle, so z, roll and pitch are taken from it: the
+// decimetres a minute (the paper's altitude problem). The road is the one surface every scan
+// sees around the vehicle, so z, roll and pitch are taken from it: the
 // local map's ground is fitted per column as a plane, and the scan's ground points are matched
 // point-to-plane (LeGO-LOAM takes the same three from the ground). x, y and yaw stay NDT's.
 #include <Eigen/Geometry>
