@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "ndtslam/core/statistics.hpp"
 #include "ndtslam/core/voxel_hash.hpp"
 
 namespace ndtslam::eval {
@@ -100,15 +101,9 @@ Spread spread(std::vector<double> v) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     if (v.empty()) return {nan, nan, nan, nan};
     std::sort(v.begin(), v.end());
-    auto at = [&](double q) {
-        const double pos = q * double(v.size() - 1);
-        const std::size_t i = std::size_t(pos);
-        const double f = pos - double(i);
-        return i + 1 < v.size() ? (1 - f) * v[i] + f * v[i + 1] : v[i];
-    };
     double sum = 0.0;
     for (double x : v) sum += x;
-    return {at(0.5), at(0.1), at(0.9), sum / double(v.size())};
+    return {quantileOfSorted(v, 0.5), quantileOfSorted(v, 0.1), quantileOfSorted(v, 0.9), sum / double(v.size())};
 }
 
 }  // namespace ndtslam::eval

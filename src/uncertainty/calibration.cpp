@@ -5,14 +5,6 @@
 
 namespace ndtslam::uncertainty {
 
-double quantile(std::vector<double> v, double q) {
-    std::sort(v.begin(), v.end());
-    const double pos = q * double(v.size() - 1);
-    const std::size_t i = std::size_t(pos);
-    const double f = pos - double(i);
-    return i + 1 < v.size() ? (1 - f) * v[i] + f * v[i + 1] : v[i];
-}
-
 void driftNeeds(const CalibrationRun& j, double floor, double gain, std::vector<double>& out) {
     for (std::size_t i = 0; i < j.err.size(); ++i)
         if (j.dist[i] > 0.0)

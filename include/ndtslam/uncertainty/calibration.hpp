@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "ndtslam/core/statistics.hpp"
+
 namespace ndtslam::uncertainty {
 
 // One run joined with its evaluation at its common epochs: error, sqrt(U), radius95, distance
@@ -23,7 +25,7 @@ struct CalibrationRun {
 };
 
 // The q-quantile of v (linear between order statistics); v must not be empty.
-double quantile(std::vector<double> v, double q);
+using ndtslam::quantile;
 
 // What each epoch of the drift model needs per metre for its radius to just cover its error,
 // with the traffic factor exp(gain x mean moving vehicles) divided out (an epoch within the
