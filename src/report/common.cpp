@@ -142,6 +142,41 @@ const std::vector<Level>& levels() {
     return l;
 }
 
+const std::vector<PaperRow>& paperRows() {
+    static const std::vector<PaperRow> rows = {
+        {"Lateral (m)", "lateral_m", "lateral", "mean", 2},
+        {"Longitudinal (m)", "longitudinal_m", "longitudinal", "mean", 2},
+        {"Altitude (m)", "altitude_m", "altitude", "mean", 2},
+        {"Reliability C<sub>p</sub>&radic;U (m)", "reliability_m", "reliability", "mean", 2},
+        {"2D, paper: lat + long (m)", "paper_2d_m", "paper_2d", "mean", 2},
+        {"2D gradient, paper (m/s)", "gradient_2d_m_per_s", "paper_gradient_2d", "", 3},
+        {"3D, paper: lat + long + alt (m)", "paper_3d_m", "paper_3d", "mean", 2},
+        {"3D gradient, paper (m/s)", "gradient_3d_m_per_s", "paper_gradient_3d", "", 3},
+        {"3D Euclidean (m)", "", "error_3d", "mean", 2},
+        {"Coverage of the 3D error by C<sub>p</sub>&radic;U", "", "coverage", "", 2},
+        {"Coverage by the 95 % radius", "", "coverage_95", "", 2},
+        {"ATE RMSE (m)", "", "ate_rmse_m", "", 2},
+    };
+    return rows;
+}
+
+double oursValue(const json& eval, const PaperRow& r, bool sd) {
+    if (!sd) return jsonNumber(eval, r.key, r.sub);
+    if (r.sub == "mean") return jsonNumber(eval, r.key, "std");
+    return r.pub_key.empty() ? NAN : jsonNumber(eval, r.key + "_std");
+}
+
+double publishedValue(const Published& p, const std::string& exp, const PaperRow& r, const char* stat) {
+    if (r.pub_key.empty() || !p.count(exp) || !p.at(exp).count(stat)) return NAN;
+    const auto& m = p.at(exp).at(stat);
+    return m.count(r.pub_key) ? m.at(r.pub_key) : NAN;
+}
+
+std::string meanStdText(double mean, double sd, int prec, const std::string& sep) {
+    if (std::isnan(mean)) return "n/a";
+    return num(mean, prec) + (std::isnan(sd) ? "" : sep + num(sd, prec));
+}
+
 double paperModeNumber(const json& scenarios, const std::string& name, const std::string& key,
                        const std::string& sub) {
     for (const json& e : scenarios)

@@ -71,6 +71,23 @@ struct Level {
     const char* pub_dense;
 };
 const std::vector<Level>& levels();
+// The metrics of the paper's Tables 2-7 as the report shows them, each with where ours and the
+// published value are found.
+struct PaperRow {
+    const char* label;
+    std::string pub_key;   // column of published_tables.csv ("" = not published)
+    std::string key, sub;  // eval summary.json field; its std is `sub` "std" or key + "_std"
+    int prec;
+};
+const std::vector<PaperRow>& paperRows();
+// Our value of a row in an eval summary, or its std (NaN when missing).
+double oursValue(const json& eval, const PaperRow& r, bool sd);
+// The published value of a row for an experiment, `stat` "mean" or "std" (NaN when none).
+double publishedValue(const Published& p, const std::string& exp, const PaperRow& r, const char* stat);
+// "mean <sep> std" as the paper's tables give them (the std where there is one), "n/a" for no
+// mean.
+std::string meanStdText(double mean, double sd, int prec, const std::string& sep);
+
 // A paper-mode number of a scenario in the summary's list (NaN when missing).
 double paperModeNumber(const json& scenarios, const std::string& name, const std::string& key,
                        const std::string& sub = "");

@@ -14,14 +14,13 @@ std::string pct(const json& v) {
     return v.is_number() ? num(100.0 * v.get<double>(), 0) + " %" : "n/a";
 }
 
-// "mean ± std" of an eval summary's statistic (or a gradient with its _std).
-std::string meanStd(const json& eval, const std::string& key, int prec) {
-    // A statistic ({mean, std, ...}) or a number with its key_std; either may be missing.
-    const bool stats = eval.is_object() && eval.contains(key) && eval.at(key).is_object();
-    const double mean = stats ? jsonNumber(eval, key, "mean") : jsonNumber(eval, key);
-    const double sd = stats ? jsonNumber(eval, key, "std") : jsonNumber(eval, key + "_std");
-    if (std::isnan(mean)) return "n/a";
-    return num(mean, prec) + (std::isnan(sd) ? "" : " ± " + num(sd, prec));
+// The rows of the paper's tables that study.md shows, in its column order.
+std::vector<const PaperRow*> studyRows() {
+    std::vector<const PaperRow*> rows;
+    for (const char* key : {"lateral", "longitudinal", "altitude", "paper_2d", "paper_3d", "paper_gradient_3d"})
+        for (const PaperRow& r : paperRows())
+            if (r.key == key) rows.push_back(&r);
+    return rows;
 }
 
 std::string findingsSection(const json& findings) {
@@ -69,24 +68,14 @@ std::string scenarioTable(const json& e, const Published& published) {
         h += "Urbanization " + num(e["urbanization_deg"], 1) + "° (" +
              e["class"].get<std::string>() + "), traffic " + e["traffic_class"].get<std::string>() +
              ", " + num(e["duration_s"], 0) + " s.\n\n";
-    static const std::vector<std::pair<std::string, std::string>> cols = {
-        {"lateral", "lateral_m"},   {"longitudinal", "longitudinal_m"},
-        {"altitude", "altitude_m"}, {"paper_2d", "paper_2d_m"},
-        {"paper_3d", "paper_3d_m"}, {"paper_gradient_3d", "gradient_3d_m_per_s"}};
+    const std::vector<const PaperRow*> rows = studyRows();
     h += "| | lateral m | longitudinal m | altitude m | 2D m | 3D m | 3D gradient m/s "
          "|\n|---|---:|---:|---:|---:|---:|---:|\n";
     if (published.count(exp)) {
         h += "| published (paper) |";
-        const auto& p = published.at(exp);
-        for (const auto& [key, column] : cols) {
-            const int prec = key.find("gradient") != std::string::npos ? 3 : 2;
-            const bool has = p.count("mean") && p.at("mean").count(column);
-            h += " " +
-                 (has ? num(p.at("mean").at(column), prec) +
-                            (p.count("std") && p.at("std").count(column)
-                                 ? " ± " + num(p.at("std").at(column), prec)
-                                 : "")
-                      : std::string("")) +
+        for (const PaperRow* r : rows) {
+            const double mean = publishedValue(published, exp, *r, "mean");
+            h += " " + (std::isnan(mean) ? "" : meanStdText(mean, publishedValue(published, exp, *r, "std"), r->prec, " ± ")) +
                  " |";
         }
         h += "\n";
@@ -94,11 +83,8 @@ std::string scenarioTable(const json& e, const Published& published) {
     for (const auto& [label, mode] :
          {std::pair{"ours, paper mode", "paper_mode"}, {"ours, default mode", "default_mode"}}) {
         h += std::string("| ") + label + " |";
-        for (const auto& col : cols)
-            h += " " +
-                 meanStd(e[mode], col.first,
-                         col.first.find("gradient") != std::string::npos ? 3 : 2) +
-                 " |";
+        for (const PaperRow* r : rows)
+            h += " " + meanStdText(oursValue(e.at(mode), *r, false), oursValue(e.at(mode), *r, true), r->prec, " ± ") + " |";
         h += "\n";
     }
     return h;

@@ -10,64 +10,23 @@ namespace ndtslam::report::detail {
 
 namespace {
 
-struct Row {
-    const char* label;
-    std::string pub_key;   // column of published_tables.csv ("" = not published)
-    std::string key, sub;  // eval summary.json field; its std is `sub` "std" or key + "_std"
-    int prec;
-};
-
-const std::vector<Row>& tableRows() {
-    static const std::vector<Row> rows = {
-        {"Lateral (m)", "lateral_m", "lateral", "mean", 2},
-        {"Longitudinal (m)", "longitudinal_m", "longitudinal", "mean", 2},
-        {"Altitude (m)", "altitude_m", "altitude", "mean", 2},
-        {"Reliability C<sub>p</sub>&radic;U (m)", "reliability_m", "reliability", "mean", 2},
-        {"2D, paper: lat + long (m)", "paper_2d_m", "paper_2d", "mean", 2},
-        {"2D gradient, paper (m/s)", "gradient_2d_m_per_s", "paper_gradient_2d", "", 3},
-        {"3D, paper: lat + long + alt (m)", "paper_3d_m", "paper_3d", "mean", 2},
-        {"3D gradient, paper (m/s)", "gradient_3d_m_per_s", "paper_gradient_3d", "", 3},
-        {"3D Euclidean (m)", "", "error_3d", "mean", 2},
-        {"Coverage of the 3D error by C<sub>p</sub>&radic;U", "", "coverage", "", 2},
-        {"Coverage by the 95 % radius", "", "coverage_95", "", 2},
-        {"ATE RMSE (m)", "", "ate_rmse_m", "", 2},
-    };
-    return rows;
-}
-
-// "mean &plusmn; std" as the paper's tables give them (the std where there is one).
-std::string meanStd(double mean, double sd, int prec) {
-    if (std::isnan(mean)) return "n/a";
-    return num(mean, prec) + (std::isnan(sd) ? "" : " &plusmn; " + num(sd, prec));
-}
-
-double ours(const json& eval, const Row& r, bool sd) {
-    if (!sd) return jsonNumber(eval, r.key, r.sub);
-    if (r.sub == "mean") return jsonNumber(eval, r.key, "std");
-    return r.pub_key.empty() ? NAN : jsonNumber(eval, r.key + "_std");
-}
-
-double published(const Published& p, const std::string& exp, const Row& r, const char* stat) {
-    if (r.pub_key.empty() || !p.count(exp) || !p.at(exp).count(stat)) return NAN;
-    const auto& m = p.at(exp).at(stat);
-    return m.count(r.pub_key) ? m.at(r.pub_key) : NAN;
-}
-
 std::string paperTable(const std::string& exp, const json& ep, const json& ed, const Published& p) {
     const bool has_pub = p.count(exp) > 0;
     std::string h = "<table><tr><th>metric (mean &plusmn; std)</th>";
     h += std::string(has_pub ? "<th>published (paper)</th>" : "") +
          "<th>ours, paper mode</th><th>ours, default mode</th></tr>\n";
-    for (const Row& r : tableRows()) {
+    for (const PaperRow& r : paperRows()) {
         h += std::string("<tr><td>") + r.label + "</td>";
         if (has_pub)
             h += "<td>" +
                  (r.pub_key.empty() ? ""
-                                    : meanStd(published(p, exp, r, "mean"),
-                                              published(p, exp, r, "std"), r.prec)) +
+                                    : meanStdText(publishedValue(p, exp, r, "mean"),
+                                                  publishedValue(p, exp, r, "std"), r.prec,
+                                                  " &plusmn; ")) +
                  "</td>";
         for (const json* e : {&ep, &ed})
-            h += "<td>" + meanStd(ours(*e, r, false), ours(*e, r, true), r.prec) + "</td>";
+            h += "<td>" + meanStdText(oursValue(*e, r, false), oursValue(*e, r, true), r.prec, " &plusmn; ") +
+                 "</td>";
         h += "</tr>\n";
     }
     return h + "</table>\n";
