@@ -29,12 +29,20 @@ void addShape(const PointCloud& raw, const RealismConfig& c, SequenceStats& s) {
     s.ratio_r.push_back(d.ratio_r);
 }
 
-// The paper's scan-to-scan match of `cur` onto `prev` from `guess` (T_prev_cur).
-Eigen::Isometry3d paperMatch(const PointCloud& cur, const PointCloud& prev,
-                             const Eigen::Isometry3d& guess) {
-    const odometry::OdometryConfig paper = odometry::OdometryConfig::paperMode();
-    return ndt::alignMultiResolution(cur, prev, guess, paper.ndt, paper.resolutions)
-        .T_target_source;
+// The step's true length and the paper's scan-to-scan NDT error of `cur` onto `prev`, from zero
+// motion and from the previous true step; the previous scan's NDT map is built once for both.
+void addStepErrors(const PointCloud& cur, const PointCloud& prev, const Eigen::Isometry3d& truth,
+                   const std::optional<Eigen::Isometry3d>& prev_step,
+                   const odometry::OdometryConfig& paper, SequenceStats& s) {
+    const ndt::Levels levels = ndt::makeLevels(prev, paper.ndt, paper.resolutions);
+    auto error = [&](const Eigen::Isometry3d& guess) {
+        return (ndt::alignLevels(levels, cur, guess).T_target_source.translation() -
+                truth.translation())
+            .norm();
+    };
+    s.step_length.push_back(truth.translation().norm());
+    s.step_error_zero.push_back(error(Eigen::Isometry3d::Identity()));
+    if (prev_step) s.step_error_true_guess.push_back(error(*prev_step));
 }
 
 }  // namespace
@@ -52,18 +60,11 @@ SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory&
         addShape(raw, c, s);
         PointCloud cur = odometry::preprocess(raw, paper);
         const std::optional<Eigen::Isometry3d> pose = eval::interpolate(gt, scans.time(i), 0.5);
-        if (pose && prev_pose && cur.size() >= 10 && prev.size() >= 10) {
-            const Eigen::Isometry3d truth = prev_pose->inverse() * *pose;
-            s.step_length.push_back(truth.translation().norm());
-            s.step_error_zero.push_back(
-                (paperMatch(cur, prev, Eigen::Isometry3d::Identity()).translation() -
-                 truth.translation())
-                    .norm());
-            if (prev_step)
-                s.step_error_true_guess.push_back(
-                    (paperMatch(cur, prev, *prev_step).translation() - truth.translation()).norm());
-        }
-        if (pose && prev_pose) prev_step = prev_pose->inverse() * *pose;
+        std::optional<Eigen::Isometry3d> step;  // the true motion from the previous scan
+        if (pose && prev_pose) step = prev_pose->inverse() * *pose;
+        if (step && cur.size() >= 10 && prev.size() >= 10)
+            addStepErrors(cur, prev, *step, prev_step, paper, s);
+        if (step) prev_step = step;
         prev_pose = pose;
         prev = std::move(cur);
     }
