@@ -1,20 +1,16 @@
 // `ndtslam batch MANIFEST --out DIR`: many drives, each run + eval (+ skyplot), locally N at a
 // time or as a Slurm job array, resumable, aggregated into the paper's tables across a fleet.
 #include <sys/wait.h>
-#include <yaml-cpp/yaml.h>
 
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 #include <thread>
 
@@ -23,8 +19,6 @@
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
 #include "ndtslam/io/files.hpp"
-#include "ndtslam/report/report.hpp"
-#include "ndtslam/pipeline/config_yaml.hpp"
 #include "steps.hpp"
 
 namespace ndtslam::app {
