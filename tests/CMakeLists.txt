@@ -83,7 +83,7 @@ gtest_discover_tests(test_rosbag DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIR
 ndtslam_test(test_pipeline ndtslam_pipeline ndtslam_io)
 ndtslam_test(test_config ndtslam_pipeline)
 ndtslam_test(test_report ndtslam_report)
-ndtslam_test(test_realism ndtslam_eval)
+ndtslam_test(test_realism ndtslam_eval ndtslam_sim)
 target_link_libraries(test_realism PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_realism ndtslam_cli)
 add_dependencies(test_pipeline ndtslam_cli)

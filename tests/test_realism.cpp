@@ -7,6 +7,7 @@
 #include <random>
 
 #include "ndtslam/eval/realism.hpp"
+#include "ndtslam/sim/realism.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "test_util.hpp"
 
@@ -80,7 +81,10 @@ TEST(Realism, ASequenceAgainstItselfMatchesStatisticForStatistic) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(readFile(d.file("out/realism.json")));
     ASSERT_GE(j.size(), 10u);
-    for (const auto& row : j) EXPECT_EQ(row["real"], row["simulated"]) << row["statistic"];
+    for (const auto& row : j) {
+        EXPECT_EQ(row["real"], row["simulated"]) << row["statistic"];
+        EXPECT_TRUE(row["within"].get<bool>()) << row["statistic"];
+    }
     const io::Trajectory gt =
         io::readKittiPoses(seq + "/poses.txt", seq + "/calib.txt", seq + "/times.txt");
     std::vector<double> steps;
@@ -93,4 +97,29 @@ TEST(Realism, ASequenceAgainstItselfMatchesStatisticForStatistic) {
         }
     }
     EXPECT_EQ(runCommand("realism '" + seq + "' '" + d.file("none") + "' --quiet").exit_code, 2);
+}
+
+// The tolerances by hand: a share 0.10 off is within ±0.1 and 0.11 off is not; a factor counts
+// both ways; a step error needs its 90th percentile within the factor as well.
+TEST(Realism, TolerancesAcceptAndRejectAtTheirEdges) {
+    const auto spreadOf = [](double median, double p90) {
+        return eval::Spread{median, 0.0, p90, median};
+    };
+    sim::RealismRow share{"cells scattered", spreadOf(0.40, 0.5), spreadOf(0.30, 0.5),
+                          {sim::RealismTolerance::Kind::Absolute, 0.1, false}};
+    EXPECT_TRUE(share.within());
+    share.simulated.median = 0.289;
+    EXPECT_FALSE(share.within());
+    sim::RealismRow step{"NDT step error", spreadOf(0.02, 0.05), spreadOf(0.01, 0.10),
+                         {sim::RealismTolerance::Kind::Factor, 2.0, true}};
+    EXPECT_TRUE(step.within());
+    step.simulated.median = 0.0099;  // half of the real one, and a little less
+    EXPECT_FALSE(step.within());
+    step.simulated.median = 0.03;
+    step.simulated.p90 = 0.11;  // the median is fine, the tail is not
+    EXPECT_FALSE(step.within());
+    sim::RealismRow info{"step length m", spreadOf(1.0, 1.0), spreadOf(9.0, 9.0), {}};
+    EXPECT_TRUE(info.within());
+    EXPECT_EQ(share.toleranceText(), "±0.1");
+    EXPECT_EQ(step.toleranceText(), "×2 (median, p90)");
 }

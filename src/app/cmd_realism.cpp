@@ -39,18 +39,24 @@ std::string markdown(const std::vector<sim::RealismRow>& rows, const RealismOpti
     std::ostringstream md;
     md << "| statistic (per scan or step) | real median | real p10-p90 | simulated median | "
           "simulated p10-p90 | "
-          "simulated / real |\n|---|---:|---:|---:|---:|---:|\n";
+          "simulated / real | tolerance | within |\n|---|---:|---:|---:|---:|---:|---:|---|\n";
     for (const sim::RealismRow& r : rows)
         md << "| " << r.statistic << " | " << number(r.real.median) << " | " << number(r.real.p10)
            << "-" << number(r.real.p90) << " | " << number(r.simulated.median) << " | "
            << number(r.simulated.p10) << "-" << number(r.simulated.p90) << " | "
            << (r.real.median != 0.0 ? number(r.simulated.median / r.real.median)
                                     : std::string("n/a"))
+           << " | " << r.toleranceText() << " | "
+           << (r.tolerance.kind == sim::RealismTolerance::Kind::None ? "" : r.within() ? "yes" : "no")
            << " |\n";
     md << "\nreal: " << o.real << "; simulated: " << o.simulated << "; the first " << o.scans
        << " scans of each"
        << (o.voxel > 0.0 ? ", both downsampled to " + number(o.voxel) + " m voxels" : std::string())
        << ".\n";
+    int within = 0, checked = 0;
+    for (const sim::RealismRow& r : rows)
+        if (r.tolerance.kind != sim::RealismTolerance::Kind::None) ++checked, within += r.within();
+    md << within << " of " << checked << " statistics within their tolerance.\n";
     return md.str();
 }
 
@@ -66,7 +72,9 @@ nlohmann::ordered_json toJson(const std::vector<sim::RealismRow>& rows) {
     for (const sim::RealismRow& r : rows)
         j.push_back({{"statistic", r.statistic},
                      {"real", spread(r.real)},
-                     {"simulated", spread(r.simulated)}});
+                     {"simulated", spread(r.simulated)},
+                     {"tolerance", r.toleranceText()},
+                     {"within", r.within()}});
     return j;
 }
 

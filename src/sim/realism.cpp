@@ -1,6 +1,8 @@
 #include "ndtslam/sim/realism.hpp"
 
+#include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/eval/metrics.hpp"
@@ -86,29 +88,72 @@ io::Trajectory folderGroundTruth(const std::string& folder) {
                 "has no ground truth (gt.tum, or KITTI's poses.txt with calib.txt and times.txt)");
 }
 
+namespace {
+
+RealismTolerance absolute(double v) { return {RealismTolerance::Kind::Absolute, v, false}; }
+RealismTolerance factor(double v, bool both = false) {
+    return {RealismTolerance::Kind::Factor, v, both};
+}
+
+bool withinOne(double real, double simulated, const RealismTolerance& t) {
+    if (std::isnan(real) || std::isnan(simulated)) return false;
+    const double slack = 1e-9;  // a share exactly 0.1 off is within ±0.1 despite rounding
+    if (t.kind == RealismTolerance::Kind::Absolute)
+        return std::abs(simulated - real) <= t.value + slack;
+    if (real <= 0.0 || simulated <= 0.0) return real == simulated;
+    return std::max(simulated / real, real / simulated) <= t.value + slack;
+}
+
+std::string compact(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+}  // namespace
+
+bool RealismRow::within() const {
+    if (tolerance.kind == RealismTolerance::Kind::None) return true;
+    return withinOne(real.median, simulated.median, tolerance) &&
+           (!tolerance.both_quantiles || withinOne(real.p90, simulated.p90, tolerance));
+}
+
+std::string RealismRow::toleranceText() const {
+    switch (tolerance.kind) {
+        case RealismTolerance::Kind::Absolute: return "±" + compact(tolerance.value);
+        case RealismTolerance::Kind::Factor:
+            return "×" + compact(tolerance.value) + (tolerance.both_quantiles ? " (median, p90)" : "");
+        default: return "";
+    }
+}
+
 std::vector<RealismRow> compareRealism(const SequenceStats& r, const SequenceStats& m,
                                        const RealismConfig& c) {
+    const auto row = [](std::string name, const std::vector<double>& real,
+                        const std::vector<double>& sim, RealismTolerance t) {
+        return RealismRow{std::move(name), eval::spread(real), eval::spread(sim), t};
+    };
     std::vector<RealismRow> rows = {
-        {"points per scan", eval::spread(r.points), eval::spread(m.points)},
-        {"ground share", eval::spread(r.ground_share), eval::spread(m.ground_share)},
-        {"cells linear", eval::spread(r.linear), eval::spread(m.linear)},
-        {"cells planar", eval::spread(r.planar), eval::spread(m.planar)},
-        {"cells scattered", eval::spread(r.scattered), eval::spread(m.scattered)},
-        {"degeneracy ratio t", eval::spread(r.ratio_t), eval::spread(m.ratio_t)},
-        {"degeneracy ratio r", eval::spread(r.ratio_r), eval::spread(m.ratio_r)},
+        row("points per scan", r.points, m.points, factor(1.5)),
+        row("ground share", r.ground_share, m.ground_share, absolute(0.1)),
+        row("cells linear", r.linear, m.linear, absolute(0.1)),
+        row("cells planar", r.planar, m.planar, absolute(0.1)),
+        row("cells scattered", r.scattered, m.scattered, absolute(0.1)),
+        row("degeneracy ratio t", r.ratio_t, m.ratio_t, factor(2.0)),
+        row("degeneracy ratio r", r.ratio_r, m.ratio_r, factor(2.0)),
     };
     for (std::size_t b = 0; b < r.range_share.size() && b < m.range_share.size(); ++b) {
         const std::string lo = b == 0 ? "0" : std::to_string(int(c.shape.range_edges[b - 1]));
         const std::string hi =
             b < c.shape.range_edges.size() ? std::to_string(int(c.shape.range_edges[b])) : "inf";
-        rows.push_back({"range " + lo + "-" + hi + " m", eval::spread(r.range_share[b]),
-                        eval::spread(m.range_share[b])});
+        rows.push_back(row("range " + lo + "-" + hi + " m", r.range_share[b], m.range_share[b],
+                           absolute(0.1)));
     }
-    rows.push_back({"step length m", eval::spread(r.step_length), eval::spread(m.step_length)});
-    rows.push_back({"NDT step error m, from zero motion", eval::spread(r.step_error_zero),
-                    eval::spread(m.step_error_zero)});
-    rows.push_back({"NDT step error m, from the true step", eval::spread(r.step_error_true_guess),
-                    eval::spread(m.step_error_true_guess)});
+    rows.push_back(row("step length m", r.step_length, m.step_length, {}));
+    rows.push_back(row("NDT step error m, from zero motion", r.step_error_zero,
+                       m.step_error_zero, factor(2.0, true)));
+    rows.push_back(row("NDT step error m, from the true step", r.step_error_true_guess,
+                       m.step_error_true_guess, factor(2.0, true)));
     return rows;
 }
 

@@ -42,10 +42,25 @@ SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory&
 // calib.txt and times.txt (LiDAR frame). Error naming the folder when there is none.
 io::Trajectory folderGroundTruth(const std::string& folder);
 
-// One row of the comparison: a statistic's median (and 90th percentile) in both.
+// How close a simulated statistic must come to the real one. The tolerances were fixed before
+// the simulator was changed to meet them: shares within 0.10 of the real share, counts and
+// ratios within a factor (1.5 for points per scan, 2 for degeneracy ratios and for the median
+// and 90th percentile of the NDT step errors). Informational rows (the step length, which is
+// the drive's and not the sensor's) have no tolerance.
+struct RealismTolerance {
+    enum class Kind { None, Absolute, Factor } kind = Kind::None;
+    double value = 0.0;
+    bool both_quantiles = false;  // the 90th percentile must be within it too
+};
+
+// One row of the comparison: a statistic's median (and 90th percentile) in both, its tolerance
+// and whether the simulated one is within it.
 struct RealismRow {
     std::string statistic;
     eval::Spread real, simulated;
+    RealismTolerance tolerance;
+    bool within() const;
+    std::string toleranceText() const;  // "±0.1", "×1.5", "×2 (median, p90)" or ""
 };
 std::vector<RealismRow> compareRealism(const SequenceStats& real, const SequenceStats& simulated,
                                        const RealismConfig& config);
