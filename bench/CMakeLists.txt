@@ -30,3 +30,8 @@ add_executable(bench_register_pairs register_pairs.cpp)
 target_link_libraries(bench_register_pairs PRIVATE ndtslam_uncertainty ndtslam_io)
 ndtslam_target_options(bench_register_pairs)
 set_target_properties(bench_register_pairs PROPERTIES OUTPUT_NAME register_pairs)
+
+add_executable(bench_sim_scan sim_scan.cpp)
+target_link_libraries(bench_sim_scan PRIVATE ndtslam_sim TBB::tbb)
+ndtslam_target_options(bench_sim_scan)
+set_target_properties(bench_sim_scan PROPERTIES OUTPUT_NAME sim_scan)

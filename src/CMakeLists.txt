@@ -74,7 +74,7 @@ endif()
 
 # The simulator: Embree stays private to the ray caster.
 if(NDTSLAM_WITH_SIM)
-  ndtslam_library(sim sim/city.cpp sim/city_generate.cpp sim/scenario.cpp sim/lidar.cpp sim/simulate.cpp
+  ndtslam_library(sim sim/city.cpp sim/city_generate.cpp sim/city_texture.cpp sim/scenario.cpp sim/lidar.cpp sim/sensor_model.cpp sim/simulate.cpp
                   sim/realism.cpp)
   target_link_libraries(ndtslam_sim PUBLIC ndtslam_urban ndtslam_io ndtslam_core ndtslam_eval ndtslam_odometry
                         PRIVATE embree TBB::tbb $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
@@ -91,8 +91,8 @@ target_link_libraries(ndtslam_pipeline PUBLIC ndtslam_graph ndtslam_odometry ndt
 ndtslam_target_options(ndtslam_pipeline)
 # The study's report (report.html, summary.json) from the demo's finished outputs.
 ndtslam_library(report report/report.cpp report/common.cpp report/scenarios.cpp report/findings.cpp
-                report/versus.cpp report/calibration.cpp report/markdown.cpp)
-target_link_libraries(ndtslam_report PUBLIC ndtslam_io ndtslam_core nlohmann_json::nlohmann_json)
+                report/versus.cpp report/realism.cpp report/calibration.cpp report/markdown.cpp)
+target_link_libraries(ndtslam_report PUBLIC ndtslam_eval ndtslam_io ndtslam_core nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_report)
 
 set(NDTSLAM_LIBRARIES ${NDTSLAM_LIBRARIES} PARENT_SCOPE)

@@ -188,7 +188,8 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     // A second run reuses every step (cached by command line) and gives the same summary.
     const CommandResult again = runCommand("demo --quick --out " + d.file("demo"));
     ASSERT_EQ(again.exit_code, 0) << again.err;
-    EXPECT_EQ(count(again.err, "(cached)"), 78u) << again.err;  // 40 + 12 drives x 3 + 2 fits
+    // 40 + 12 drives x 3 + 2 fits + the realism check's 2.
+    EXPECT_EQ(count(again.err, "(cached)"), 80u) << again.err;
     EXPECT_EQ(nlohmann::json::parse(readFile(d.file("demo/summary.json"))), s);
 
     // In headless Chromium, when it is installed: the page renders to a non-blank image.

@@ -153,3 +153,36 @@ TEST(Report, AMissingStepIsAnErrorNamingItsFile) {
     }
     EXPECT_FALSE(fs::exists(d.file("out")));  // nothing written
 }
+
+// The realism table: each row's medians, tolerance and verdict as realism.json has them, the
+// count of rows within (rows without a tolerance not counted), on the page and in study.md.
+TEST(Report, TheRealismTableShowsEachStatisticAndTheCountWithin) {
+    TempDir d;
+    const std::string rows = R"j([
+  {"statistic": "cells scattered", "real": {"median": 0.39}, "simulated": {"median": 0.35},
+   "tolerance": "±0.1", "within": true},
+  {"statistic": "NDT step error m, from zero motion", "real": {"median": 0.019},
+   "simulated": {"median": 0.004}, "tolerance": "×2 (median, p90)", "within": false},
+  {"statistic": "step length m", "real": {"median": 0.95}, "simulated": {"median": 0.69},
+   "tolerance": "", "within": true}])j";
+    writeFile(d.file("realism.json"), rows);
+    std::vector<std::string> warnings;
+    report::Study study;
+    study.published = dataPath("paper/published_tables.csv");
+    layDrive(d.file("kitti00"), false, {2.0, 0.05, 0.5, 1.0, 0.5}, {1.0, 0.02, 0.2, 0.3, 0.5});
+    study.scenarios.push_back({"kitti00", d.file("kitti00"), false});
+    study.realism = d.file("realism.json");
+    const json s = report::writeReport(d.file("out"), study, warnings);
+    EXPECT_EQ(s["realism"]["within"], 1);
+    EXPECT_EQ(s["realism"]["checked"], 2);
+    const std::string html = readFile(d.file("out/report.html"));
+    EXPECT_NE(html.find("<tr><td>cells scattered</td><td>0.39</td><td>0.35</td><td>±0.1</td><td>yes</td></tr>"),
+              std::string::npos);
+    EXPECT_NE(html.find("1 of 2 statistics within their tolerance"), std::string::npos);
+    const std::string md = readFile(d.file("out/study.md"));
+    EXPECT_NE(md.find("| NDT step error m, from zero motion | 0.019 | 0.004 | ×2 (median, p90) | no |"),
+              std::string::npos)
+        << md;
+    writeFile(d.file("realism.json"), "{\"not\": \"rows\"}");
+    EXPECT_THROW(report::writeReport(d.file("out2"), study, warnings), Error);
+}

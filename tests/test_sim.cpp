@@ -205,7 +205,8 @@ TEST(Sim, TrafficDetectorAgainstTrueCounts) {
         const sim::LidarSimulator lidar(sc);
         double truth = 0, detected = 0, n = 0;
         for (int k = 0; k < sc.scans(); k += 3, ++n) {
-            truth += sc.vehiclesAround(sc.scanTime(k));
+            // The detector sees parked cars as vehicles too (the traffic count does not).
+            truth += sc.vehiclesAround(sc.scanTime(k)) + sc.parkedAround(sc.scanTime(k));
             urban::TrafficConfig tc;
             tc.radius = sc.config.count_radius;
             detected += double(urban::detectVehicles(lidar.scan(k), tc).size());
@@ -251,7 +252,9 @@ TEST(Sim, GroundTermHoldsTheOdometrysAltitude) {
     // NDT alone is printed, not asserted: a more realistic simulator or a better matcher may
     // remove its drift, and that must not fail the test. The ground term's bound is the claim.
     EXPECT_LT(std::abs(dz1), 0.1);
-    EXPECT_LT(std::abs(p1), 0.1);
+    // The simulated lasers carry elevation residuals of 0.1 deg (1 sigma, as calibrated
+    // sensors do), so the road's tilt in the scans is known to about that, not better.
+    EXPECT_LT(std::abs(p1), 0.2);
 }
 
 // The creeping start (README): exp1 with seed 2 sets off at 0.5 m/s. Between scans of a flat
@@ -318,9 +321,10 @@ TEST(Sim, MountPitchTiltsTheSensorAboutTheVehiclesLateralAxis) {
     EXPECT_NEAR((sc.T_vehicle_lidar.linear().transpose() * Eigen::Vector3d::UnitY()).z(), 0.0, 1e-12);
 }
 
-// The HDL-64E preset as KITTI mounts it: every point's elevation lies on one of 64 lasers spaced
-// evenly from -24.8 to +2.0 deg, the mount is 1.73 m up, and scenario.json names the preset so
-// that a replay casts the same sensor.
+// The HDL-64E preset as KITTI mounts it: every point's elevation is one of the 64 lasers' (two
+// blocks: every 1/3 deg from +2 to -8.33, every 1/2 deg from -8.83 to -24.33; the rays' own
+// calibration residuals do not show in the reported angles), the mount is 1.73 m up, and
+// scenario.json names the preset so that a replay casts the same sensor.
 TEST(Sim, Hdl64ePresetCastsItsLasers) {
     sim::ScenarioConfig c = shortPreset("exp5-suburban-normal", 0.2);
     c.lidar = sim::lidarPreset("hdl64e");
@@ -328,16 +332,16 @@ TEST(Sim, Hdl64ePresetCastsItsLasers) {
     EXPECT_NEAR(sc.T_vehicle_lidar.translation().z(), 1.73, 1e-12);
     const PointCloud scan = sim::LidarSimulator(sc).scan(1);
     ASSERT_GT(scan.size(), 30000u);
-    const double step = (2.0 + 24.8) / 63.0;
     double lo = 90.0, hi = -90.0;
     for (std::size_t i = 0; i < scan.size(); i += 7) {
         const Eigen::Vector3d p = scan.points[i].cast<double>();
         const double e = rad2deg(std::asin(p.z() / p.norm()));
         lo = std::min(lo, e), hi = std::max(hi, e);
-        const double k = (e + 24.8) / step;  // the laser index, a whole number
+        // The laser index, a whole number in its block.
+        const double k = e > -8.5 ? (2.0 - e) * 3.0 : (-8.83 - e) * 2.0;
         EXPECT_NEAR(k, std::round(k), 0.02) << i;
     }
-    EXPECT_NEAR(lo, -24.8, 0.01);
+    EXPECT_NEAR(lo, -24.33, 0.01);
     EXPECT_NEAR(hi, 2.0, 0.01);
     EXPECT_THROW(sim::lidarPreset("hdl128"), Error);
     TempDir d;

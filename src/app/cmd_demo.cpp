@@ -103,6 +103,21 @@ std::vector<Step> kittiSteps(const std::string& kitti, const std::string& dir) {
     return sequenceSteps("kitti00", dir, kitti, gt, {"--vertical-correction", "0.22"});
 }
 
+// The simulator against real scans: the kitti-residential street at speed (scans 120-179)
+// against the included KITTI 00 frames, with KITTI's sensor.
+std::vector<Step> realismSteps(const std::string& kitti, const std::string& dir) {
+    return {{"realism: simulate",
+             {"simulate", "--scenario", "kitti-residential", "--seed", "1", "--duration", "18",
+              "--no-scans", "--quiet", "--out", dir + "/sim"},
+             dir + "/sim",
+             "scenario.json"},
+            {"realism: compare with KITTI 00",
+             {"realism", kitti, dir + "/sim", "--scans", "60", "--sim-from", "120", "--voxel",
+              "0.2", "--quiet", "--out", dir + "/compare"},
+             dir + "/compare",
+             "realism.json"}};
+}
+
 // The calibration study: more drives of every scenario in default mode, other seeds, 60 s each;
 // `calibrate` fits the bounds on half the seeds and checks them on the other half, then the
 // other way round, so every drive is held out once. Seeds 13-18: default mode's shipped radius
@@ -217,6 +232,8 @@ int runDemo(const DemoOptions& o) {
     }
     work.push_back(kittiSteps(kitti, out + "/real/kitti00"));
     study.scenarios.push_back({"kitti00", out + "/real/kitti00", false});
+    work.push_back(realismSteps(kitti, out + "/realism"));
+    study.realism = out + "/realism/compare/realism.json";
     CalibrationPlan plan{o.quick ? std::vector<int>{13} : std::vector<int>{13, 14, 15},
                          o.quick ? std::vector<int>{14} : std::vector<int>{16, 17, 18},
                          o.quick ? kQuickSeconds : 60.0, out + "/calibration"};

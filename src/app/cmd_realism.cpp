@@ -20,20 +20,12 @@ namespace {
 
 struct RealismOptions {
     std::string real, simulated, out;
-    std::size_t scans = sim::RealismConfig{}.scans;
+    std::size_t scans = sim::RealismConfig{}.scans, sim_from = 0;
     double voxel = sim::RealismConfig{}.voxel;
     bool quiet = false;
 };
 
-std::string number(double v) {
-    if (std::isnan(v)) return "n/a";
-    std::ostringstream s;
-    if (std::abs(v) >= 1000.0)
-        s << std::fixed << std::setprecision(0) << v;
-    else
-        s << std::setprecision(3) << v;  // three significant digits
-    return s.str();
-}
+std::string number(double v) { return eval::formatStatistic(v); }
 
 std::string markdown(const std::vector<sim::RealismRow>& rows, const RealismOptions& o) {
     std::ostringstream md;
@@ -49,8 +41,8 @@ std::string markdown(const std::vector<sim::RealismRow>& rows, const RealismOpti
            << " | " << r.toleranceText() << " | "
            << (r.tolerance.kind == sim::RealismTolerance::Kind::None ? "" : r.within() ? "yes" : "no")
            << " |\n";
-    md << "\nreal: " << o.real << "; simulated: " << o.simulated << "; the first " << o.scans
-       << " scans of each"
+    md << "\nreal: " << o.real << "; simulated: " << o.simulated << "; " << o.scans
+       << " scans of each (the simulated from scan " << o.sim_from << ")"
        << (o.voxel > 0.0 ? ", both downsampled to " + number(o.voxel) + " m voxels" : std::string())
        << ".\n";
     int within = 0, checked = 0;
@@ -90,7 +82,8 @@ int runRealism(const RealismOptions& o) {
                          sim_gt = sim::folderGroundTruth(o.simulated);
     const auto real = openScans(o.real), simulated = openScans(o.simulated);
     const std::vector<sim::RealismRow> rows = sim::compareRealism(
-        sim::sequenceStats(*real, real_gt, c), sim::sequenceStats(*simulated, sim_gt, c), c);
+        sim::sequenceStats(*real, real_gt, c),
+        sim::sequenceStats(*simulated, sim_gt, c, o.sim_from), c);
     const std::string md = markdown(rows, o);
     if (!o.out.empty())
         io::writeFilesAtomically(
@@ -110,6 +103,9 @@ Action addRealismCommand(CLI::App& app) {
                     "real sequence folder with ground truth (KITTI layout, or with gt.tum)");
     sub->add_option("SIM", o->simulated, "simulated sequence folder (ndtslam simulate)");
     sub->add_option("--scans", o->scans, "the first this many scans of each")
+        ->capture_default_str();
+    sub->add_option("--sim-from", o->sim_from,
+                    "first simulated scan used (a drive starts from rest; 120: at speed)")
         ->capture_default_str();
     sub->add_option("--voxel", o->voxel, "m: downsample both before the statistics (0 = as read)")
         ->capture_default_str();

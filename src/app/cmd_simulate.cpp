@@ -17,11 +17,12 @@ namespace ndtslam::app {
 namespace {
 
 struct SimulateOptions {
-    std::string scenario, out, bag, lidar = "hdl32e";
+    std::string scenario, out, bag, lidar;  // lidar: empty for the scenario's sensor
     std::uint64_t seed = 1;
     double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
     double mount_pitch = 0.0, elevation_bias = 0.0;
+    double laser_offsets = sim::LidarConfig{}.laser_offset_sd_deg;
 };
 
 // The drive as a ROS1 bag, as a recorder on the car would write it: /velodyne_points
@@ -61,6 +62,8 @@ int runSimulate(const SimulateOptions& o) {
             const sim::ScenarioConfig c = sim::scenarioPreset(n);
             std::cout << n << "  " << c.duration << " s\n";
         }
+        std::cout << "kitti-residential  " << sim::scenarioPreset("kitti-residential").duration
+                  << " s (realism check against KITTI)\n";
         return 0;
     }
     if (o.scenario.empty()) throw Error("--scenario", "is required (see --list)");
@@ -73,12 +76,15 @@ int runSimulate(const SimulateOptions& o) {
         if (!(o.duration > 0.0) || o.duration > 4000.0) throw Error("--duration", "must be in (0, 4000] seconds");
         c.duration = o.duration;
     }
-    c.lidar = sim::lidarPreset(o.lidar);
+    if (!o.lidar.empty()) c.lidar = sim::lidarPreset(o.lidar);
     c.lidar.distortion = !o.no_distortion;
     if (!(std::abs(o.mount_pitch) <= 10.0)) throw Error("--mount-pitch", "must be within +-10 deg");
     c.lidar.mount_pitch_deg = o.mount_pitch;
     if (!(std::abs(o.elevation_bias) <= 2.0)) throw Error("--elevation-bias", "must be within +-2 deg");
     c.lidar.elevation_bias_deg = o.elevation_bias;
+    if (!(o.laser_offsets >= 0.0 && o.laser_offsets <= 1.0))
+        throw Error("--laser-offsets", "must be within 0-1 deg");
+    c.lidar.laser_offset_sd_deg = o.laser_offsets;
     const sim::Scenario sc = sim::makeScenario(c);
     Progress progress(std::size_t(sc.scans()), o.quiet);
     sim::writeSimulation(sc, o.out, !o.no_scans, [&](int done, int) { progress.update(std::size_t(done)); });
@@ -106,12 +112,16 @@ Action addSimulateCommand(CLI::App& app) {
     sub->add_option("--seed", o->seed, "random seed (default 1): same seed, same files");
     sub->add_option("--duration", o->duration, "seconds (default: the paper's duration)");
     sub->add_flag("--no-distortion", o->no_distortion, "every firing at the sweep's mid time");
-    sub->add_option("--lidar", o->lidar, "hdl32e | hdl64e | vlp16 | os1-64: the sensor and its mount")
-        ->capture_default_str();
+    sub->add_option("--lidar", o->lidar,
+                    "hdl32e | hdl64e | vlp16 | os1-64: the sensor and its mount (default: the "
+                    "scenario's, hdl32e but for kitti-residential's hdl64e)");
     sub->add_option("--mount-pitch", o->mount_pitch,
                     "deg: the sensor tilted about the vehicle's lateral axis (+ up towards the front; default 0)");
     sub->add_option("--elevation-bias", o->elevation_bias,
                     "deg: added to every laser's reported elevation (a calibration error; default 0)");
+    sub->add_option("--laser-offsets", o->laser_offsets,
+                    "deg (1 sigma): each laser's calibration residual in elevation and azimuth")
+        ->capture_default_str();
     sub->add_flag("--no-scans", o->no_scans,
                   "leave out velodyne/ (~1 MB a scan): `ndtslam run` ray casts the scans again");
     sub->add_option("--bag", o->bag,

@@ -3,7 +3,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 #include <unordered_map>
 
 #include "ndtslam/core/statistics.hpp"
@@ -104,6 +106,16 @@ Spread spread(std::vector<double> v) {
     double sum = 0.0;
     for (double x : v) sum += x;
     return {quantileOfSorted(v, 0.5), quantileOfSorted(v, 0.1), quantileOfSorted(v, 0.9), sum / double(v.size())};
+}
+
+std::string formatStatistic(double v) {
+    if (std::isnan(v)) return "n/a";
+    std::ostringstream s;
+    if (std::abs(v) >= 1000.0)
+        s << std::fixed << std::setprecision(0) << v;
+    else
+        s << std::setprecision(3) << v;
+    return s.str();
 }
 
 }  // namespace ndtslam::eval

@@ -137,7 +137,9 @@ GroundFit refineOnGround(const GroundMap& ground, const PointCloud& scan, const 
     std::vector<std::size_t> cand;
     Eigen::Vector3d n;
     double d = 0.0;
+    const double max_range2 = cfg.max_range > 0.0 ? cfg.max_range * cfg.max_range : 1e300;
     for (std::size_t i = 0; i < scan.size(); ++i) {
+        if (scan.points[i].head<2>().cast<double>().squaredNorm() > max_range2) continue;
         const Eigen::Vector3d p = T0 * scan.points[i].cast<double>();
         if (ground.plane(p.x(), p.y(), n, d) && std::abs(n.dot(p) - d) < 2.0 * cfg.gate) cand.push_back(i);
     }

@@ -117,6 +117,8 @@ void addGround(Fields& f, odometry::GroundConfig& g) {
     f.push_back(
         scalar(p + "max_slope_deg", g.max_slope_deg, "deg: steeper columns are not ground"));
     f.push_back(scalar(p + "gate", g.gate, "m: scan points farther from the plane are not ground"));
+    f.push_back(scalar(p + "max_range", g.max_range,
+                       "m: scan points farther from the sensor are not matched to the road (0 = all)"));
     f.push_back(scalar(p + "huber", g.huber, "m: robust loss of the point-to-plane residual"));
     f.push_back(scalar(p + "iterations", g.iterations, "Gauss-Newton iterations"));
     f.push_back(scalar(p + "min_matches", g.min_matches, "fewer ground matches keep the NDT pose"));

@@ -28,13 +28,16 @@ std::string slurp(const std::string& path) {
     return ss.str();
 }
 
-json readJson(const std::string& path) {
-    json j;
+json parseJsonFile(const std::string& path) {
     try {
-        j = json::parse(slurp(path));
+        return json::parse(slurp(path));
     } catch (const json::exception& e) {
         throw Error(path, std::string("not valid JSON: ") + e.what());
     }
+}
+
+json readJson(const std::string& path) {
+    json j = parseJsonFile(path);
     if (!j.is_object()) throw Error(path, "not a JSON object");
     return j;
 }

@@ -12,7 +12,8 @@ namespace ndtslam::report::detail {
 using json = nlohmann::ordered_json;
 
 std::string slurp(const std::string& path);    // Error naming a missing file
-json readJson(const std::string& path);        // Error naming a missing or broken file
+json parseJsonFile(const std::string& path);   // any JSON; Error naming a missing or broken file
+json readJson(const std::string& path);        // a JSON object, else the same Error
 std::string esc(const std::string& s);         // HTML text
 std::string num(const json& v, int prec = 3);  // "n/a" for a non-number
 std::string num(double v, int prec = 3);       // "n/a" for NaN
@@ -58,6 +59,10 @@ std::string findingsTable(const json& findings);
 std::string versusSection(const json& entries, const Published& published, json& rows);
 std::string calibrationSection(const std::vector<CalibrationFit>& fits,
                                const std::vector<Scenario>& scenarios, json& summary);
+// The simulator against real scans, from the demo's realism.json ("" when there is none);
+// summary["realism"] gets its rows. realismMarkdown renders that summary part for study.md.
+std::string realismSection(const std::string& realism_json, json& summary);
+std::string realismMarkdown(const json& realism);
 // study.md: the findings, paper mode vs default mode, each drive's table and the calibration
 // study, from the summary.
 std::string studyMarkdown(const json& summary, const Published& published);

@@ -131,7 +131,8 @@ ndtslam's; errors are after aligning the first pose, as the paper does.)";
     for (const json& e : summary["scenarios"]) h += scenarioTable(e, published);
     if (summary["real_sequence"].is_object())
         h += scenarioTable(summary["real_sequence"], published);
-    return h + calibrationSection(summary.value("calibration", json()));
+    return h + calibrationSection(summary.value("calibration", json())) +
+           realismMarkdown(summary.value("realism", json()));
 }
 
 }  // namespace ndtslam::report::detail

@@ -111,8 +111,9 @@ json writeReport(const std::string& dir, const Study& study, std::vector<std::st
     summary["paper_vs_default"] = versus_rows;
     const std::string cal = detail::calibrationSection(study.calibration, study.scenarios, summary);
     const std::string cross = detail::crossSection(summary["scenarios"], published, plots);
+    const std::string realism = detail::realismSection(study.realism, summary);
     const std::string html = pageHead(study.quick) + detail::findingsTable(found) + versus + cal +
-                             cross + body + warningList(warnings) + "</body></html>\n";
+                             realism + cross + body + warningList(warnings) + "</body></html>\n";
     std::vector<std::pair<std::string, std::string>> files = {{"report.html", html},
                                                               {"summary.json", summary.dump(2) + "\n"},
                                                               {"study.md", detail::studyMarkdown(summary, published)}};

@@ -71,6 +71,8 @@ CityConfig cityPreset(Urbanization level) {
             c.height_min = 4, c.height_max = 12, c.setback_min = 8, c.setback_max = 25;
             c.empty_lot = 0.55, c.tree_spacing = 12, c.open_land_trees = 0.6;
             c.light_spacing = 40, c.hill_amplitude = 4, c.hill_wavelength = 600;
+            c.parking_occupancy = 0.5, c.hedge_share = 0.5, c.facade_units = 0.1;
+            c.garden_shrubs = 1.0;
             break;
         case Urbanization::Suburban:
             c.block = 70, c.carriageway = 14, c.sidewalk = 4;
@@ -78,6 +80,8 @@ CityConfig cityPreset(Urbanization level) {
             c.height_min = 12, c.height_max = 40, c.setback_min = 2, c.setback_max = 6;
             c.empty_lot = 0.2, c.tree_spacing = 20, c.open_land_trees = 0.2;
             c.light_spacing = 30, c.hill_amplitude = 3, c.hill_wavelength = 500;
+            c.parking_occupancy = 0.3, c.hedge_share = 0.2, c.facade_units = 0.3;
+            c.garden_shrubs = 0.5;
             break;
         case Urbanization::Dense:
             c.block = 50, c.carriageway = 14, c.sidewalk = 3;
@@ -85,8 +89,26 @@ CityConfig cityPreset(Urbanization level) {
             c.height_min = 60, c.height_max = 200, c.setback_min = 0, c.setback_max = 1;
             c.empty_lot = 0.05, c.tree_spacing = 0, c.open_land_trees = 0;
             c.light_spacing = 25, c.hill_amplitude = 2, c.hill_wavelength = 400;
+            c.parking_occupancy = 0.15, c.hedge_share = 0.0, c.facade_units = 0.5;
+            c.garden_shrubs = 0.0;
             break;
     }
+    return c;
+}
+
+// From German street design (RASt 06, residential streets): 5.5-7 m lanes plus 2 m parking
+// lanes, 2.5 m footways; detached and semi-detached houses of 2-3 storeys on 12-20 m plots,
+// set back 3-8 m behind front gardens; kerbside parking 70 % taken, as residential streets
+// are in the evening and on weekends.
+CityConfig residentialStreetPreset() {
+    CityConfig c = cityPreset(Urbanization::Sparse);
+    c.block = 80, c.carriageway = 11, c.sidewalk = 4.5;
+    c.lot_min = 12, c.lot_max = 20, c.depth_min = 10, c.depth_max = 14;
+    c.height_min = 7, c.height_max = 13, c.setback_min = 3, c.setback_max = 8;
+    c.empty_lot = 0.15, c.tree_spacing = 12, c.open_land_trees = 0.5;
+    c.light_spacing = 30, c.hill_amplitude = 2, c.hill_wavelength = 600;
+    c.parking_occupancy = 0.7, c.hedge_share = 0.6, c.facade_units = 0.05;
+    c.garden_shrubs = 2.0;
     return c;
 }
 
@@ -128,6 +150,36 @@ void Mesh::addOctahedron(const Eigen::Vector3d& c, double r, double hh) {
     }
 }
 
+void Mesh::addCar(const Eigen::Vector3d& base, double yaw, double L, double W, double H) {
+    const Eigen::Vector3d cabin =
+        base + Eigen::Vector3d(-0.1 * L * std::cos(yaw), -0.1 * L * std::sin(yaw), 0.0);
+    addBox(base + Eigen::Vector3d(0, 0, 0.6), {L, W, 0.7}, yaw);
+    addBox(cabin + Eigen::Vector3d(0, 0, 0.95 + (H - 0.95) / 2), {0.55 * L, W - 0.15, H - 0.95}, yaw);
+}
+
+void Mesh::addFoliage(const Eigen::Vector3d& c, const Eigen::Vector3d& radii, double free_path,
+                      double leaf, std::uint64_t seed) {
+    const double volume = 4.0 / 3.0 * kPi * radii.prod();
+    const double leaf_area = 0.75 * std::sqrt(3.0) * leaf * leaf;
+    const int leaves = int(std::lround(volume * 2.0 / (free_path * leaf_area)));
+    Rng rng(seed);
+    for (int k = 0; k < leaves; ++k) {
+        Eigen::Vector3d u;
+        do u = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+        while (u.squaredNorm() > 1.0);
+        const Eigen::Vector3d p = c + radii.cwiseProduct(u);
+        Eigen::Vector3d n(rng.normal(), rng.normal(), rng.normal());
+        n = n.norm() > 1e-9 ? n.normalized() : Eigen::Vector3d::UnitZ();
+        const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+        const int b = int(vertices.size());
+        for (int v = 0; v < 3; ++v) {
+            const double a = 2.0 * kPi * v / 3.0;
+            vertices.push_back((p + leaf * (std::cos(a) * t1 + std::sin(a) * t2)).cast<float>());
+        }
+        triangles.emplace_back(b, b + 1, b + 2);
+    }
+}
+
 void Mesh::append(const Mesh& o) {
     const int base = int(vertices.size());
     vertices.insert(vertices.end(), o.vertices.begin(), o.vertices.end());
@@ -161,6 +213,36 @@ double City::groundHeight(double x, double y) const {
     return A * (0.6 * std::sin(k * x + hill_phase[0]) * std::sin(0.77 * k * y + hill_phase[1]) +
                 0.4 * std::sin(0.53 * k * (x + y) + hill_phase[2])) +
            0.5 * config.ramp_height * (1.0 + std::tanh((x - ramp_x) / rampWidth(config)));
+}
+
+namespace {
+
+// Value noise: hashed lattice values (uniform in [-1, 1], sd 0.577) on a `cell` m grid,
+// blended smoothly in between; returns about unit standard deviation.
+double valueNoise(double x, double y, double cell, std::uint64_t seed) {
+    const double u = x / cell, v = y / cell;
+    const double fu = std::floor(u), fv = std::floor(v);
+    const auto at = [&](double i, double j) {
+        return 2.0 * hashUniform(hash64(seed, std::uint64_t(std::int64_t(i)), std::uint64_t(std::int64_t(j)))) - 1.0;
+    };
+    const auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
+    const double a = smooth(u - fu), b = smooth(v - fv);
+    const double top = at(fu, fv) * (1 - a) + at(fu + 1, fv) * a;
+    const double bottom = at(fu, fv + 1) * (1 - a) + at(fu + 1, fv + 1) * a;
+    return (top * (1 - b) + bottom * b) / 0.45;  // blending shrinks the lattice's sd to ~0.45
+}
+
+}  // namespace
+
+double City::groundRoughness(double x, double y) const {
+    const double hw = config.carriageway / 2.0 + config.sidewalk;
+    const double pitch = config.block + 2.0 * hw;
+    const auto toLine = [pitch](double c) { return std::abs(c - pitch * std::round(c / pitch)); };
+    const bool road = std::min(toLine(x), toLine(y)) < config.carriageway / 2.0;
+    if (road)
+        return 0.01 * valueNoise(x, y, 1.0, roughness_seed) +
+               0.02 * valueNoise(x, y, 5.0, roughness_seed + 1);
+    return 0.03 * valueNoise(x, y, 1.0, roughness_seed + 2);
 }
 
 Eigen::Vector3d City::groundNormal(double x, double y) const {

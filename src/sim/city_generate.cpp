@@ -5,6 +5,7 @@
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/core/se3.hpp"
+#include "city_texture.hpp"
 #include "ndtslam/sim/city.hpp"
 
 namespace ndtslam::sim {
@@ -198,6 +199,7 @@ void CityBuilder::building(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
     bd.rings.push_back(ring);
     city_.structures.addPrism(ring, zmin - 1.0, bd.top);
     city_.buildings.push_back(std::move(bd));
+    addFacadeUnits(city_, a, b, inward, height);
 }
 
 // A trunk and an octahedral crown (height, then crown radius, drawn in that order).
@@ -207,7 +209,11 @@ void CityBuilder::tree(const Eigen::Vector2d& p, double min_height, double max_h
     const double hgt = rng_.uniform(min_height, max_height),
                  cr = rng_.uniform(min_crown, max_crown);
     city_.props.addBox(Eigen::Vector3d(p.x(), p.y(), z + hgt / 2 - 0.5), {trunk, trunk, hgt + 1.0});
-    city_.props.addOctahedron(Eigen::Vector3d(p.x(), p.y(), z + hgt + cr * 0.6), cr, cr * 0.9);
+    // The crown's leaves come from the tree's own stream, so the city's stays as it was.
+    city_.props.addFoliage(Eigen::Vector3d(p.x(), p.y(), z + hgt + cr * 0.6),
+                           Eigen::Vector3d(cr, cr, cr * 0.9), 0.8, 0.3,
+                           hash64(std::uint64_t(std::llround(p.x() * 100.0)),
+                                  std::uint64_t(std::llround(p.y() * 100.0)), 0x7EE));
 }
 
 // Lots along one block edge: a building, or an empty lot (with trees on open land).
@@ -222,6 +228,14 @@ void CityBuilder::lots(const Eigen::Vector2d& origin, const Eigen::Vector2d& alo
         const double gap = rng_.uniform(0.0, cfg_.level == Urbanization::Dense ? 0.5 : 3.0);
         const double u = rng_.uniform();
         const double height = cfg_.height_min * std::pow(cfg_.height_max / cfg_.height_min, u);
+        // A hedge at the front of a lot with room for one; drawn apart from the city's stream.
+        const Eigen::Vector2d front = origin + along * s;
+        if ((empty || setback > 2.0) &&
+            hashUniform(hash64(std::uint64_t(std::llround(front.x() * 100.0)),
+                               std::uint64_t(std::llround(front.y() * 100.0)), 0x4ED6E)) <
+                cfg_.hedge_share)
+            addHedge(city_, front + along * 0.5, front + along * (frontage - 0.5), inward, 0.3);
+        addGardenShrubs(city_, front, along, inward, frontage, empty ? cap_ : setback);
         if (!empty && frontage - gap > 4.0) {
             building(origin + along * (s + gap / 2) + inward * setback,
                      origin + along * (s + frontage - gap / 2) + inward * setback, inward, depth,
@@ -251,7 +265,9 @@ void CityBuilder::streetside(const Eigen::Vector2d& origin, const Eigen::Vector2
                            {l, 0.3, 0.45}, yaw);
     }
     const Eigen::Vector2d pole_line = origin - inward * (cfg_.sidewalk - 0.6);
+    std::vector<double> poles;
     for (double s = rng_.uniform(2.0, cfg_.light_spacing); s < len - 2.0; s += cfg_.light_spacing) {
+        poles.insert(poles.end(), {s, s + cfg_.light_spacing / 2});
         const Eigen::Vector2d p = pole_line + along * s;
         const double z = city_.groundHeight(p.x(), p.y());
         city_.props.addBox(Eigen::Vector3d(p.x(), p.y(), z + 3.75), {0.22, 0.22, 8.5});
@@ -264,6 +280,7 @@ void CityBuilder::streetside(const Eigen::Vector2d& origin, const Eigen::Vector2
             city_.props.addBox(Eigen::Vector3d(q.x(), q.y(), zq + 2.5), {0.7, 0.05, 0.6}, yaw);
         }
     }
+    addParkedCars(city_, origin, along, inward, len, cfg_.sidewalk - 1.2, poles);
     if (cfg_.tree_spacing <= 0.0) return;
     const Eigen::Vector2d tree_line = origin - inward * 1.2;
     for (double s = rng_.uniform(3.0, cfg_.tree_spacing); s < len - 3.0;
@@ -314,6 +331,7 @@ City generateCity(const CityConfig& cfg, std::uint64_t seed, double route_length
                     "block must exceed 10 m, carriageway be positive, grid_radius >= 2");
     City city;
     city.config = cfg;
+    city.roughness_seed = hash64(seed, 0x2006);
     CityBuilder builder(city, city.config, seed);
     builder.hills();
     const std::vector<Eigen::Vector2d> nodes = builder.route(route_length);

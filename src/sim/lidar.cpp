@@ -9,6 +9,7 @@
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/core/se3.hpp"
+#include "ndtslam/sim/sensor_model.hpp"
 
 namespace ndtslam::sim {
 
@@ -21,8 +22,7 @@ Mesh vehicleMesh(const VehicleType& t, int index) {
     const double L = t.length, W = t.width, H = t.height;
     switch (index) {
         case 0:  // car: body and a narrower cabin set back
-            m.addBox({0, 0, 0.6}, {L, W, 0.7});
-            m.addBox({-0.1 * L, 0, 0.95 + (H - 0.95) / 2}, {0.55 * L, W - 0.15, H - 0.95});
+            m.addCar(Eigen::Vector3d::Zero(), 0.0, L, W, H);
             break;
         case 2:  // truck: cab and cargo box
             m.addBox({L / 2 - 1.1, 0, 0.4 + 1.3}, {2.2, W, 2.6});
@@ -70,10 +70,9 @@ struct LidarSimulator::Impl {
     RTCScene city = nullptr;
     std::vector<RTCScene> prototypes;
     float reflectivity[3] = {0, 0, 0};  // ground, structures, props
-    std::vector<double> sin_e, cos_e;  // of the rays
-    std::vector<double> sin_r, cos_r;  // of the elevations the points report
+    LaserTable lasers;
 
-    explicit Impl(const Scenario& s) : sc(s) {
+    explicit Impl(const Scenario& s) : sc(s), lasers(laserTable(s.config.lidar, s.config.seed)) {
         device = rtcNewDevice(nullptr);
         if (!device) throw Error("embree", "cannot create a device");
         city = rtcNewScene(device);
@@ -99,16 +98,6 @@ struct LidarSimulator::Impl {
             prototypes.push_back(p);
         }
         checkDevice(device, "vehicle scenes");
-        const LidarConfig& L = sc.config.lidar;
-        for (int i = 0; i < L.lasers; ++i) {
-            const double e = deg2rad(L.elevation_min_deg + (L.elevation_max_deg - L.elevation_min_deg) *
-                                                               (L.lasers > 1 ? double(i) / (L.lasers - 1) : 0.0));
-            sin_e.push_back(std::sin(e));
-            cos_e.push_back(std::cos(e));
-            const double reported = e + deg2rad(L.elevation_bias_deg);
-            sin_r.push_back(std::sin(reported));
-            cos_r.push_back(std::cos(reported));
-        }
     }
     // This sweep's scene: the city, plus every vehicle near the ego at its poses at the start
     // and the end of the sweep (motion blur between them).
@@ -116,6 +105,7 @@ struct LidarSimulator::Impl {
     // The returns of firing j of scan k (all lasers at one azimuth) into pts and inten.
     void castFiring(RTCScene scene, RTCIntersectContext& ctx, int k, int j, double t_mid, double period,
                     std::vector<Eigen::Vector3f>& pts, std::vector<float>& inten) const;
+    void mixPixels(int k, std::vector<Eigen::Vector3f>& pts, const std::vector<float>& inten) const;
     ~Impl() {
         for (RTCScene p : prototypes) rtcReleaseScene(p);
         if (city) rtcReleaseScene(city);
@@ -184,7 +174,9 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
     const double cp = std::cos(phi), sp = std::sin(phi);
     const Eigen::Vector3d o = T.translation();
     for (int i = 0; i < NL; ++i) {
-        const Eigen::Vector3d ds(cos_e[std::size_t(i)] * cp, cos_e[std::size_t(i)] * sp, sin_e[std::size_t(i)]);
+        const std::size_t l = std::size_t(i);
+        const double az = phi + lasers.ray_azimuth_offset[l], ce = std::cos(lasers.ray_elevation[l]);
+        const Eigen::Vector3d ds(ce * std::cos(az), ce * std::sin(az), std::sin(lasers.ray_elevation[l]));
         const Eigen::Vector3d dw = T.linear() * ds;
         RTCRayHit rh{};
         rh.ray.org_x = float(o.x()), rh.ray.org_y = float(o.y()), rh.ray.org_z = float(o.z());
@@ -197,20 +189,47 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(top, &ctx, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-        const std::size_t idx = std::size_t(j) * std::size_t(NL) + std::size_t(i);
+        const std::size_t idx = std::size_t(j) * std::size_t(NL) + l;
         const std::uint64_t h = hash64(sc.config.seed, std::uint64_t(k), idx);
-        if (hashUniform(h) < L.dropout) continue;
+        const float refl = rh.hit.instID[0] == 0 ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
+        const Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+        const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
+        double hit = double(rh.ray.tfar);
+        if (rh.hit.instID[0] == 0 && rh.hit.geomID == 0) {  // the ground, with its unevenness
+            const Eigen::Vector3d p = o + hit * dw;
+            hit -= std::clamp(sc.city.groundRoughness(p.x(), p.y()) / std::max(cosi, 0.02), -0.5, 0.5);
+        }
+        if (hashUniform(h) < L.dropout ||
+            hashUniform(hash64(h, 3)) >= detectionProbability(L, refl, cosi, hit))
+            continue;
         // Gaussian range noise from two more hashes (Box-Muller).
         const double u1 = 1.0 - hashUniform(hash64(h, 1)), u2 = hashUniform(hash64(h, 2));
-        const double range =
-            double(rh.ray.tfar) + L.range_noise * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+        const double range = hit + rangeSigma(L, hit, cosi) * std::sqrt(-2.0 * std::log(u1)) *
+                                       std::cos(2.0 * kPi * u2);
         if (range < L.min_range || range > L.max_range) continue;
-        const float refl = rh.hit.instID[0] == 0 ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
-        Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-        const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
-        const Eigen::Vector3d dr(cos_r[std::size_t(i)] * cp, cos_r[std::size_t(i)] * sp, sin_r[std::size_t(i)]);
-        pts[idx] = (range * dr).cast<float>();
+        const double re = lasers.reported_elevation[l];
+        pts[idx] = (range * Eigen::Vector3d(std::cos(re) * cp, std::cos(re) * sp, std::sin(re))).cast<float>();
         inten[idx] = float(refl * (0.4 + 0.6 * cosi));
+    }
+}
+
+// Mixed pixels along each laser's ring (sensor_model.hpp): the points keep their direction.
+void LidarSimulator::Impl::mixPixels(int k, std::vector<Eigen::Vector3f>& pts,
+                                     const std::vector<float>& inten) const {
+    const LidarConfig& L = sc.config.lidar;
+    if (!L.mixed_pixels) return;
+    const std::size_t F = std::size_t(L.firings), NL = std::size_t(L.lasers);
+    std::vector<double> ranges(F);
+    for (std::size_t i = 0; i < NL; ++i) {
+        for (std::size_t j = 0; j < F; ++j)
+            ranges[j] = inten[j * NL + i] < 0.0f ? 0.0 : double(pts[j * NL + i].norm());
+        const std::vector<double> before = ranges;
+        mixEdges(ranges, L.beam_divergence, 2.0 * kPi / double(F), 0.3, [&](std::size_t j) {
+            return hashUniform(hash64(hash64(sc.config.seed, std::uint64_t(k), j * NL + i), 4));
+        });
+        for (std::size_t j = 0; j < F; ++j)
+            if (ranges[j] != before[j])
+                pts[j * NL + i] *= float(ranges[j] / before[j]);
     }
 }
 
@@ -227,6 +246,7 @@ PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
         for (int j = r.begin(); j != r.end(); ++j) impl_->castFiring(top, ctx, k, j, t_mid, period, pts, inten);
     });
     rtcReleaseScene(top);
+    impl_->mixPixels(k, pts, inten);
 
     PointCloud cloud;
     cloud.reserve(pts.size(), true);

@@ -50,13 +50,17 @@ void addStepErrors(const PointCloud& cur, const PointCloud& prev, const Eigen::I
 }  // namespace
 
 SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory& gt,
-                            const RealismConfig& c) {
+                            const RealismConfig& c, std::size_t first) {
     SequenceStats s;
-    s.scans = std::min(c.scans, scans.size());
+    if (first >= scans.size())
+        throw Error("--sim-from", "is past the sequence's last scan (" +
+                                      std::to_string(scans.size()) + " scans)");
+    const std::size_t end = first + std::min(c.scans, scans.size() - first);
+    s.scans = end - first;
     const odometry::OdometryConfig paper = odometry::OdometryConfig::paperMode();
     PointCloud prev;
     std::optional<Eigen::Isometry3d> prev_pose, prev_step;
-    for (std::size_t i = 0; i < s.scans; ++i) {
+    for (std::size_t i = first; i < end; ++i) {
         const PointCloud raw =
             c.voxel > 0.0 ? voxelDownsample(scans.load(i), c.voxel) : scans.load(i);
         addShape(raw, c, s);

@@ -16,42 +16,6 @@ const std::vector<VehicleType>& vehicleTypes() {
     return types;
 }
 
-std::vector<std::string> lidarNames() { return {"hdl32e", "hdl64e", "vlp16", "os1-64"}; }
-
-LidarConfig lidarPreset(const std::string& name, const std::string& where) {
-    LidarConfig c;  // hdl32e
-    c.preset = name;
-    if (name == "hdl32e") return c;
-    c.mount_yaw_deg = 0.0;  // x forward, as KITTI's and most cars' mounts
-    if (name == "hdl64e") {
-        c.model = "HDL-64E";
-        c.lasers = 64;
-        c.elevation_min_deg = -24.8, c.elevation_max_deg = 2.0;
-        c.firings = 2083;  // 0.17 deg at 10 Hz
-        c.max_range = 120.0;
-        c.mount_height = 1.73;  // KITTI's Velodyne above the road
-        return c;
-    }
-    if (name == "vlp16") {
-        c.model = "VLP-16";
-        c.lasers = 16;
-        c.elevation_min_deg = -15.0, c.elevation_max_deg = 15.0;
-        c.firings = 1800;  // 0.2 deg at 10 Hz
-        return c;
-    }
-    if (name == "os1-64") {
-        c.model = "OS1-64";
-        c.lasers = 64;
-        c.elevation_min_deg = -16.6, c.elevation_max_deg = 16.6;
-        c.firings = 1024;
-        c.max_range = 120.0;
-        return c;
-    }
-    std::string list;
-    for (const auto& n : lidarNames()) list += (list.empty() ? "" : ", ") + n;
-    throw Error(where, "unknown sensor '" + name + "' (expected one of " + list + ")");
-}
-
 std::vector<std::string> presetNames() {
     return {"exp1-sparse-normal",  "exp2-sparse-dense",    "exp3-dense-normal",
             "exp4-dense-dense",    "exp5-suburban-normal", "exp6-suburban-dense"};
@@ -90,8 +54,20 @@ ScenarioConfig scenarioPreset(const std::string& name) {
         c.gnss_sd_vertical = 1.5 * c.gnss_sd_horizontal;
         return c;
     }
+    if (name == "kitti-residential") {
+        ScenarioConfig c;
+        c.name = name;
+        c.urbanization = Urbanization::Sparse;
+        c.street = "residential";
+        c.duration = 60;
+        c.speed_max = 40 / 3.6;
+        c.vehicles_min = 1, c.vehicles_max = 3;
+        c.lidar = lidarPreset("hdl64e");
+        return c;
+    }
     std::string list;
     for (const auto& n : presetNames()) list += (list.empty() ? "" : ", ") + n;
+    list += ", kitti-residential";
     throw Error("--scenario", "unknown scenario '" + name + "' (expected one of " + list + ")");
 }
 
@@ -129,14 +105,9 @@ static double laneAt(const Actor& a, double t) {
 }
 
 static double actorS(const Scenario& sc, const Actor& a, double t) {
-    switch (a.kind) {
-        case Actor::Kind::Platoon: {
-            const double se = sc.egoS(t);
-            return se + a.gap + a.amplitude * std::sin(2.0 * kPi * se / a.wavelength + a.phase);
-        }
-        case Actor::Kind::Oncoming: return a.s0 - a.speed * (t - a.t0);
-        default: return a.s0;
-    }
+    if (a.kind == Actor::Kind::Oncoming) return a.s0 - a.speed * (t - a.t0);
+    const double se = sc.egoS(t);
+    return se + a.gap + a.amplitude * std::sin(2.0 * kPi * se / a.wavelength + a.phase);
 }
 
 bool Scenario::actorExists(std::size_t k, double t) const {
@@ -153,8 +124,14 @@ Eigen::Isometry3d Scenario::actorPose(std::size_t k, double t) const {
 
 bool Scenario::actorMoving(std::size_t k, double t) const {
     const Actor& a = actors[k];
-    if (a.kind == Actor::Kind::Parked) return false;
     return std::abs(actorS(*this, a, t + 0.05) - actorS(*this, a, t - 0.05)) / 0.1 > 0.5;
+}
+
+int Scenario::parkedAround(double t) const {
+    const Eigen::Vector2d e = lidarPose(t).translation().head<2>();
+    return int(std::count_if(city.parked_cars.begin(), city.parked_cars.end(), [&](const Eigen::Vector2d& p) {
+        return (p - e).norm() <= config.count_radius;
+    }));
 }
 
 int Scenario::vehiclesAround(double t, int* moving) const {
@@ -295,7 +272,7 @@ void placePlatoon(Scenario& sc, Rng& rng) {
     if (int(sc.actors.size()) != cfg.vehicles_min) throw Error("sim traffic", "cannot place the platoon");
 }
 
-// Vehicles within the count radius per scan so far; oncoming and parked vehicles are added
+// Vehicles within the count radius per scan so far; oncoming vehicles are added
 // only while the count stays within vehicles_max.
 class TrafficBudget {
 public:
@@ -352,25 +329,6 @@ void addOncoming(Scenario& sc, Rng& rng, TrafficBudget& budget) {
     }
 }
 
-// Parked vehicles at the kerbs, now and then, not across an intersection.
-void addParked(Scenario& sc, Rng& rng, TrafficBudget& budget) {
-    const ScenarioConfig& cfg = sc.config;
-    const double route_end = std::min(sc.egoS(cfg.duration) + 60.0, sc.city.route.length());
-    for (double s = rng.uniform(20.0, 60.0); s < route_end; s += rng.uniform(25.0, 90.0)) {
-        Actor a;
-        a.kind = Actor::Kind::Parked;
-        a.type = pickType(rng, 0.5 * cfg.bus_share);
-        a.s0 = s;
-        a.t0 = -1.0;
-        const double kerb = sc.city.config.carriageway / 2.0 + 1.3;
-        a.lateral = a.lateral_to = rng.chance(0.5) ? kerb : -kerb;
-        bool straight = true;  // the route must be straight around the spot
-        for (double d = -8.0; d <= 8.0; d += 2.0)
-            straight = straight && std::abs(sc.city.route.curvatureAt(s + d)) < 1e-3;
-        if (straight) budget.tryAdd(a);
-    }
-}
-
 }  // namespace
 
 Scenario makeScenario(const ScenarioConfig& cfg) {
@@ -381,7 +339,10 @@ Scenario makeScenario(const ScenarioConfig& cfg) {
     sc.config = cfg;
     // The city depends on the urbanization level and seed only, so the normal and dense traffic
     // runs of one level drive the same streets (as experiments 1 and 2 of the paper do).
-    const CityConfig cc = cityPreset(cfg.urbanization);
+    if (!cfg.street.empty() && cfg.street != "residential")
+        throw Error("sim scenario", "unknown street '" + cfg.street + "' (expected residential)");
+    const CityConfig cc =
+        cfg.street == "residential" ? residentialStreetPreset() : cityPreset(cfg.urbanization);
     const double route = cfg.speed_max * cfg.duration * 1.2 + 400.0;
     sc.city = generateCity(cc, hash64(cfg.seed, std::uint64_t(cfg.urbanization) + 11), route);
     // The mount's yaw, then a tilt about the vehicle's lateral axis (+: tilted up towards the
@@ -393,7 +354,6 @@ Scenario makeScenario(const ScenarioConfig& cfg) {
     placePlatoon(sc, rng);
     TrafficBudget budget(sc);
     addOncoming(sc, rng, budget);
-    addParked(sc, rng, budget);
     return sc;
 }
 

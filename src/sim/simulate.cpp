@@ -15,6 +15,7 @@
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/sim/lidar.hpp"
+#include "ndtslam/sim/sensor_model.hpp"
 
 namespace ndtslam::sim {
 
@@ -49,6 +50,7 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
     j["name"] = c.name;
     j["seed"] = c.seed;
     j["urbanization"] = toString(c.urbanization);
+    if (!c.street.empty()) j["street"] = c.street;
     j["traffic"] = c.dense_traffic ? "dense" : "normal";
     j["duration_s"] = c.duration;
     j["speed_max_mps"] = c.speed_max;
@@ -64,7 +66,11 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
                  {"ramp_height_m", cc.ramp_height}, {"ramp_length_m", cc.ramp_length}, {"ramp_east_m", sc.city.ramp_x}};
     j["lidar"] = {{"preset", l.preset}, {"model", l.model}, {"lasers", l.lasers}, {"elevation_deg", {l.elevation_min_deg, l.elevation_max_deg}},
                   {"firings", l.firings}, {"rate_hz", l.rate_hz}, {"range_m", {l.min_range, l.max_range}},
-                  {"range_noise_m", l.range_noise}, {"dropout", l.dropout}, {"mount_height_m", l.mount_height},
+                  {"elevations_deg", laserElevationsDeg(l)}, {"laser_offset_sd_deg", l.laser_offset_sd_deg},
+                  {"range_noise_m", l.range_noise}, {"beam_divergence_rad", l.beam_divergence},
+                  {"footprint_noise", l.footprint_noise}, {"reference_reflectivity", l.reference_reflectivity},
+                  {"backscatter_exponent", l.backscatter_exponent}, {"mixed_pixels", l.mixed_pixels},
+                  {"dropout", l.dropout}, {"mount_height_m", l.mount_height},
                   {"mount_yaw_deg", l.mount_yaw_deg}, {"mount_pitch_deg", l.mount_pitch_deg},
                   {"elevation_bias_deg", l.elevation_bias_deg},
                   {"distortion", l.distortion},
@@ -220,6 +226,8 @@ ScenarioConfig readScenarioConfig(const std::string& dir) {
         c.lidar.distortion = j.at("lidar").at("distortion").get<bool>();
         c.lidar.mount_pitch_deg = j.at("lidar").value("mount_pitch_deg", 0.0);
         c.lidar.elevation_bias_deg = j.at("lidar").value("elevation_bias_deg", 0.0);
+        c.lidar.laser_offset_sd_deg =
+            j.at("lidar").value("laser_offset_sd_deg", c.lidar.laser_offset_sd_deg);
         return c;
     } catch (const nlohmann::json::exception& e) {
         throw Error(path, std::string("not a valid scenario.json: ") + e.what());

@@ -3,6 +3,7 @@
 // how far its points are, how much of it is ground, and whether the 2 m cells NDT builds
 // (eq 2) are lines, planes or scattered volumes (vegetation, cars, clutter).
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "ndtslam/core/point_cloud.hpp"
@@ -37,5 +38,9 @@ struct Spread {
     double median, p10, p90, mean;
 };
 Spread spread(std::vector<double> values);
+
+// A statistic as the realism table prints it: three significant digits, whole numbers from
+// 1000 on, "n/a" for NaN.
+std::string formatStatistic(double value);
 
 }  // namespace ndtslam::eval

@@ -23,6 +23,12 @@ struct GroundConfig {
     double max_rms = 0.03;   // m: plane fit residual above which a column is not ground
     double max_slope_deg = 15.0;
     double gate = 0.10;      // m: scan points farther from their column's plane are not ground
+    // m: scan points farther from the sensor (horizontally) are not matched to the road; 0 =
+    // all. A laser's elevation error e moves its ring on the road by range x e in height, so
+    // far rings mislead z, roll and pitch most: with lasers 0.1 deg off (1 sigma), 150 s of the
+    // sparse scenario are 0.59 m off in altitude on average with all points, 0.22 m within
+    // 20 m (0.12 m within 15 m, but then KITTI 07's 12 m keyframe steps lose roll and pitch).
+    double max_range = 20.0;
     double huber = 0.05;     // m: robust loss of the point-to-plane residual
     int iterations = 6;
     int min_matches = 100;   // fewer scan ground points: the NDT pose is kept

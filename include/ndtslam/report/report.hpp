@@ -27,6 +27,7 @@ struct Study {
     std::vector<CalibrationFit> calibration;
     std::string published;  // the paper's Tables 2-7 (data/paper/published_tables.csv)
     bool quick = false;     // shortened drives: say so on the page
+    std::string realism;    // `realism --out` realism.json of the simulator's check ("": none)
 };
 
 // j[key] (or j[key][sub]) when it is a number, else NaN: for summary files whose fields may be

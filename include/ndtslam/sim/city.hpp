@@ -46,6 +46,15 @@ struct CityConfig {
     double tree_spacing = 20.0;     // m along sidewalks (0: none)
     double open_land_trees = 0.0;   // trees per 1000 m^2 of empty lot
     double light_spacing = 30.0;    // m, street lights along every block edge
+    // Street texture. Kerbside parking: the share of 6 m bays along the kerbs with a parked
+    // car (static scenery: the paper's traffic counts moving vehicles). Hedges: the share of
+    // lots fronted by one. Facade units: the share of 4 m facade bays per floor (up to 30 m)
+    // with an air-conditioning unit, and of 8 m bays with a balcony. Garden shrubs: bushes in
+    // the front gardens.
+    double parking_occupancy = 0.3;
+    double hedge_share = 0.2;
+    double facade_units = 0.3;
+    double garden_shrubs = 0.5;     // bushes per 100 m^2 of front garden (between street and house)
     double hill_amplitude = 3.0;    // m, ground height variation (slopes of a few percent)
     double hill_wavelength = 500.0; // m
     double ramp_height = 4.0;       // m: one ramp across the city (a smooth step in the ground)
@@ -53,6 +62,11 @@ struct CityConfig {
     int grid_radius = 4;            // blocks in each direction from the start
 };
 CityConfig cityPreset(Urbanization level);
+// A residential street of the kind KITTI's sequence 00 drives (Karlsruhe): an 11 m carriageway
+// with kerbside parking bays mostly taken, 2-3 storey houses behind front gardens with hedges,
+// street trees every 12 m. Its urbanization level is sparse. The scene the simulator's realism
+// is checked in against KITTI's scans.
+CityConfig residentialStreetPreset();
 
 // A solid as a triangle mesh (vertices in the world frame), with a surface reflectivity.
 struct Mesh {
@@ -62,6 +76,15 @@ struct Mesh {
     void addBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw = 0.0);
     void addPrism(const std::vector<Eigen::Vector2d>& ring, double z0, double z1);
     void addOctahedron(const Eigen::Vector3d& centre, double radius, double half_height);
+    // Foliage: leaves (equilateral triangles of circumradius `leaf`, random orientation) spread
+    // uniformly in an ellipsoid of semi-axes `radii`, as many as make a ray's mean free path
+    // inside `free_path` metres (leaf area density 2 / free_path per m^3, a random plate's
+    // mean projection being half its area). A scattered volume, as crowns and bushes are to
+    // a LiDAR; `seed` picks the leaves.
+    // A car standing on the ground at `base`, heading `yaw`: body and a narrower cabin set back.
+    void addCar(const Eigen::Vector3d& base, double yaw, double length, double width, double height);
+    void addFoliage(const Eigen::Vector3d& centre, const Eigen::Vector3d& radii, double free_path,
+                    double leaf, std::uint64_t seed);
     void append(const Mesh& other);
 };
 
@@ -83,7 +106,13 @@ struct City {
     Mesh ground, structures, props;          // ray-casting geometry
     Path route;
     std::vector<double> stop_s;              // arc lengths of traffic-light stops on the route
+    std::vector<Eigen::Vector2d> parked_cars;  // centres of the parked cars (static props)
     double groundHeight(double x, double y) const;
+    // The ground's small unevenness (m) at (x, y), fixed in the world: on the carriageway 1 cm
+    // at 1 m and 2 cm at 5 m wavelengths (a residential asphalt road), off it 3 cm at 1 m
+    // (paving, verges, gardens). The ray caster adds it to the smooth ground mesh.
+    double groundRoughness(double x, double y) const;
+    std::uint64_t roughness_seed = 0;
     Eigen::Vector3d groundNormal(double x, double y) const;
     Eigen::AlignedBox2d bounds;
     Eigen::Vector4d hill_phase = Eigen::Vector4d::Zero();

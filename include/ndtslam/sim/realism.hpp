@@ -14,7 +14,10 @@
 namespace ndtslam::sim {
 
 struct RealismConfig {
-    std::size_t scans = 60;  // the first this many scans of each sequence
+    std::size_t scans = 60;  // this many scans of each sequence
+    // The simulated scans used start at this index: a simulated drive starts from rest, and
+    // the real one compared with may be at speed.
+    std::size_t sim_from = 0;
     // m: both sequences voxel-downsampled before the statistics (0 = as read), so that a real
     // sequence stored downsampled (as tests/data's KITTI frames, 0.2 m) meets simulated scans
     // at the same density.
@@ -33,10 +36,10 @@ struct SequenceStats {
     std::vector<double> step_length;  // the true motion per step (m)
 };
 
-// Statistics of scans [0, config.scans) of `scans`; `gt` holds the sensor poses (interpolated
-// at the scan times; a scan outside it has no step error).
+// Statistics of scans [first, first + config.scans) of `scans`; `gt` holds the sensor poses
+// (interpolated at the scan times; a scan outside it has no step error).
 SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory& gt,
-                            const RealismConfig& config);
+                            const RealismConfig& config, std::size_t first = 0);
 
 // The ground truth beside a sequence folder: gt.tum (a simulation), else KITTI's poses.txt with
 // calib.txt and times.txt (LiDAR frame). Error naming the folder when there is none.

@@ -18,8 +18,29 @@ struct LidarConfig {
     int firings = 2250;          // per revolution: 0.16 deg azimuth step at 10 Hz
     double rate_hz = 10.0;
     double min_range = 1.0, max_range = 100.0;
-    double range_noise = 0.02;   // m, 1 sigma
-    double dropout = 0.01;       // share of returns lost at random
+    // Per-laser elevations (deg, any order); empty: `lasers` spaced evenly from min to max.
+    std::vector<double> elevations_deg;
+    // Calibration residuals: each laser's ray points this far (1 sigma, deg) off the elevation
+    // and azimuth its points are reported at, fixed for the sensor (drawn from the seed).
+    double laser_offset_sd_deg = 0.1;
+    // Range noise (1 sigma, m) at normal incidence, plus a share of the range extent of the
+    // beam's footprint on the surface (divergence x range x tan(incidence)), which makes
+    // grazing returns on the road noisier: fitted to KITTI's HDL-64E rings (0.7 cm at 5 m,
+    // 4 cm at 20-25 m on the road).
+    double range_noise = 0.01;
+    double beam_divergence = 0.002;  // rad, full angle of the beam
+    double footprint_noise = 0.04;
+    // Returns fade with reflectivity, incidence and range: the sensor reaches max_range on a
+    // target of reference_reflectivity at normal incidence and sqrt(reflectivity x
+    // cos(incidence)^backscatter_exponent / reference) of it otherwise (received power ~ 1 /
+    // range^2; rough surfaces such as asphalt scatter back more at grazing angles than a
+    // Lambertian one). HDL-64E: 120 m on cars and foliage, about 50 m on pavement.
+    double reference_reflectivity = 0.8;
+    double backscatter_exponent = 0.3;
+    double dropout = 0.01;       // share of returns lost at random besides
+    // A beam that straddles a depth edge returns a range between the two surfaces (mixed
+    // pixel), weighted by the share of its footprint on each.
+    bool mixed_pixels = true;
     double mount_height = 1.9;   // m above the ground contact point of the vehicle
     double mount_yaw_deg = 180.0;  // x pointing backwards
     // Tilt of the sensor about the vehicle's lateral axis (+: up towards the vehicle's front):
@@ -33,13 +54,14 @@ struct LidarConfig {
 
 // One other road user. Platoon vehicles drive with the ego (gap along the route that varies
 // with the distance driven, so they stop when the ego stops); oncoming vehicles drive the route
-// backwards at their own speed; parked vehicles stand beside the kerb.
+// backwards at their own speed. Parked cars are the city's (CityConfig::parking_occupancy):
+// the paper's traffic density counts the moving vehicles around the ego.
 struct Actor {
-    enum class Kind { Platoon, Oncoming, Parked } kind = Kind::Platoon;
+    enum class Kind { Platoon, Oncoming } kind = Kind::Platoon;
     int type = 0;                 // index into vehicleTypes()
     double gap = 0, amplitude = 0, wavelength = 100, phase = 0;  // platoon
     double lateral = 0, lateral_to = 0, t_change = 1e18;         // lane change over 4 s
-    double s0 = 0, t0 = 0, speed = 0, t_end = 1e18;              // oncoming / parked
+    double s0 = 0, t0 = 0, speed = 0, t_end = 1e18;              // oncoming
 };
 
 struct VehicleType {
@@ -52,6 +74,9 @@ const std::vector<VehicleType>& vehicleTypes();
 struct ScenarioConfig {
     std::string name;
     Urbanization urbanization = Urbanization::Suburban;
+    // The streets: empty for the urbanization level's (cityPreset), "residential" for
+    // residentialStreetPreset.
+    std::string street;
     bool dense_traffic = false;
     double duration = 64.0;          // s
     std::uint64_t seed = 1;
@@ -76,7 +101,9 @@ std::vector<std::string> presetNames();
 LidarConfig lidarPreset(const std::string& name, const std::string& where = "--lidar");
 std::vector<std::string> lidarNames();
 // exp1-sparse-normal ... exp6-suburban-dense with the paper's durations (395, 400, 124, 124,
-// 64, 64 s). Throws Error listing the names for an unknown one.
+// 64, 64 s), and kitti-residential: 60 s on a residential street (residentialStreetPreset)
+// with KITTI's HDL-64E, the scene for checking the simulator against KITTI's scans. Throws
+// Error listing the names for an unknown one.
 ScenarioConfig scenarioPreset(const std::string& name);
 
 struct Scenario {
@@ -99,6 +126,8 @@ struct Scenario {
     double scanTime(int k) const { return 0.5 / config.lidar.rate_hz + double(k) / config.lidar.rate_hz; }
     // Vehicles whose centre is within count_radius (horizontal) of the LiDAR at time t.
     int vehiclesAround(double t, int* moving = nullptr) const;
+    // Parked cars (the city's, not traffic) within count_radius of the LiDAR at time t.
+    int parkedAround(double t) const;
 };
 
 // Builds the city, the ego's drive and the traffic; deterministic in config.seed.

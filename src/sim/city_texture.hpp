@@ -1,0 +1,32 @@
+#pragma once
+// The texture of a street the city generator adds around its blocks, buildings and kerbs:
+// parked cars, hedges and facade units. Each piece draws from its own random stream (a hash of
+// where it is), so the city's main stream, and with it every block and building, stays the same.
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "ndtslam/sim/city.hpp"
+
+namespace ndtslam::sim {
+
+// Parked cars in 6 m bays along one block edge's kerb, `kerb_offset` m from the block edge
+// towards the street, skipping bays within 1 m of the poles at `poles` (arc lengths).
+void addParkedCars(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                   const Eigen::Vector2d& inward, double length, double kerb_offset,
+                   const std::vector<double>& poles);
+
+// A hedge along a lot's frontage from a to b (foliage about 1.5 m high and 1 m deep), its
+// street side `inset` m inside the block edge.
+void addHedge(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+              const Eigen::Vector2d& inward, double inset);
+
+// Bushes in the front garden of a lot: `frontage` m along from `front`, `depth` m deep.
+void addGardenShrubs(City& city, const Eigen::Vector2d& front, const Eigen::Vector2d& along,
+                     const Eigen::Vector2d& inward, double frontage, double depth);
+
+// Air-conditioning units and balconies on the street facade from a to b of a building of
+// `height` m (facing -inward), floor by floor up to 30 m.
+void addFacadeUnits(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                    const Eigen::Vector2d& inward, double height);
+
+}  // namespace ndtslam::sim

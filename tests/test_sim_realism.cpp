@@ -1,0 +1,169 @@
+// The simulator's sensor model and street texture, each against values derived by hand, and
+// the two realism claims guarded: simulated scans shaped like KITTI's, and paper-mode NDT no
+// longer stalling at zero motion on a sparse street.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "ndtslam/core/se3.hpp"
+#include "ndtslam/odometry/odometry.hpp"
+#include "ndtslam/sim/lidar.hpp"
+#include "ndtslam/sim/sensor_model.hpp"
+#include "ndtslam/sim/simulate.hpp"
+#include "test_util.hpp"
+
+using namespace ndtslam;
+using namespace ndtslam::test;
+
+// HDL-64E: two blocks of 32 lasers, 1/3 deg apart above -8.33 deg and 1/2 deg below.
+TEST(SensorModel, Hdl64eHasTwoBlocksOfLasers) {
+    const std::vector<double> e = sim::laserElevationsDeg(sim::lidarPreset("hdl64e"));
+    ASSERT_EQ(e.size(), 64u);
+    EXPECT_NEAR(e[0], 2.0, 1e-12);
+    EXPECT_NEAR(e[1] - e[0], -1.0 / 3.0, 1e-12);
+    EXPECT_NEAR(e[31], 2.0 - 31.0 / 3.0, 1e-12);
+    EXPECT_NEAR(e[33] - e[32], -0.5, 1e-12);
+    EXPECT_NEAR(e[63], -24.33, 1e-12);
+    const std::vector<double> v = sim::laserElevationsDeg(sim::lidarPreset("vlp16"));
+    ASSERT_EQ(v.size(), 16u);
+    EXPECT_NEAR(v[1] - v[0], 2.0, 1e-12);  // evenly spaced over +-15 deg
+}
+
+// Offsets: rays off by about the configured spread, reported angles exactly the nominal ones.
+TEST(SensorModel, LaserOffsetsHaveTheConfiguredSpread) {
+    sim::LidarConfig l = sim::lidarPreset("hdl64e");
+    const sim::LaserTable t = sim::laserTable(l, 7);
+    double ss = 0.0;
+    for (std::size_t i = 0; i < 64; ++i) {
+        EXPECT_NEAR(t.reported_elevation[i], deg2rad(l.elevations_deg[i]), 1e-12);
+        const double d = rad2deg(t.ray_elevation[i] - t.reported_elevation[i]);
+        ss += d * d + std::pow(rad2deg(t.ray_azimuth_offset[i]), 2);
+    }
+    const double sd = std::sqrt(ss / 128.0);
+    EXPECT_GT(sd, 0.07);  // 128 draws of sd 0.1: within 0.07-0.13 but for 1 in 10^5
+    EXPECT_LT(sd, 0.13);
+    l.laser_offset_sd_deg = 0.0;
+    const sim::LaserTable exact = sim::laserTable(l, 7);
+    EXPECT_EQ(exact.ray_elevation, exact.reported_elevation);
+}
+
+// Range noise by hand: 1 cm head on; at 20 m and 80 deg incidence 1 cm + 0.04 x 0.002 x 20 x
+// tan(80 deg) = 1.907 cm.
+TEST(SensorModel, RangeNoiseGrowsWithRangeAndIncidence) {
+    const sim::LidarConfig l = sim::lidarPreset("hdl64e");
+    EXPECT_NEAR(sim::rangeSigma(l, 20.0, 1.0), 0.01, 1e-12);
+    EXPECT_NEAR(sim::rangeSigma(l, 20.0, std::cos(deg2rad(80.0))),
+                0.01 + 0.04 * 0.002 * 20.0 * std::tan(deg2rad(80.0)), 1e-12);
+}
+
+// Reach sqrt(rho cos^0.3 / 0.8) x 120 m: a 0.8 target head on returns half the time at 120 m,
+// pavement (0.12) at 46.5 m; a surface seen edge on never returns.
+TEST(SensorModel, ReturnsFadeWithReflectivityIncidenceAndRange) {
+    const sim::LidarConfig l = sim::lidarPreset("hdl64e");
+    EXPECT_NEAR(sim::detectionProbability(l, 0.8, 1.0, 120.0), 0.5, 1e-12);
+    const double pavement = 120.0 * std::sqrt(0.12 / 0.8);
+    EXPECT_NEAR(sim::detectionProbability(l, 0.12, 1.0, pavement), 0.5, 1e-12);
+    EXPECT_NEAR(sim::detectionProbability(l, 0.12, 1.0, pavement / 2), 1.0 / (1.0 + 1.0 / 16), 1e-12);
+    EXPECT_EQ(sim::detectionProbability(l, 0.5, 0.0, 10.0), 0.0);
+}
+
+// An edge between a wall at 10 m and one at 20 m: the beam whose footprint covers it reports a
+// range between the two, by the share of its footprint beyond the edge; far from edges nothing
+// changes. Divergence 2 mrad over a 4 mrad step: footprints cover a quarter step each side.
+TEST(SensorModel, MixedPixelsSitBetweenTheTwoSurfaces) {
+    std::vector<double> r = {10, 10, 20, 20, 20, 10};
+    const std::vector<double> at = {0.5, 0.1, 0.5, 0.5, 0.9, 0.5};
+    sim::mixEdges(r, 0.002, 0.004, 0.3, [&](std::size_t j) { return at[j]; });
+    EXPECT_EQ(r[0], 10.0);
+    EXPECT_NEAR(r[1], 10.0 + 10.0 * (0.25 - 0.1) / 0.5, 1e-12);  // edge 0.1 step past beam 1
+    EXPECT_EQ(r[2], 20.0);
+    EXPECT_EQ(r[3], 20.0);
+    EXPECT_NEAR(r[5], 10.0 + 10.0 * (0.9 - 0.75) / 0.5, 1e-12);  // edge 0.1 step before beam 5
+    std::vector<double> gap = {10, 0, 20};  // no return beside: nothing to mix
+    sim::mixEdges(gap, 0.002, 0.004, 0.3, [](std::size_t) { return 0.0; });
+    EXPECT_EQ(gap, (std::vector<double>{10, 0, 20}));
+}
+
+// Foliage: leaf count from the mean free path, V x 2 / (path x leaf area), and every leaf
+// inside the ellipsoid (its centre, so vertices within a leaf's radius of it).
+TEST(SensorModel, FoliageHasTheLeavesItsFreePathNeeds) {
+    sim::Mesh m;
+    m.addFoliage({0, 0, 5}, {2, 2, 1.5}, 0.8, 0.3, 42);
+    const double volume = 4.0 / 3.0 * kPi * 2 * 2 * 1.5;
+    const double leaf_area = 0.75 * std::sqrt(3.0) * 0.09;
+    EXPECT_EQ(m.triangles.size(), std::size_t(std::lround(volume * 2.0 / (0.8 * leaf_area))));
+    for (const auto& v : m.vertices) {
+        const Eigen::Vector3d p = v.cast<double>() - Eigen::Vector3d(0, 0, 5);
+        EXPECT_LE(std::pow(p.x() / 2.3, 2) + std::pow(p.y() / 2.3, 2) + std::pow(p.z() / 1.8, 2), 1.0);
+    }
+}
+
+// The road's unevenness: fixed in the world, about 2.2 cm on the carriageway (1 and 2 cm at
+// two wavelengths) and 3 cm off it.
+TEST(SensorModel, GroundRoughnessIsFixedAndOfItsSize) {
+    const sim::Scenario sc = sim::makeScenario(sim::scenarioPreset("exp5-suburban-normal"));
+    EXPECT_EQ(sc.city.groundRoughness(3.3, 1.1), sc.city.groundRoughness(3.3, 1.1));
+    double road = 0.0, verge = 0.0;
+    const int n = 4000;
+    const double side = sc.city.config.carriageway / 2.0 + 1.0;  // on the sidewalk
+    for (int i = 0; i < n; ++i) {
+        road += std::pow(sc.city.groundRoughness(0.37 * i, 0.5), 2);
+        verge += std::pow(sc.city.groundRoughness(0.37 * i, side), 2);
+    }
+    EXPECT_NEAR(std::sqrt(road / n), std::hypot(0.01, 0.02), 0.008);
+    EXPECT_NEAR(std::sqrt(verge / n), 0.03, 0.01);
+}
+
+// The stall: on a smooth simulated road the laser rings fall on the same ranges in every scan
+// and scan-to-scan NDT held the car near zero motion (22 % of a 60 s sparse drive's path).
+// With the road's unevenness and the sensor's effects, paper mode follows the drive.
+TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
+    sim::ScenarioConfig cfg = sim::scenarioPreset("exp1-sparse-normal");
+    cfg.duration = 60.0;
+    const sim::Scenario sc = sim::makeScenario(cfg);
+    const sim::LidarSimulator lidar(sc);
+    odometry::Odometry odo(odometry::OdometryConfig::paperMode());
+    const Eigen::Isometry3d first = sc.lidarPose(sc.scanTime(0));
+    double true_path = 0.0, estimated_path = 0.0;
+    Eigen::Isometry3d prev_true = first, prev_est = Eigen::Isometry3d::Identity(), est;
+    for (int k = 0; k < sc.scans(); ++k) {
+        est = odo.process(sc.scanTime(k), lidar.scan(k)).T_world_sensor;
+        const Eigen::Isometry3d truth = sc.lidarPose(sc.scanTime(k));
+        true_path += (truth.translation() - prev_true.translation()).norm();
+        estimated_path += (est.translation() - prev_est.translation()).norm();
+        prev_true = truth, prev_est = est;
+    }
+    const double end_error =
+        (est.translation() - (first.inverse() * prev_true).translation()).norm();
+    std::printf("paper mode, 60 s sparse drive: %.0f of %.0f m driven, end error %.1f m\n",
+                estimated_path, true_path, end_error);
+    EXPECT_GT(true_path, 300.0);
+    EXPECT_NEAR(estimated_path / true_path, 1.0, 0.1);
+}
+
+// The shape of KITTI's scans (tests/data, frames 0-30 of sequence 00 at 0.2 m voxels) against
+// the kitti-residential street at speed (scans 120-179): each shape statistic within the
+// tolerance `ndtslam realism` states. The degeneracy ratios (measured within ×2, at 1.4 and
+// 2.0) and the NDT step errors (5 times smaller than KITTI's) are printed, not asserted.
+TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
+    TempDir d;
+    const CommandResult s = runCommand("simulate --scenario kitti-residential --duration 18 --quiet --out '" +
+                                       d.file("sim") + "'");
+    ASSERT_EQ(s.exit_code, 0) << s.err;
+    const CommandResult r = runCommand("realism '" + dataPath("kitti00/seq") + "' '" + d.file("sim") +
+                                       "' --scans 60 --sim-from 120 --voxel 0.2 --quiet --out '" +
+                                       d.file("out") + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(readFile(d.file("out/realism.json")));
+    int shape_rows = 0;
+    for (const auto& row : j) {
+        const std::string name = row["statistic"];
+        std::printf("%-40s real %.3f simulated %.3f\n", name.c_str(),
+                    row["real"]["median"].get<double>(), row["simulated"]["median"].get<double>());
+        if (name.rfind("NDT", 0) == 0 || name.rfind("degeneracy", 0) == 0 || name == "step length m") continue;
+        ++shape_rows;
+        EXPECT_TRUE(row["within"].get<bool>()) << name;
+    }
+    EXPECT_EQ(shape_rows, 10);
+}
