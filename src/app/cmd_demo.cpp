@@ -223,7 +223,7 @@ int runDemo(const DemoOptions& o) {
     if (ec) throw Error(o.out, "cannot create output folder: " + ec.message());
     const std::string out = fs::absolute(o.out).string();
 
-    report::Study study{{}, {}, published, o.quick};
+    report::Study study{{}, {}, published, o.quick, {}};
     std::vector<std::vector<Step>>
         work;  // one list a sequence: sequences in parallel, steps in order
     for (const std::string& name : sim::presetNames()) {

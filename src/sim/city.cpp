@@ -72,7 +72,7 @@ CityConfig cityPreset(Urbanization level) {
             c.empty_lot = 0.55, c.tree_spacing = 12, c.open_land_trees = 0.6;
             c.light_spacing = 40, c.hill_amplitude = 4, c.hill_wavelength = 600;
             c.parking_occupancy = 0.5, c.hedge_share = 0.5, c.facade_units = 0.1;
-            c.garden_shrubs = 1.0;
+            c.garden_shrubs = 1.0, c.gantries = 0.03;
             break;
         case Urbanization::Suburban:
             c.block = 70, c.carriageway = 14, c.sidewalk = 4;
@@ -81,7 +81,8 @@ CityConfig cityPreset(Urbanization level) {
             c.empty_lot = 0.2, c.tree_spacing = 20, c.open_land_trees = 0.2;
             c.light_spacing = 30, c.hill_amplitude = 3, c.hill_wavelength = 500;
             c.parking_occupancy = 0.3, c.hedge_share = 0.2, c.facade_units = 0.3;
-            c.garden_shrubs = 0.5;
+            c.garden_shrubs = 0.5, c.shop_signs = 0.2, c.railings = 0.3;
+            c.footbridges = 0.05, c.gantries = 0.05;
             break;
         case Urbanization::Dense:
             c.block = 50, c.carriageway = 14, c.sidewalk = 3;
@@ -89,8 +90,9 @@ CityConfig cityPreset(Urbanization level) {
             c.height_min = 60, c.height_max = 200, c.setback_min = 0, c.setback_max = 1;
             c.empty_lot = 0.05, c.tree_spacing = 0, c.open_land_trees = 0;
             c.light_spacing = 25, c.hill_amplitude = 2, c.hill_wavelength = 400;
-            c.parking_occupancy = 0.15, c.hedge_share = 0.0, c.facade_units = 0.5;
-            c.garden_shrubs = 0.0;
+            c.parking_occupancy = 0.0, c.hedge_share = 0.0, c.facade_units = 0.5;
+            c.garden_shrubs = 0.0, c.shop_signs = 0.5, c.railings = 1.0;
+            c.footbridges = 0.15, c.gantries = 0.1;
             break;
     }
     return c;
@@ -108,7 +110,7 @@ CityConfig residentialStreetPreset() {
     c.empty_lot = 0.15, c.tree_spacing = 12, c.open_land_trees = 0.5;
     c.light_spacing = 30, c.hill_amplitude = 2, c.hill_wavelength = 600;
     c.parking_occupancy = 0.7, c.hedge_share = 0.6, c.facade_units = 0.05;
-    c.garden_shrubs = 2.0;
+    c.garden_shrubs = 2.0, c.gantries = 0.0;
     return c;
 }
 

@@ -200,6 +200,7 @@ void CityBuilder::building(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
     city_.structures.addPrism(ring, zmin - 1.0, bd.top);
     city_.buildings.push_back(std::move(bd));
     addFacadeUnits(city_, a, b, inward, height);
+    addShopSigns(city_, a, b, inward, height);
 }
 
 // A trunk and an octahedral crown (height, then crown radius, drawn in that order).
@@ -281,6 +282,9 @@ void CityBuilder::streetside(const Eigen::Vector2d& origin, const Eigen::Vector2
         }
     }
     addParkedCars(city_, origin, along, inward, len, cfg_.sidewalk - 1.2, poles);
+    addRailing(city_, origin, along, inward, len, cfg_.sidewalk - 0.45);
+    // One chance a street segment: from the blocks' south and west edges only.
+    if (inward.x() > 0.5 || inward.y() > 0.5) addCrossing(city_, origin, along, inward, len, hw_);
     if (cfg_.tree_spacing <= 0.0) return;
     const Eigen::Vector2d tree_line = origin - inward * 1.2;
     for (double s = rng_.uniform(3.0, cfg_.tree_spacing); s < len - 3.0;

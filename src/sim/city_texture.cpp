@@ -95,4 +95,64 @@ void addFacadeUnits(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d&
     }
 }
 
+void addShopSigns(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                  const Eigen::Vector2d& inward, double height) {
+    const double share = city.config.shop_signs;
+    if (share <= 0.0 || height < 8.0) return;
+    Rng rng = localRng(a + 2.0 * b, 0x5165);
+    const double length = (b - a).norm(), out_yaw = std::atan2(-inward.y(), -inward.x());
+    const Eigen::Vector2d dir = (b - a) / length;
+    const double z0 = city.groundHeight(0.5 * (a.x() + b.x()), 0.5 * (a.y() + b.y()));
+    for (double s = 1.0; s + 2.0 < length; s += 6.0) {
+        if (!rng.chance(share)) continue;
+        const double reach = rng.uniform(1.0, 3.0), tall = rng.uniform(1.0, 2.5),
+                     bottom = rng.uniform(3.5, 10.0);
+        const Eigen::Vector2d p = a + dir * (s + rng.uniform(0.0, 4.0)) - inward * (0.2 + reach / 2);
+        city.structures.addBox({p.x(), p.y(), z0 + bottom + tall / 2}, {reach, 0.25, tall}, out_yaw);
+    }
+}
+
+void addRailing(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                const Eigen::Vector2d& inward, double length, double offset) {
+    if (city.config.railings <= 0.0 ||
+        hashUniform(hash64(std::uint64_t(std::llround(origin.x() * 100.0)),
+                           std::uint64_t(std::llround(origin.y() * 100.0)), 0x2A11)) >=
+            city.config.railings)
+        return;
+    const double yaw = std::atan2(along.y(), along.x());
+    const Eigen::Vector2d line = origin - inward * offset;
+    for (double s = 2.0; s < length - 2.0; s += 2.0) {  // open at the crossings
+        const Eigen::Vector2d p = line + along * s, mid = line + along * (s + 1.0);
+        const double z = city.groundHeight(p.x(), p.y()), zm = city.groundHeight(mid.x(), mid.y());
+        city.props.addBox({p.x(), p.y(), z + 0.55}, {0.06, 0.06, 1.1}, yaw);
+        if (s + 2.0 < length - 2.0)
+            for (double h : {1.05, 0.55})
+                city.props.addBox({mid.x(), mid.y(), zm + h}, {2.0, 0.05, 0.06}, yaw);
+    }
+}
+
+void addCrossing(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                 const Eigen::Vector2d& inward, double length, double half_width) {
+    Rng rng = localRng(origin - inward, 0xB21D6E);
+    const bool bridge = rng.chance(city.config.footbridges);
+    const bool gantry = !bridge && rng.chance(city.config.gantries);
+    if (!bridge && !gantry) return;
+    const double across = std::atan2(inward.y(), inward.x()), span = 2.0 * half_width;
+    const Eigen::Vector2d c = origin + along * rng.uniform(0.3, 0.7) * length - inward * half_width;
+    const double z = city.groundHeight(c.x(), c.y());
+    const Eigen::Vector2d pier = inward * (half_width - 1.0);
+    if (bridge) {
+        city.structures.addBox({c.x(), c.y(), z + 5.6}, {span, 3.0, 1.0}, across);  // deck
+        for (double side : {-1.4, 1.4}) {                                          // parapets
+            const Eigen::Vector2d q = c + side * along;
+            city.structures.addBox({q.x(), q.y(), z + 6.65}, {span, 0.2, 1.1}, across);
+        }
+    } else {
+        city.props.addBox({c.x(), c.y(), z + 6.3}, {span, 0.4, 0.4}, across);  // the beam
+        city.props.addBox({c.x(), c.y(), z + 5.4}, {3.5, 0.1, 1.6}, across);   // the sign
+    }
+    for (const Eigen::Vector2d& q : {Eigen::Vector2d(c + pier), Eigen::Vector2d(c - pier)})
+        city.structures.addBox({q.x(), q.y(), z + 2.6}, {0.6, 0.6, 5.2}, 0.0);
+}
+
 }  // namespace ndtslam::sim

@@ -29,4 +29,20 @@ void addGardenShrubs(City& city, const Eigen::Vector2d& front, const Eigen::Vect
 void addFacadeUnits(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                     const Eigen::Vector2d& inward, double height);
 
+// Shop signs on the street facade from a to b (facing -inward), boards projecting 1-3 m over
+// the sidewalk.
+void addShopSigns(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                  const Eigen::Vector2d& inward, double height);
+
+// Pedestrian railings (1.1 m, posts every 2 m, top and middle rails) along one block edge's
+// kerb, `offset` m from the block edge towards the street.
+void addRailing(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                const Eigen::Vector2d& inward, double length, double offset);
+
+// Now and then a footbridge (deck 5.1 m above the road, parapets, piers on the sidewalks) or
+// an overhead sign gantry across the street beside one block edge; `half_width` is the street
+// centre line to the block edge.
+void addCrossing(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                 const Eigen::Vector2d& inward, double length, double half_width);
+
 }  // namespace ndtslam::sim

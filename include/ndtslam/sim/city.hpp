@@ -55,6 +55,13 @@ struct CityConfig {
     double hedge_share = 0.2;
     double facade_units = 0.3;
     double garden_shrubs = 0.5;     // bushes per 100 m^2 of front garden (between street and house)
+    // Hong Kong's streets: the share of 6 m facade bays with a shop sign projecting over the
+    // sidewalk (3.5-10 m up), of block edges with pedestrian railings along the kerb, and of
+    // street segments with a footbridge or an overhead sign gantry across the carriageway.
+    double shop_signs = 0.0;
+    double railings = 0.0;
+    double footbridges = 0.0;
+    double gantries = 0.0;
     double hill_amplitude = 3.0;    // m, ground height variation (slopes of a few percent)
     double hill_wavelength = 500.0; // m
     double ramp_height = 4.0;       // m: one ramp across the city (a smooth step in the ground)
