@@ -115,9 +115,9 @@ TEST(SensorModel, GroundRoughnessIsFixedAndOfItsSize) {
     EXPECT_NEAR(std::sqrt(verge / n), 0.03, 0.01);
 }
 
-// The stall: on a smooth simulated road the laser rings fall on the same ranges in every scan
-// and scan-to-scan NDT held the car near zero motion (22 % of a 60 s sparse drive's path).
-// With the road's unevenness and the sensor's effects, paper mode follows the drive.
+// The stall: on a smooth road the laser rings fall on the same ranges in every scan and
+// scan-to-scan NDT holds the car near zero motion. With the road's unevenness and the
+// sensor's effects, paper mode must follow a 60 s sparse drive to within 10 % of its length.
 TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
     sim::ScenarioConfig cfg = sim::scenarioPreset("exp1-sparse-normal");
     cfg.duration = 60.0;

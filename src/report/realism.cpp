@@ -26,8 +26,8 @@ std::string realismSection(const std::string& path, json& summary) {
         "<h2>The simulator against real scans</h2>\n<p>KITTI 00 (the included frames, HDL-64E) "
         "against the simulated <code>kitti-residential</code> street with the same sensor, both "
         "at 0.2 m voxels (<code>ndtslam realism</code>; docs/simulator.md says what each "
-        "statistic is). The tolerances were fixed before the simulator was made to meet "
-        "them.</p>\n<table><tr><th>statistic (median per scan or step)</th><th>KITTI</th>"
+        "statistic is). The tolerances are set, not fitted to the simulator's "
+        "results.</p>\n<table><tr><th>statistic (median per scan or step)</th><th>KITTI</th>"
         "<th>simulated</th><th>tolerance</th><th>within</th></tr>\n";
     for (const json& r : rows) {
         const std::string tol = r.value("tolerance", std::string());

@@ -45,8 +45,8 @@ SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory&
 // calib.txt and times.txt (LiDAR frame). Error naming the folder when there is none.
 io::Trajectory folderGroundTruth(const std::string& folder);
 
-// How close a simulated statistic must come to the real one. The tolerances were fixed before
-// the simulator was changed to meet them: shares within 0.10 of the real share, counts and
+// How close a simulated statistic must come to the real one. The tolerances are set, not
+// fitted to the simulator's results: shares within 0.10 of the real share, counts and
 // ratios within a factor (1.5 for points per scan, 2 for degeneracy ratios and for the median
 // and 90th percentile of the NDT step errors). Informational rows (the step length, which is
 // the drive's and not the sensor's) have no tolerance.
