@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "ndtslam/core/se3.hpp"
@@ -15,6 +16,7 @@
 
 using namespace ndtslam;
 using namespace ndtslam::test;
+namespace fs = std::filesystem;
 
 // HDL-64E: two blocks of 32 lasers, 1/3 deg apart above -8.33 deg and 1/2 deg below.
 TEST(SensorModel, Hdl64eHasTwoBlocksOfLasers) {
@@ -166,4 +168,21 @@ TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
         EXPECT_TRUE(row["within"].get<bool>()) << name;
     }
     EXPECT_EQ(shape_rows, 10);
+}
+
+// Bad options: one line naming the option, exit code 2, nothing written.
+TEST(SimRealism, BadSensorAndComparisonOptionsAreRejected) {
+    TempDir d;
+    const CommandResult offsets = runCommand("simulate --scenario kitti-residential --duration 0.3 "
+                                             "--laser-offsets 5 --quiet --out '" + d.file("bad") + "'");
+    EXPECT_EQ(offsets.exit_code, 2);
+    EXPECT_NE(offsets.err.find("--laser-offsets"), std::string::npos) << offsets.err;
+    EXPECT_FALSE(fs::exists(d.file("bad")));
+    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 0.3 --no-scans --quiet --out '" +
+                         d.file("sim") + "'").exit_code, 0);
+    const CommandResult past = runCommand("realism '" + dataPath("kitti00/seq") + "' '" + d.file("sim") +
+                                          "' --sim-from 3 --quiet --out '" + d.file("out") + "'");
+    EXPECT_EQ(past.exit_code, 2);
+    EXPECT_NE(past.err.find("--sim-from"), std::string::npos) << past.err;
+    EXPECT_FALSE(fs::exists(d.file("out")));
 }
