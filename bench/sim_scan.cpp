@@ -29,7 +29,7 @@ int main() {
     tbb::global_control one_core(tbb::global_control::max_allowed_parallelism, 1);
     const double budget = 20.0;
     for (const std::string name : {"exp1-sparse-normal", "exp3-dense-normal", "exp5-suburban-normal",
-                                   "kitti-residential"}) {
+                                   sim::kRealismScenario}) {
         for (const std::string lidar : {"hdl32e", "hdl64e"}) {
             sim::ScenarioConfig c = sim::scenarioPreset(name);
             c.duration = 30.0;

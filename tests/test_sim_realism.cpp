@@ -128,7 +128,8 @@ TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
     odometry::Odometry odo(odometry::OdometryConfig::paperMode());
     const Eigen::Isometry3d first = sc.lidarPose(sc.scanTime(0));
     double true_path = 0.0, estimated_path = 0.0;
-    Eigen::Isometry3d prev_true = first, prev_est = Eigen::Isometry3d::Identity(), est;
+    Eigen::Isometry3d prev_true = first, prev_est = Eigen::Isometry3d::Identity(),
+                      est = Eigen::Isometry3d::Identity();
     for (int k = 0; k < sc.scans(); ++k) {
         est = odo.process(sc.scanTime(k), lidar.scan(k)).T_world_sensor;
         const Eigen::Isometry3d truth = sc.lidarPose(sc.scanTime(k));

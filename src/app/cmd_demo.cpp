@@ -107,7 +107,7 @@ std::vector<Step> kittiSteps(const std::string& kitti, const std::string& dir) {
 // against the included KITTI 00 frames, with KITTI's sensor.
 std::vector<Step> realismSteps(const std::string& kitti, const std::string& dir) {
     return {{"realism: simulate",
-             {"simulate", "--scenario", "kitti-residential", "--seed", "1", "--duration", "18",
+             {"simulate", "--scenario", sim::kRealismScenario, "--seed", "1", "--duration", "18",
               "--no-scans", "--quiet", "--out", dir + "/sim"},
              dir + "/sim",
              "scenario.json"},

@@ -38,9 +38,7 @@ std::string markdown(const std::vector<sim::RealismRow>& rows, const RealismOpti
            << number(r.simulated.p10) << "-" << number(r.simulated.p90) << " | "
            << (r.real.median != 0.0 ? number(r.simulated.median / r.real.median)
                                     : std::string("n/a"))
-           << " | " << r.toleranceText() << " | "
-           << (r.tolerance.kind == sim::RealismTolerance::Kind::None ? "" : r.within() ? "yes" : "no")
-           << " |\n";
+           << " | " << r.toleranceText() << " | " << r.verdict() << " |\n";
     md << "\nreal: " << o.real << "; simulated: " << o.simulated << "; " << o.scans
        << " scans of each (the simulated from scan " << o.sim_from << ")"
        << (o.voxel > 0.0 ? ", both downsampled to " + number(o.voxel) + " m voxels" : std::string())
@@ -81,6 +79,9 @@ int runRealism(const RealismOptions& o) {
     const io::Trajectory real_gt = sim::folderGroundTruth(o.real),
                          sim_gt = sim::folderGroundTruth(o.simulated);
     const auto real = openScans(o.real), simulated = openScans(o.simulated);
+    if (o.sim_from >= simulated->size())
+        throw Error("--sim-from", "is past the sequence's last scan (" +
+                                      std::to_string(simulated->size()) + " scans)");
     const std::vector<sim::RealismRow> rows = sim::compareRealism(
         sim::sequenceStats(*real, real_gt, c),
         sim::sequenceStats(*simulated, sim_gt, c, o.sim_from), c);

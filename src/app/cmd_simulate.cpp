@@ -62,7 +62,7 @@ int runSimulate(const SimulateOptions& o) {
             const sim::ScenarioConfig c = sim::scenarioPreset(n);
             std::cout << n << "  " << c.duration << " s\n";
         }
-        std::cout << "kitti-residential  " << sim::scenarioPreset("kitti-residential").duration
+        std::cout << sim::kRealismScenario << "  " << sim::scenarioPreset(sim::kRealismScenario).duration
                   << " s (realism check against KITTI)\n";
         return 0;
     }

@@ -15,6 +15,12 @@ std::string median(const json& spread) {
     return eval::formatStatistic(m.is_number() ? m.get<double>() : std::nan(""));
 }
 
+// "yes" or "no" for a row with a tolerance, "" for an informational one.
+std::string verdict(const json& row) {
+    if (row.value("tolerance", std::string()).empty()) return "";
+    return row.value("within", false) ? "yes" : "no";
+}
+
 }  // namespace
 
 std::string realismSection(const std::string& path, json& summary) {
@@ -34,8 +40,7 @@ std::string realismSection(const std::string& path, json& summary) {
         if (!tol.empty()) ++checked, within += r.value("within", false);
         h += "<tr><td>" + esc(r.value("statistic", std::string())) + "</td><td>" +
              median(r["real"]) + "</td><td>" + median(r["simulated"]) + "</td><td>" + esc(tol) +
-             "</td><td>" + (tol.empty() ? "" : r.value("within", false) ? "yes" : "no") +
-             "</td></tr>\n";
+             "</td><td>" + verdict(r) + "</td></tr>\n";
     }
     h += "</table>\n<p>" + std::to_string(within) + " of " + std::to_string(checked) +
          " statistics within their tolerance.</p>\n";
@@ -54,12 +59,10 @@ HDL-64E at 0.2 m voxels; tolerances fixed beforehand (docs/simulator.md).
 | statistic (median) | KITTI | simulated | tolerance | within |
 |---|---:|---:|---:|---|
 )";
-    for (const json& r : realism["rows"]) {
-        const std::string tol = r.value("tolerance", std::string());
+    for (const json& r : realism["rows"])
         h += "| " + r.value("statistic", std::string()) + " | " + median(r["real"]) + " | " +
-             median(r["simulated"]) + " | " + tol + " | " +
-             (tol.empty() ? "" : r.value("within", false) ? "yes" : "no") + " |\n";
-    }
+             median(r["simulated"]) + " | " + r.value("tolerance", std::string()) + " | " +
+             verdict(r) + " |\n";
     return h + "\n" + realism["within"].dump() + " of " + realism["checked"].dump() +
            " statistics within their tolerance.\n";
 }

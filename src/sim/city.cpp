@@ -139,19 +139,6 @@ void Mesh::addPrism(const std::vector<Eigen::Vector2d>& ring, double z0, double 
     }
 }
 
-void Mesh::addOctahedron(const Eigen::Vector3d& c, double r, double hh) {
-    const int b = int(vertices.size());
-    const Eigen::Vector3d v[6] = {c + Eigen::Vector3d(r, 0, 0),  c + Eigen::Vector3d(0, r, 0),
-                                  c + Eigen::Vector3d(-r, 0, 0), c + Eigen::Vector3d(0, -r, 0),
-                                  c + Eigen::Vector3d(0, 0, hh), c + Eigen::Vector3d(0, 0, -hh)};
-    for (const auto& p : v) vertices.push_back(p.cast<float>());
-    for (int i = 0; i < 4; ++i) {
-        const int j = (i + 1) % 4;
-        triangles.emplace_back(b + i, b + j, b + 4);
-        triangles.emplace_back(b + j, b + i, b + 5);
-    }
-}
-
 void Mesh::addCar(const Eigen::Vector3d& base, double yaw, double L, double W, double H) {
     const Eigen::Vector3d cabin =
         base + Eigen::Vector3d(-0.1 * L * std::cos(yaw), -0.1 * L * std::sin(yaw), 0.0);

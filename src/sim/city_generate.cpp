@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "city_texture.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/core/se3.hpp"
-#include "city_texture.hpp"
 #include "ndtslam/sim/city.hpp"
 
 namespace ndtslam::sim {
@@ -203,7 +203,7 @@ void CityBuilder::building(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
     addShopSigns(city_, a, b, inward, height);
 }
 
-// A trunk and an octahedral crown (height, then crown radius, drawn in that order).
+// A trunk and a crown of foliage (height, then crown radius, drawn in that order).
 void CityBuilder::tree(const Eigen::Vector2d& p, double min_height, double max_height,
                        double min_crown, double max_crown, double trunk) {
     const double z = city_.groundHeight(p.x(), p.y());
@@ -212,9 +212,7 @@ void CityBuilder::tree(const Eigen::Vector2d& p, double min_height, double max_h
     city_.props.addBox(Eigen::Vector3d(p.x(), p.y(), z + hgt / 2 - 0.5), {trunk, trunk, hgt + 1.0});
     // The crown's leaves come from the tree's own stream, so the city's stays as it was.
     city_.props.addFoliage(Eigen::Vector3d(p.x(), p.y(), z + hgt + cr * 0.6),
-                           Eigen::Vector3d(cr, cr, cr * 0.9), 0.8, 0.3,
-                           hash64(std::uint64_t(std::llround(p.x() * 100.0)),
-                                  std::uint64_t(std::llround(p.y() * 100.0)), 0x7EE));
+                           Eigen::Vector3d(cr, cr, cr * 0.9), 0.8, 0.3, positionHash(p, 0x7EE));
 }
 
 // Lots along one block edge: a building, or an empty lot (with trees on open land).
@@ -231,10 +229,7 @@ void CityBuilder::lots(const Eigen::Vector2d& origin, const Eigen::Vector2d& alo
         const double height = cfg_.height_min * std::pow(cfg_.height_max / cfg_.height_min, u);
         // A hedge at the front of a lot with room for one; drawn apart from the city's stream.
         const Eigen::Vector2d front = origin + along * s;
-        if ((empty || setback > 2.0) &&
-            hashUniform(hash64(std::uint64_t(std::llround(front.x() * 100.0)),
-                               std::uint64_t(std::llround(front.y() * 100.0)), 0x4ED6E)) <
-                cfg_.hedge_share)
+        if ((empty || setback > 2.0) && hashUniform(positionHash(front, 0x4ED6E)) < cfg_.hedge_share)
             addHedge(city_, front + along * 0.5, front + along * (frontage - 0.5), inward, 0.3);
         addGardenShrubs(city_, front, along, inward, frontage, empty ? cap_ : setback);
         if (!empty && frontage - gap > 4.0) {

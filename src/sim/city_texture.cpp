@@ -5,13 +5,15 @@
 
 namespace ndtslam::sim {
 
+std::uint64_t positionHash(const Eigen::Vector2d& p, std::uint64_t what) {
+    return hash64(std::uint64_t(std::llround(p.x() * 100.0)),
+                  std::uint64_t(std::llround(p.y() * 100.0)), what);
+}
+
 namespace {
 
 // A stream of its own for each piece of texture, from where it is.
-Rng localRng(const Eigen::Vector2d& p, std::uint64_t what) {
-    return Rng(hash64(std::uint64_t(std::llround(p.x() * 100.0)),
-                      std::uint64_t(std::llround(p.y() * 100.0)), what));
-}
+Rng localRng(const Eigen::Vector2d& p, std::uint64_t what) { return Rng(positionHash(p, what)); }
 
 }  // namespace
 
@@ -115,9 +117,7 @@ void addShopSigns(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b
 void addRailing(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
                 const Eigen::Vector2d& inward, double length, double offset) {
     if (city.config.railings <= 0.0 ||
-        hashUniform(hash64(std::uint64_t(std::llround(origin.x() * 100.0)),
-                           std::uint64_t(std::llround(origin.y() * 100.0)), 0x2A11)) >=
-            city.config.railings)
+        hashUniform(positionHash(origin, 0x2A11)) >= city.config.railings)
         return;
     const double yaw = std::atan2(along.y(), along.x());
     const Eigen::Vector2d line = origin - inward * offset;

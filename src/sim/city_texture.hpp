@@ -9,6 +9,10 @@
 
 namespace ndtslam::sim {
 
+// A hash of a place (to the centimetre) and of what is placed there: the seed of each piece
+// of texture, apart from the city's main stream.
+std::uint64_t positionHash(const Eigen::Vector2d& p, std::uint64_t what);
+
 // Parked cars in 6 m bays along one block edge's kerb, `kerb_offset` m from the block edge
 // towards the street, skipping bays within 1 m of the poles at `poles` (arc lengths).
 void addParkedCars(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,

@@ -71,8 +71,16 @@ struct LidarSimulator::Impl {
     std::vector<RTCScene> prototypes;
     float reflectivity[3] = {0, 0, 0};  // ground, structures, props
     LaserTable lasers;
+    // Per laser, once: cosine and sine of its ray's elevation and of the elevation reported.
+    std::vector<double> cos_ray, sin_ray, cos_reported, sin_reported;
 
     explicit Impl(const Scenario& s) : sc(s), lasers(laserTable(s.config.lidar, s.config.seed)) {
+        for (std::size_t l = 0; l < lasers.ray_elevation.size(); ++l) {
+            cos_ray.push_back(std::cos(lasers.ray_elevation[l]));
+            sin_ray.push_back(std::sin(lasers.ray_elevation[l]));
+            cos_reported.push_back(std::cos(lasers.reported_elevation[l]));
+            sin_reported.push_back(std::sin(lasers.reported_elevation[l]));
+        }
         device = rtcNewDevice(nullptr);
         if (!device) throw Error("embree", "cannot create a device");
         city = rtcNewScene(device);
@@ -175,8 +183,8 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
     const Eigen::Vector3d o = T.translation();
     for (int i = 0; i < NL; ++i) {
         const std::size_t l = std::size_t(i);
-        const double az = phi + lasers.ray_azimuth_offset[l], ce = std::cos(lasers.ray_elevation[l]);
-        const Eigen::Vector3d ds(ce * std::cos(az), ce * std::sin(az), std::sin(lasers.ray_elevation[l]));
+        const double az = phi + lasers.ray_azimuth_offset[l];
+        const Eigen::Vector3d ds(cos_ray[l] * std::cos(az), cos_ray[l] * std::sin(az), sin_ray[l]);
         const Eigen::Vector3d dw = T.linear() * ds;
         RTCRayHit rh{};
         rh.ray.org_x = float(o.x()), rh.ray.org_y = float(o.y()), rh.ray.org_z = float(o.z());
@@ -207,8 +215,8 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
         const double range = hit + rangeSigma(L, hit, cosi) * std::sqrt(-2.0 * std::log(u1)) *
                                        std::cos(2.0 * kPi * u2);
         if (range < L.min_range || range > L.max_range) continue;
-        const double re = lasers.reported_elevation[l];
-        pts[idx] = (range * Eigen::Vector3d(std::cos(re) * cp, std::cos(re) * sp, std::sin(re))).cast<float>();
+        pts[idx] = (range * Eigen::Vector3d(cos_reported[l] * cp, cos_reported[l] * sp, sin_reported[l]))
+                       .cast<float>();
         inten[idx] = float(refl * (0.4 + 0.6 * cosi));
     }
 }

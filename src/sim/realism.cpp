@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <sstream>
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/eval/metrics.hpp"
@@ -52,9 +51,10 @@ void addStepErrors(const PointCloud& cur, const PointCloud& prev, const Eigen::I
 SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory& gt,
                             const RealismConfig& c, std::size_t first) {
     SequenceStats s;
-    if (first >= scans.size())
-        throw Error("--sim-from", "is past the sequence's last scan (" +
-                                      std::to_string(scans.size()) + " scans)");
+    if (first > 0 && first >= scans.size())
+        throw Error("sim realism", "first scan " + std::to_string(first) +
+                                       " is past the sequence's last (" +
+                                       std::to_string(scans.size()) + " scans)");
     const std::size_t end = first + std::min(c.scans, scans.size() - first);
     s.scans = end - first;
     const odometry::OdometryConfig paper = odometry::OdometryConfig::paperMode();
@@ -108,12 +108,6 @@ bool withinOne(double real, double simulated, const RealismTolerance& t) {
     return std::max(simulated / real, real / simulated) <= t.value + slack;
 }
 
-std::string compact(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-}
-
 }  // namespace
 
 bool RealismRow::within() const {
@@ -122,11 +116,16 @@ bool RealismRow::within() const {
            (!tolerance.both_quantiles || withinOne(real.p90, simulated.p90, tolerance));
 }
 
+std::string RealismRow::verdict() const {
+    return tolerance.kind == RealismTolerance::Kind::None ? "" : within() ? "yes" : "no";
+}
+
 std::string RealismRow::toleranceText() const {
     switch (tolerance.kind) {
-        case RealismTolerance::Kind::Absolute: return "±" + compact(tolerance.value);
+        case RealismTolerance::Kind::Absolute: return "±" + eval::formatStatistic(tolerance.value);
         case RealismTolerance::Kind::Factor:
-            return "×" + compact(tolerance.value) + (tolerance.both_quantiles ? " (median, p90)" : "");
+            return "×" + eval::formatStatistic(tolerance.value) +
+                   (tolerance.both_quantiles ? " (median, p90)" : "");
         default: return "";
     }
 }

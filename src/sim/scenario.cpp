@@ -54,7 +54,7 @@ ScenarioConfig scenarioPreset(const std::string& name) {
         c.gnss_sd_vertical = 1.5 * c.gnss_sd_horizontal;
         return c;
     }
-    if (name == "kitti-residential") {
+    if (name == kRealismScenario) {
         ScenarioConfig c;
         c.name = name;
         c.urbanization = Urbanization::Sparse;
@@ -67,7 +67,7 @@ ScenarioConfig scenarioPreset(const std::string& name) {
     }
     std::string list;
     for (const auto& n : presetNames()) list += (list.empty() ? "" : ", ") + n;
-    list += ", kitti-residential";
+    list += std::string(", ") + kRealismScenario;
     throw Error("--scenario", "unknown scenario '" + name + "' (expected one of " + list + ")");
 }
 

@@ -82,14 +82,13 @@ struct Mesh {
     float reflectivity = 0.2f;
     void addBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw = 0.0);
     void addPrism(const std::vector<Eigen::Vector2d>& ring, double z0, double z1);
-    void addOctahedron(const Eigen::Vector3d& centre, double radius, double half_height);
+    // A car standing on the ground at `base`, heading `yaw`: body and a narrower cabin set back.
+    void addCar(const Eigen::Vector3d& base, double yaw, double length, double width, double height);
     // Foliage: leaves (equilateral triangles of circumradius `leaf`, random orientation) spread
     // uniformly in an ellipsoid of semi-axes `radii`, as many as make a ray's mean free path
     // inside `free_path` metres (leaf area density 2 / free_path per m^3, a random plate's
     // mean projection being half its area). A scattered volume, as crowns and bushes are to
     // a LiDAR; `seed` picks the leaves.
-    // A car standing on the ground at `base`, heading `yaw`: body and a narrower cabin set back.
-    void addCar(const Eigen::Vector3d& base, double yaw, double length, double width, double height);
     void addFoliage(const Eigen::Vector3d& centre, const Eigen::Vector3d& radii, double free_path,
                     double leaf, std::uint64_t seed);
     void append(const Mesh& other);

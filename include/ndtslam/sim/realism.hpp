@@ -64,6 +64,7 @@ struct RealismRow {
     RealismTolerance tolerance;
     bool within() const;
     std::string toleranceText() const;  // "±0.1", "×1.5", "×2 (median, p90)" or ""
+    std::string verdict() const;        // "yes", "no", or "" without a tolerance
 };
 std::vector<RealismRow> compareRealism(const SequenceStats& real, const SequenceStats& simulated,
                                        const RealismConfig& config);

@@ -93,11 +93,13 @@ struct ScenarioConfig {
 };
 
 std::vector<std::string> presetNames();
+// The scenario the simulator is checked against KITTI in (scenarioPreset below).
+inline constexpr const char* kRealismScenario = "kitti-residential";
 
 // Spinning sensors by name: hdl32e (the paper's, above), hdl64e (as KITTI mounts it: 1.73 m
-// up, x forward, lasers from +2.0 to -24.8 deg), vlp16 (+-15 deg) and os1-64 (+-16.6 deg,
-// 1024 firings). Lasers are spaced evenly over the elevation span. Error naming `where` for an
-// unknown name.
+// up, x forward, its two blocks of lasers from +2.0 to -24.33 deg), vlp16 (+-15 deg) and
+// os1-64 (+-16.6 deg, 1024 firings); all but the HDL-64E space their lasers evenly over the
+// elevation span. Error naming `where` for an unknown name.
 LidarConfig lidarPreset(const std::string& name, const std::string& where = "--lidar");
 std::vector<std::string> lidarNames();
 // exp1-sparse-normal ... exp6-suburban-dense with the paper's durations (395, 400, 124, 124,
