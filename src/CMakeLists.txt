@@ -50,7 +50,7 @@ ndtslam_library(uncertainty uncertainty/paper_model.cpp uncertainty/degeneracy.c
 target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
 ndtslam_target_options(ndtslam_uncertainty)
 
-ndtslam_library(odometry odometry/odometry.cpp odometry/odometry_config.cpp odometry/ground.cpp odometry/sensor.cpp odometry/vertical.cpp)
+ndtslam_library(odometry odometry/odometry.cpp odometry/preprocess.cpp odometry/odometry_config.cpp odometry/ground.cpp odometry/sensor.cpp odometry/vertical.cpp)
 target_link_libraries(ndtslam_odometry PUBLIC ndtslam_uncertainty ndtslam_ndt ndtslam_core)
 ndtslam_target_options(ndtslam_odometry)
 

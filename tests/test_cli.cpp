@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "ndtslam/core/se3.hpp"
+#include "ndtslam/graph/slam.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/pipeline/config_yaml.hpp"
@@ -262,7 +263,10 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
         EXPECT_NEAR(std::stod(c[17]), mean, 1e-6) << row;
         EXPECT_GE(std::stod(c[15]), distance) << row;
         distance = std::stod(c[15]);
-        EXPECT_NEAR(std::stod(c[6]), 0.00333 * distance * std::exp(0.05 * mean), 1e-6) << row;
+        const graph::SlamConfig shipped;  // default mode's drift model
+        EXPECT_NEAR(std::stod(c[6]), shipped.radius95_per_m * distance * std::exp(shipped.radius95_moving_gain * mean),
+                    1e-6)
+            << row;
         ++rows;
     }
     EXPECT_EQ(rows, 8);

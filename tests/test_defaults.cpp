@@ -174,3 +174,67 @@ TEST(Defaults, PaperModeClosesNoLoopsAndRemapsNothing) {
     writeFile(tmp.file("p.yaml"), "mode: paper\n");
     EXPECT_FALSE(config("--config '" + tmp.file("p.yaml") + "'").loop.enabled);
 }
+
+namespace {
+nlohmann::json readJson(const std::string& path) {
+    std::ifstream f(path);
+    return nlohmann::json::parse(f);
+}
+}  // namespace
+
+// Setting off from rest: parked cars along the kerb (seed 11) or traffic setting off with the
+// ego (seed 4). Dropping every vehicle while slow stalled the first at zero motion (190 m mean
+// error over 60 s), keeping them the second (13 m): default mode must follow both.
+TEST(Defaults, RunSetsOffBesideParkedCarsAndAlongsideTraffic) {
+    TempDir tmp;
+    for (const char* seed : {"11", "4"}) {
+        const std::string d = tmp.file(std::string("s") + seed);
+        ASSERT_EQ(runCommand("simulate --scenario exp2-sparse-dense --seed " + std::string(seed) +
+                             " --duration 8 --no-scans --quiet --out '" + d + "/sim'")
+                      .exit_code,
+                  0);
+        const CommandResult r = runCommand("run '" + d + "/sim' --quiet --out '" + d + "/run'");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const CommandResult e = runCommand("eval --estimate '" + d + "/run/trajectory.tum' --gt '" + d +
+                                           "/sim/gt.tum' --quiet --out '" + d + "/eval'");
+        ASSERT_EQ(e.exit_code, 0) << e.err;
+        const nlohmann::json s = readJson(d + "/eval/summary.json");
+        EXPECT_LT(s["error_3d"]["max"].get<double>(), 0.5) << "seed " << seed;
+        EXPECT_EQ(readJson(d + "/run/run.json")["unreliable_matches"].get<int>(), 0) << "seed " << seed;
+    }
+}
+
+// A common elevation error of the lasers (a calibration error, as KITTI's 0.22 deg) shows in
+// run.json, read from the road seen from successive keyframes; corrected, it is gone.
+TEST(Defaults, RunReportsTheLasersCommonElevationError) {
+    TempDir tmp;
+    const std::string sim = tmp.file("sim");
+    ASSERT_EQ(runCommand("simulate --scenario exp5-suburban-normal --duration 12 --elevation-bias -0.3 "
+                         "--laser-offsets 0 --quiet --out '" + sim + "'")
+                  .exit_code,
+              0);
+    auto elevation = [&](const std::string& flags, const std::string& name) {
+        const CommandResult r = runCommand("run '" + sim + "' --quiet --out '" + tmp.file(name) + "'" + flags);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return readJson(tmp.file(name) + "/run.json")["vertical_consistency"]["elevation_error"];
+    };
+    const nlohmann::json raw = elevation("", "raw"), fixed = elevation(" --vertical-correction 0.3", "fixed");
+    EXPECT_GE(raw["pairs"].get<int>(), 10);
+    EXPECT_NEAR(raw["median_deg"].get<double>(), 0.3, 0.08);
+    EXPECT_NEAR(fixed["median_deg"].get<double>(), 0.0, 0.08);
+    EXPECT_DOUBLE_EQ(fixed["correction_applied_deg"].get<double>(), 0.3);
+}
+
+// A simulated HDL-64E drive is in KITTI's folder layout, but its lasers are the simulator's:
+// no KITTI correction for it.
+TEST(Defaults, SimulatedKittiLayoutIsNotKittisSensor) {
+    TempDir tmp;
+    const std::string sim = tmp.file("sim");
+    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 1 --quiet --out '" + sim + "'").exit_code, 0);
+    ASSERT_TRUE(std::filesystem::is_directory(sim + "/velodyne"));
+    const CommandResult r = runCommand("run '" + sim + "' --quiet --out '" + tmp.file("run") + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = readJson(tmp.file("run") + "/run.json");
+    EXPECT_EQ(j["sensor"]["preset"], "hdl64e");
+    EXPECT_DOUBLE_EQ(j["config"]["odometry"]["vertical_correction_deg"].get<double>(), 0.0);
+}

@@ -183,7 +183,7 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     }
     EXPECT_NE(html.find("<h2 id='calibration'>"), std::string::npos);
     // The shipped radius in the text is the one the study's runs applied.
-    EXPECT_NE(html.find("shipped (0.00333 &times; distance &times; exp(0.050 &times;"), std::string::npos);
+    EXPECT_NE(html.find("shipped (0.00792 &times; distance &times; exp(0.215 &times;"), std::string::npos);
 
     // A second run reuses every step (cached by command line) and gives the same summary.
     const CommandResult again = runCommand("demo --quick --out " + d.file("demo"));
@@ -332,9 +332,9 @@ TEST(Calibrate, FitsTheQuantileOfTheNeededCoefficient) {
     // is the graph's as it is, also when a YAML file switches the mode.
     const CommandResult def = runCommand("run x --print-config");
     EXPECT_NE(def.out.find("radius95_scale: 0.00675\n"), std::string::npos) << def.out;
-    EXPECT_NE(def.out.find("radius95_per_m: 0.00333\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_per_m: 0.00792\n"), std::string::npos) << def.out;
     EXPECT_NE(def.out.find("radius95_floor_m: 0\n"), std::string::npos) << def.out;
-    EXPECT_NE(def.out.find("radius95_moving_gain: 0.05\n"), std::string::npos) << def.out;
+    EXPECT_NE(def.out.find("radius95_moving_gain: 0.215\n"), std::string::npos) << def.out;
     writeFile(d.file("p.yaml"), "mode: paper\n");
     const CommandResult pap = runCommand("run x --config " + d.file("p.yaml") + " --print-config");
     EXPECT_NE(pap.out.find("radius95_scale: 1\n"), std::string::npos) << pap.out;

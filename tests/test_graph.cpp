@@ -349,7 +349,8 @@ TEST(Slam, DriftRadiusGrowsWithTheDistanceTravelled) {
     auto calls = std::make_shared<int>(-1);
     odometry::Odometry::PointFilter pf;
     pf.detect = [](const PointCloud&) { return std::any(0); };
-    pf.apply = [calls](const PointCloud& scan, const std::any&, const Eigen::Isometry3d&, double, std::size_t& removed) {
+    pf.apply = [calls](const PointCloud& scan, const std::any&, const Eigen::Isometry3d&, double, std::size_t& removed,
+                       PointCloud*) {
         ++*calls;
         removed = 0;
         return scan;

@@ -420,6 +420,35 @@ TEST(Traffic, MovingObjectFilterDropsOnlyTheMovingCar) {
     for (const auto& p : fb.points) EXPECT_FALSE(p.x() > 7.2 && p.x() < 11.3 && p.y() > 2.2 && p.y() < 3.6 && p.z() > -1.0);
 }
 
+// While the ego is slow every vehicle goes (the bus may be driving along with the ego), and the
+// scan without the moving car only comes back beside it: the parked bus is there.
+TEST(Traffic, MovingObjectFilterWhenSlowHandsBackTheParkedVehicles) {
+    urban::MovingObjectFilter filter;  // all_when_slow
+    std::size_t removed = 0;
+    PointCloud moving_only;
+    const PointCloud a = street(6.0), b = street(7.0);
+    filter.apply(a, filter.detect(a), Eigen::Isometry3d::Identity(), 0.1, removed, &moving_only);
+    const PointCloud fb = filter.apply(b, filter.detect(b), Eigen::Isometry3d::Identity(), 0.1, removed, &moving_only);
+    auto inBus = [](const Eigen::Vector3f& p) {
+        return p.x() >= -14.0 && p.x() <= -3.0 && p.y() >= -5.0 && p.y() <= -2.5 && p.z() > -1.5;
+    };
+    auto inCar = [](const Eigen::Vector3f& p) { return p.x() > 7.2 && p.x() < 11.3 && p.y() > 2.2 && p.y() < 3.6 && p.z() > -1.0; };
+    std::size_t bus = 0, bus_kept = 0, bus_alternative = 0;
+    for (const auto& p : b.points) bus += inBus(p);
+    std::size_t car_left = 0;
+    for (const auto& p : fb.points) bus_kept += inBus(p), car_left += inCar(p);
+    for (const auto& p : moving_only.points) bus_alternative += inBus(p), car_left += inCar(p);
+    EXPECT_EQ(car_left, 0u);
+    ASSERT_GT(bus, 100u);
+    EXPECT_EQ(bus_kept, 0u);
+    EXPECT_EQ(bus_alternative, bus);
+    // Without all_when_slow only the moving car goes, and there is no other way to match.
+    urban::MovingObjectFilter only_moving({}, 0.3, false);
+    only_moving.apply(a, only_moving.detect(a), Eigen::Isometry3d::Identity(), 0.1, removed, &moving_only);
+    only_moving.apply(b, only_moving.detect(b), Eigen::Isometry3d::Identity(), 0.1, removed, &moving_only);
+    EXPECT_TRUE(moving_only.empty());
+}
+
 
 TEST(Traffic, MovingObjectFilterOnDownsampledScans) {
     // Odometry hands the filter its scans downsampled (0.4 m voxel centroids, a tenth of the

@@ -2,9 +2,14 @@
 // simulator's exact ground and poses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "ndtslam/core/se3.hpp"
+#include "ndtslam/io/point_cloud_io.hpp"
+#include "ndtslam/ndt/registration.hpp"
+#include "ndtslam/odometry/odometry.hpp"
 #include "ndtslam/odometry/vertical.hpp"
 #include "ndtslam/sim/lidar.hpp"
 #include "ndtslam/sim/scenario.hpp"
@@ -70,6 +75,79 @@ TEST(Vertical, TrueTrajectoryStaysOnTheRoadAndAHeightDriftDoesNot) {
     const odometry::VerticalConsistency d = odometry::verticalConsistency(drifted, roads);
     EXPECT_NEAR(d.off_road_m, 0.01 * d.distance_m, 0.003 * d.distance_m) << d.off_road_m;
     EXPECT_NEAR(d.mean_angle_deg, rad2deg(std::asin(0.01)), 0.2);
+}
+
+// A flat road seen by lasers whose elevations all read e too low: the same road from two
+// places 4 m apart gives e back, whatever the road's grade and curvature (the same road on both
+// sides) and the poses' relative height, roll and pitch errors (taken up by the plane).
+TEST(ElevationError, ACommonElevationErrorIsRecoveredFromTwoViewsOfOneRoad) {
+    const double e = -0.3, mount = 1.8;
+    auto roadFrom = [&](const Eigen::Isometry3d& T_world_sensor, double grade, double curvature) {
+        PointCloud c;
+        for (int ring = 0; ring < 24; ++ring)
+            for (int k = 0; k < 720; ++k) {
+                const double el = deg2rad(-24.0 + 0.9 * ring), az = deg2rad(0.5 * k);
+                const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+                // The ray's hit on the road z = grade x + curvature x^2 (world), by bisection.
+                const Eigen::Vector3d o = T_world_sensor.translation(), d = T_world_sensor.linear() * dir;
+                double lo = 0.0, hi = 60.0;
+                for (int it = 0; it < 60; ++it) {
+                    const double m = 0.5 * (lo + hi);
+                    const Eigen::Vector3d p = o + m * d;
+                    (p.z() > grade * p.x() + curvature * p.x() * p.x() ? lo : hi) = m;
+                }
+                if (hi >= 60.0) continue;
+                c.points.push_back((T_world_sensor.inverse() * (o + lo * d)).cast<float>());
+            }
+        odometry::raiseElevations(c, e);  // what the miscalibrated sensor reports
+        return odometry::roadPoints(c, odometry::elevationRoadConfig());
+    };
+    for (const auto& [grade, curvature] : {std::pair{0.0, 0.0}, std::pair{0.04, 0.002}}) {
+        Eigen::Isometry3d A = poseFromXYZRPY(0.0, 0.0, mount, 0.0, 0.0, 0.0);
+        Eigen::Isometry3d B = poseFromXYZRPY(4.0, 0.3, 4.0 * grade + 16.0 * curvature + mount, 0.0, 0.0, 0.05);
+        const PointCloud ra = roadFrom(A, grade, curvature), rb = roadFrom(B, grade, curvature);
+        // The world poses the odometry would hold: B off by 2 cm up and 0.1 deg in pitch.
+        const Eigen::Isometry3d B_est = B * poseFromXYZRPY(0.0, 0.0, 0.02, 0.0, deg2rad(0.1), 0.0);
+        const auto got = odometry::elevationErrorFromPair(ra, A, rb, B_est);
+        ASSERT_TRUE(got.has_value());
+        EXPECT_NEAR(*got, -e, 0.02) << "grade " << grade;
+    }
+    // Seen from one place twice there is no difference of ranges to measure.
+    const Eigen::Isometry3d A = poseFromXYZRPY(0.0, 0.0, mount, 0.0, 0.0, 0.0);
+    const PointCloud r = roadFrom(A, 0.0, 0.0);
+    EXPECT_FALSE(odometry::elevationErrorFromPair(r, A, r, A).has_value());
+    EXPECT_FALSE(odometry::elevationErrorFromPair(PointCloud{}, A, r, A).has_value());
+}
+
+// KITTI's HDL-64E is known to need its elevations raised by about 0.22 deg (the value its users
+// apply). Two of its full-resolution scans 3 m apart, at their ground-truth poses, say so.
+TEST(ElevationError, KittisScansNeedTheirKnownCorrection) {
+    const std::string dir = std::string(NDTSLAM_TEST_DATA) + "/kitti00/";
+    const PointCloud a = io::readPointCloud(dir + "full_resolution/000000.bin"),
+                     b = io::readPointCloud(dir + "full_resolution/000004.bin");
+    // Their relative pose by NDT (KITTI's ground truth for its first frames disagrees with
+    // the scans by decimetres); the plane of the fit takes up what NDT gets wrong in height,
+    // roll and pitch.
+    ndt::NdtConfig nc;
+    const ndt::RegistrationResult m =
+        ndt::alignMultiResolution(voxelDownsample(b, 0.3), voxelDownsample(a, 0.3), Eigen::Isometry3d::Identity(), nc,
+                                  {8.0, 4.0, 2.0, 1.0});
+    ASSERT_TRUE(m.converged);
+    ASSERT_GT(m.T_target_source.translation().norm(), 2.5);
+    const odometry::RoadConfig rc = odometry::elevationRoadConfig();
+    const auto e = odometry::elevationErrorFromPair(odometry::roadPoints(a, rc), Eigen::Isometry3d::Identity(),
+                                                    odometry::roadPoints(b, rc), m.T_target_source);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_NEAR(*e, 0.22, 0.07);
+}
+
+TEST(ElevationError, SummaryIsTheMedianAndQuartiles) {
+    const odometry::ElevationError s = odometry::summarizeElevationError({0.5, 0.1, 0.3, 0.2, 0.4});
+    EXPECT_EQ(s.pairs, 5u);
+    EXPECT_DOUBLE_EQ(s.median_deg, 0.3);
+    EXPECT_DOUBLE_EQ(s.p25_deg, 0.2);
+    EXPECT_DOUBLE_EQ(s.p75_deg, 0.4);
+    EXPECT_EQ(odometry::summarizeElevationError({}).pairs, 0u);
 }
 
 }  // namespace

@@ -78,7 +78,10 @@ std::unique_ptr<FolderSequence> listFolder(const std::string& path) {
     }
     std::sort(seq->files.begin(), seq->files.end());
     if (seq->files.empty()) throw Error(path, "contains no .pcd, .ply or .bin scans");
-    seq->kitti_layout = seq->kitti_layout && fs::path(seq->files.front()).extension() == ".bin";
+    // A simulated drive (`ndtslam simulate` writes scenario.json beside its scans) is in the
+    // layout, but its sensor is the simulator's, not KITTI's recording with its own calibration.
+    seq->kitti_layout = seq->kitti_layout && fs::path(seq->files.front()).extension() == ".bin" &&
+                        !fs::exists(fs::path(path) / "scenario.json", ec);
     const fs::path times_file = fs::path(path) / "times.txt";
     if (fs::exists(times_file, ec)) {
         seq->times = readTimes(times_file.string());

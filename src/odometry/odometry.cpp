@@ -16,57 +16,6 @@ double msSince(Clock::time_point t0) {
 }
 }  // namespace
 
-PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int azimuth_sign,
-                  const std::vector<float>& times) {
-    const Eigen::Vector3d w = logSO3(motion.linear());
-    const Eigen::Vector3d v = motion.translation();
-    const Eigen::Matrix3d W = skew(w), W2 = W * W;
-    PointCloud out = scan;
-    for (std::size_t i = 0; i < out.size(); ++i) {
-        const Eigen::Vector3d p = out.points[i].cast<double>();
-        double s = 0.5;
-        if (!times.empty()) s = times[i];
-        else s = 0.5 * (azimuth_sign * std::atan2(p.y(), p.x()) / kPi + 1.0);
-        const double a = s - 0.5;
-        // exp(a [w]x) to second order: the rotation within half a sweep is a few degrees at
-        // most, so the third-order term (|a w|^3 / 6) is below 1e-5 rad.
-        const Eigen::Vector3d Wp = W * p;
-        out.points[i] = (p + a * Wp + 0.5 * a * a * (W2 * p) + a * v).cast<float>();
-    }
-    return out;
-}
-
-PointCloud preprocess(const PointCloud& scan, const OdometryConfig& c) {
-    PointCloud p = scan;
-    dropNonFinite(p);
-    cropRange(p, c.min_range, c.max_range);
-    if (c.vertical_correction_deg != 0.0) {
-        // Raise each point's elevation angle by a, keeping its range and azimuth:
-        // z' = z cos a + r_h sin a, r_h' = r_h cos a - z sin a.
-        const double a = deg2rad(c.vertical_correction_deg), ca = std::cos(a), sa = std::sin(a);
-        for (auto& q : p.points) {
-            const double x = q.x(), y = q.y(), z = q.z(), rh = std::sqrt(x * x + y * y);
-            if (rh < 1e-9) continue;
-            const double rh2 = rh * ca - z * sa, z2 = z * ca + rh * sa;
-            const double k = rh2 / rh;
-            q = Eigen::Vector3f(float(x * k), float(y * k), float(z2));
-        }
-    }
-    if (c.remove_ego) {
-        PointCloud kept;
-        kept.reserve(p.size(), p.hasIntensity(), p.hasTime());
-        const Eigen::Vector3f h = c.ego_box_half.cast<float>();
-        for (std::size_t i = 0; i < p.size(); ++i) {
-            const Eigen::Vector3f& q = p.points[i];
-            if (std::abs(q.x()) <= h.x() && std::abs(q.y()) <= h.y() && std::abs(q.z()) <= h.z())
-                continue;
-            kept.pushFrom(p, i);
-        }
-        p = std::move(kept);
-    }
-    return voxelDownsample(p, c.voxel);
-}
-
 Odometry::Odometry(const OdometryConfig& config) : config_(config), archive_(std::make_unique<CloudArchive>()) {
     if (config.resolutions.empty() || config.first_resolutions.empty())
         throw Error("resolutions", "need at least one NDT resolution");
@@ -132,6 +81,11 @@ void Odometry::rebuildLocalMap() {
         local_map_ = std::move(all);
     }
     levels_ = ndt::makeLevels(local_map_, config_.ndt, config_.resolutions);
+    if (keyframes_.size() >= 2) {  // the first scan's vehicles are no map any more
+        vehicle_cloud_ = PointCloud{};
+        with_vehicles_.clear();
+        wide_with_vehicles_.clear();
+    }
     if (config_.ground.enabled) ground_ = GroundMap(local_map_.points, config_.ground);
     first_levels_.clear();  // the wide schedule is built when needed
 }
@@ -182,7 +136,8 @@ PointCloud Odometry::undistort(const PointCloud& scan, const PreparedScan& prepa
     // Moving vehicles out, on the downsampled (and deskewed) scan: a tenth of the raw points.
     if (config_.remove_moving && filter_.detect && filter_.apply) {
         const bool detected = !by_time && prepared.preprocessed && prepared.objects.has_value();
-        pre = filter_.apply(pre, detected ? prepared.objects : filter_.detect(pre), velocity_, dt, s.moving_removed);
+        pre = filter_.apply(pre, detected ? prepared.objects : filter_.detect(pre), velocity_, dt, s.moving_removed,
+                            &moving_only_);
         if (filter_.moving) s.moving_objects = filter_.moving();
     }
     return pre;
@@ -202,8 +157,9 @@ void Odometry::matchToPreviousScan(const PointCloud& cloud, OdometryStep& s) {
 
 // Default mode: the scan against the local map from the constant-velocity prediction, the wide
 // schedule where there is no motion estimate yet or the match was poor, then the road.
-void Odometry::matchToLocalMap(const PointCloud& cloud, OdometryStep& s) {
+void Odometry::matchToLocalMap(const PointCloud& cloud, OdometryStep& s, const ndt::Levels* map, bool wide_always) {
     const Eigen::Isometry3d guess = last_pose_ * velocity_;
+    const ndt::Levels& fine = map ? *map : levels_;
     // Laser rings on the road pull NDT towards the pose of the scan that made the map's rings
     // (GroundConfig::ndt_ground_band): none of the ground while the map is the first scan
     // alone, every ndt_ground_stride-th ground point afterwards.
@@ -214,17 +170,24 @@ void Odometry::matchToLocalMap(const PointCloud& cloud, OdometryStep& s) {
     if (no_ground) above = withoutGround(cloud, gc.cell, gc.ndt_ground_band, first_map ? 0 : gc.ndt_ground_stride);
     const bool use_above = no_ground && above.size() >= std::size_t(std::max(10, config_.min_points));
     const PointCloud& source = use_above ? above : cloud;
+    // Another map than the local one is a first scan with its vehicles: its own wide levels.
+    auto wide = [&]() -> const ndt::Levels& {
+        if (!map) return wideLevels();
+        if (wide_with_vehicles_.empty())
+            wide_with_vehicles_ = ndt::makeLevels(vehicle_cloud_, config_.ndt, config_.first_resolutions);
+        return wide_with_vehicles_;
+    };
     if (steps_ == 1) {  // no motion estimate yet: the wide coarse-to-fine basin
-        s.registration = alignShared(wideLevels(), source, guess, 1);
+        s.registration = alignShared(wide(), source, guess, 1);
     } else {
-        s.registration = alignShared(levels_, source, guess, config_.coarse_stride);
+        s.registration = alignShared(fine, source, guess, config_.coarse_stride);
         // A poor match (few points in cells, or no convergence) means the prediction was off
         // (a turn at keyframe rate, a stop): retry with the wide schedule from the prediction
         // and from no motion, keep the most likely (NVTL at the finest level).
-        if (s.registration.matched_fraction < config_.reinit_min_matched * matched_average_ ||
+        if (wide_always || s.registration.matched_fraction < config_.reinit_min_matched * matched_average_ ||
             !s.registration.converged) {
             for (const Eigen::Isometry3d& g : {guess, last_pose_}) {
-                const ndt::RegistrationResult r = alignShared(wideLevels(), source, g, 1);
+                const ndt::RegistrationResult r = alignShared(wide(), source, g, 1);
                 if (r.nvtl > s.registration.nvtl) s.registration = r;
             }
             s.reinitialized = true;
@@ -245,6 +208,40 @@ void Odometry::matchToLocalMap(const PointCloud& cloud, OdometryStep& s) {
             s.ground_matches = g.matches;
         }
     }
+}
+
+// While the ego is slow the filter drops every vehicle, parked ones too (PointFilter). Where
+// parked cars are most of the street's structure that stalls the match at zero motion, and
+// where vehicles drive along with the ego keeping them does: so both are matched, and the pose
+// the scan without any vehicle fits better (NVTL at the finest level) is kept; the one with the
+// parked cars unless it is clearly worse.
+std::shared_ptr<const PointCloud> Odometry::matchBothWaysWhenSlow(std::shared_ptr<const PointCloud> cloud,
+                                                                  OdometryStep& s) {
+    OdometryStep with_parked = s;
+    const bool both = moving_only_.size() > cloud->size() && !levels_.empty();
+    // The matched fraction that flags a poor match comes from the steps kept, which may be the
+    // other way's: here the wide schedule is tried every time.
+    matchToLocalMap(*cloud, s, nullptr, both);
+    if (!both) return cloud;
+    auto alternative = std::make_shared<const PointCloud>(std::move(moving_only_));
+    moving_only_ = PointCloud{};
+    // While the map is the first scan alone, the parked cars are matched to that scan's own.
+    const bool first_map = keyframes_.size() < 2 && !vehicle_cloud_.empty();
+    if (first_map && with_vehicles_.empty())
+        with_vehicles_ = ndt::makeLevels(vehicle_cloud_, config_.ndt, config_.resolutions);
+    matchToLocalMap(*alternative, with_parked, first_map ? &with_vehicles_ : nullptr);
+    // Scored without the road too: its rings favour the pose of the scan that made the map.
+    const GroundConfig& gc = config_.ground;
+    const PointCloud judge = gc.ndt_ground_band > 0.0 ? withoutGround(*cloud, gc.cell, gc.ndt_ground_band) : *cloud;
+    const ndt::Registration& finest = *levels_.back();
+    const double n = double(std::max<std::size_t>(1, judge.size()));
+    const double without = finest.evaluate(judge, s.T_world_sensor, false).nvtl_sum / n;
+    const double with = finest.evaluate(judge, with_parked.T_world_sensor, false).nvtl_sum / n;
+    if (with < without - 0.01 * std::abs(without)) return cloud;
+    with_parked.moving_removed = s.moving_removed - std::min(s.moving_removed, alternative->size() - cloud->size());
+    with_parked.points = alternative->size();
+    s = with_parked;
+    return alternative;
 }
 
 const ndt::Levels& Odometry::wideLevels() {
@@ -326,6 +323,10 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
         return s;
     }
     if (steps_ == 0) {  // the first scan defines the world frame
+        // The map is the scan without its vehicles; with them it is the map of the other way
+        // of matching while slow (matchBothWaysWhenSlow).
+        if (moving_only_.size() > cloud->size()) vehicle_cloud_ = std::move(moving_only_);
+        moving_only_ = PointCloud{};
         s.keyframe = true;
         s.verdict.reliable = true;
         addKeyframe(Eigen::Isometry3d::Identity(), cloud);
@@ -338,7 +339,7 @@ OdometryStep Odometry::process(double t, const PointCloud& scan, const PreparedS
     if (config_.mode == Mode::Paper)
         matchToPreviousScan(*cloud, s);
     else
-        matchToLocalMap(*cloud, s);
+        cloud = matchBothWaysWhenSlow(std::move(cloud), s);
     s.register_ms = msSince(t1);
     judge(s);
     advance(s, std::move(cloud));

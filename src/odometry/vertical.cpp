@@ -17,8 +17,9 @@ std::uint64_t columnKey(double x, double y, double cell) {
     return (i << 32) ^ (j & 0xffffffffu);
 }
 
-// The scan's road points: the lowest of each column within the ring, and those close above.
-std::vector<Eigen::Vector3d> roadPoints(const PointCloud& scan, const RoadConfig& c) {
+}  // namespace
+
+PointCloud roadPoints(const PointCloud& scan, const RoadConfig& c) {
     std::unordered_map<std::uint64_t, double> lowest;
     const std::size_t stride = std::max<std::size_t>(1, scan.size() / std::max<std::size_t>(1, c.max_points));
     auto inRing = [&](const Eigen::Vector3f& q) {
@@ -31,21 +32,24 @@ std::vector<Eigen::Vector3d> roadPoints(const PointCloud& scan, const RoadConfig
         auto [it, fresh] = lowest.emplace(columnKey(q.x(), q.y(), c.cell), double(q.z()));
         if (!fresh) it->second = std::min(it->second, double(q.z()));
     }
-    std::vector<Eigen::Vector3d> road;
+    PointCloud road;
     for (std::size_t i = 0; i < scan.size(); i += stride) {
         const Eigen::Vector3f& q = scan.points[i];
         if (!inRing(q)) continue;
-        if (double(q.z()) <= lowest[columnKey(q.x(), q.y(), c.cell)] + c.band)
-            road.push_back(q.cast<double>());
+        if (double(q.z()) <= lowest[columnKey(q.x(), q.y(), c.cell)] + c.band) road.pushFrom(scan, i);
     }
     return road;
 }
 
+namespace {
+
 // Least-squares plane z = a x + b y + c, refitted once without the points more than 10 cm off
 // (walls' feet and kerbs are the lowest of their columns too).
-std::optional<Eigen::Vector3d> fitGround(const std::vector<Eigen::Vector3d>& road, int min_points) {
+std::optional<Eigen::Vector3d> fitGround(const PointCloud& road, int min_points) {
+    std::vector<Eigen::Vector3d> pts;
+    for (const Eigen::Vector3f& q : road.points) pts.push_back(q.cast<double>());
     std::vector<const Eigen::Vector3d*> use;
-    for (const Eigen::Vector3d& q : road) use.push_back(&q);
+    for (const Eigen::Vector3d& q : pts) use.push_back(&q);
     Eigen::Vector3d x;
     for (int pass = 0; pass < 2; ++pass) {
         if (use.size() < std::size_t(min_points)) return std::nullopt;
@@ -68,12 +72,115 @@ std::optional<Eigen::Vector3d> fitGround(const std::vector<Eigen::Vector3d>& roa
     return x;
 }
 
+// Road points in the world per 1 m column: mean height, and mean horizontal range from the
+// sensor that saw them.
+struct RoadCell {
+    double x = 0, y = 0, z = 0, range = 0;
+    int n = 0;
+};
+std::unordered_map<std::uint64_t, RoadCell> roadCells(const PointCloud& road, const Eigen::Isometry3d& T) {
+    std::unordered_map<std::uint64_t, RoadCell> cells;
+    for (const Eigen::Vector3f& qf : road.points) {
+        const Eigen::Vector3d q = qf.cast<double>(), w = T * q;
+        RoadCell& m = cells[columnKey(w.x(), w.y(), 1.0)];
+        m.x += w.x(), m.y += w.y(), m.z += w.z(), m.range += std::hypot(q.x(), q.y());
+        ++m.n;
+    }
+    for (auto& entry : cells) {
+        RoadCell& m = entry.second;
+        m.x /= m.n, m.y /= m.n, m.z /= m.n, m.range /= m.n;
+    }
+    return cells;
+}
+
+// One observation per 1 m cell both scans saw: dz = z_a - z_b against the regressors of
+// p0 + p1 x + p2 y - tan(e) (r_a - r_b) + the road's rise between the two means, x and y
+// relative to scan a's sensor.
+using ConeVector = Eigen::Matrix<double, 9, 1>;
+struct ConeObservation {
+    ConeVector f;  // regressors: plane (3), cone (1), the road's gradient (5)
+    double dz;
+};
+std::vector<ConeObservation> coneObservations(const PointCloud& a, const Eigen::Isometry3d& T_a, const PointCloud& b,
+                                              const Eigen::Isometry3d& T_b) {
+    const auto ca = roadCells(a, T_a), cb = roadCells(b, T_b);
+    const Eigen::Vector3d o = T_a.translation();
+    std::vector<ConeObservation> obs;
+    for (const auto& [key, m] : ca) {
+        const auto it = cb.find(key);
+        if (it == cb.end() || m.n < 2 || it->second.n < 2) continue;
+        const RoadCell& q = it->second;
+        const double x = 0.5 * (m.x + q.x) - o.x(), y = 0.5 * (m.y + q.y) - o.y();
+        // The two means lie at different places in the cell (dx, dy apart), so their heights
+        // also differ by the road's gradient times that: the gradient of a quadratic road
+        // surface, (g1 + 2 g3 x + g4 y, g2 + g4 x + 2 g5 y), fitted with the rest.
+        const double dx = m.x - q.x, dy = m.y - q.y;
+        ConeObservation ob;
+        ob.f << 1.0, x, y, -(m.range - q.range), dx, dy, 2.0 * x * dx, y * dx + x * dy, 2.0 * y * dy;
+        ob.dz = m.z - q.z;
+        obs.push_back(ob);
+    }
+    return obs;
+}
+
+// Iteratively reweighted least squares, Tukey weights of `scale`: cells where the two scans
+// saw different things (a car, a kerb's edge) drop out. Empty when ill-posed.
+std::optional<ConeVector> fitRobust(const std::vector<ConeObservation>& obs, double scale) {
+    ConeVector x = ConeVector::Zero();
+    for (int pass = 0; pass < 6; ++pass) {
+        Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Zero();
+        ConeVector g = ConeVector::Zero();
+        for (const ConeObservation& ob : obs) {
+            double w = 1.0;
+            if (pass > 0) {
+                const double u = (ob.dz - ob.f.dot(x)) / scale;
+                if (std::abs(u) >= 1.0) continue;
+                w = (1.0 - u * u) * (1.0 - u * u);
+            }
+            A += w * ob.f * ob.f.transpose();
+            g += w * ob.dz * ob.f;
+        }
+        const Eigen::LDLT<Eigen::Matrix<double, 9, 9>> ldlt(A);
+        if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-14)) return std::nullopt;
+        x = ldlt.solve(g);
+        if (!x.allFinite()) return std::nullopt;
+    }
+    return x;
+}
+
 }  // namespace
 
 std::optional<Eigen::Vector3d> roadNormal(const PointCloud& scan, const RoadConfig& c) {
     const auto abc = fitGround(roadPoints(scan, c), c.min_points);
     if (!abc) return std::nullopt;
     return Eigen::Vector3d(-(*abc)[0], -(*abc)[1], 1.0).normalized();
+}
+
+std::optional<double> elevationErrorFromPair(const PointCloud& road_a, const Eigen::Isometry3d& T_world_a,
+                                             const PointCloud& road_b, const Eigen::Isometry3d& T_world_b,
+                                             std::size_t min_cells) {
+    const std::vector<ConeObservation> obs = coneObservations(road_a, T_world_a, road_b, T_world_b);
+    if (obs.size() < std::max<std::size_t>(min_cells, 4)) return std::nullopt;
+    // Without spread in r_a - r_b (a turn on the spot) the cone is the plane's offset.
+    double sum = 0.0, sum2 = 0.0;
+    for (const ConeObservation& ob : obs) sum += ob.f(3), sum2 += ob.f(3) * ob.f(3);
+    const double n = double(obs.size()), var = sum2 / n - (sum / n) * (sum / n);
+    if (!(var > 0.25)) return std::nullopt;
+    const auto x = fitRobust(obs, 0.03);
+    if (!x) return std::nullopt;
+    return rad2deg(std::atan((*x)(3)));
+}
+
+ElevationError summarizeElevationError(std::vector<double> samples_deg) {
+    ElevationError e;
+    e.pairs = samples_deg.size();
+    if (samples_deg.empty()) return e;
+    std::sort(samples_deg.begin(), samples_deg.end());
+    auto at = [&](double q) { return samples_deg[std::size_t(q * double(samples_deg.size() - 1) + 0.5)]; };
+    e.median_deg = at(0.5);
+    e.p25_deg = at(0.25);
+    e.p75_deg = at(0.75);
+    return e;
 }
 
 Eigen::Matrix3d levelRotation(const Eigen::Vector3d& normal) {

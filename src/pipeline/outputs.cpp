@@ -59,6 +59,13 @@ json statsJson(const Result& r) {
     j["loop_candidates"] = r.loops.size();
     j["world_frame"] = r.world_frame;
     j["vertical_consistency"] = verticalJson(r.vertical);
+    const odometry::ElevationError& e = r.elevation_error;
+    j["vertical_consistency"]["elevation_error"] = {
+        {"pairs", e.pairs},
+        {"median_deg", e.median_deg},
+        {"p25_deg", e.p25_deg},
+        {"p75_deg", e.p75_deg},
+        {"correction_applied_deg", r.options.slam.odometry.vertical_correction_deg}};
     return j;
 }
 

@@ -46,6 +46,38 @@ void addToStats(Stats& st, const odometry::OdometryStep& s) {
     st.unreliable_matches += s.verdict.reliable ? 0 : 1;
 }
 
+// The scan's road points moved into the frame its pose refers to, as the odometry deskews the
+// scan, with the step's own motion.
+PointCloud deskewedRoad(const PointCloud& road, const odometry::OdometryStep& s, double dt,
+                        const odometry::OdometryConfig& c) {
+    if (!s.deskewed) return road;
+    if (c.deskew_times && road.hasTime() && dt > 0.0) {
+        std::vector<float> fraction(road.size());
+        for (std::size_t i = 0; i < road.size(); ++i) fraction[i] = float(0.5 + road.time[i] / dt);
+        return odometry::deskew(road, s.T_prev_curr, 0, fraction);
+    }
+    return c.deskew_azimuth != 0 ? odometry::deskew(road, s.T_prev_curr, c.deskew_azimuth) : road;
+}
+
+// Successive keyframes' road, pair by pair: the lasers' elevation error (see Result).
+class ElevationErrorTracker {
+  public:
+    void add(PointCloud road, const Eigen::Isometry3d& T_world_sensor) {
+        if (road.empty()) return;
+        if (!previous_.empty())
+            if (const auto e = odometry::elevationErrorFromPair(previous_, previous_pose_, road, T_world_sensor))
+                samples_.push_back(*e);
+        previous_ = std::move(road);
+        previous_pose_ = T_world_sensor;
+    }
+    odometry::ElevationError summary() const { return odometry::summarizeElevationError(samples_); }
+
+  private:
+    PointCloud previous_;
+    Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity();
+    std::vector<double> samples_;
+};
+
 Eigen::Isometry3d outputWorld(WorldFrame frame, bool enu,
                               const std::optional<Eigen::Vector3d>& first_road) {
     Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
@@ -132,6 +164,7 @@ struct Pipeline::Impl {
     Hooks hooks;
     std::shared_ptr<graph::Slam> slam;  // made at the first scan, once the sensor is chosen
     TrafficCounter traffic;
+    ElevationErrorTracker elevation;
     bool finished = false;
 
     // The first scan: the sensor preset, then the graph with its archive, priors and filter.
@@ -162,6 +195,8 @@ PreparedScan Pipeline::prepare(const PointCloud& scan) const {
     PreparedScan p;
     p.scan = impl_->slam->odometry().prepare(scan);
     p.road = odometry::roadNormal(scan);
+    p.road_points = odometry::roadPoints(scan, odometry::elevationRoadConfig());
+    odometry::raiseElevations(p.road_points, impl_->r.options.slam.odometry.vertical_correction_deg);
     return p;
 }
 
@@ -183,6 +218,10 @@ const odometry::OdometryStep& Pipeline::add(double t, const PointCloud& scan,
         r.stats.vehicles += double(r.traffic.back().vehicles);
     }
     r.roads.push_back(prepared->road);
+    if (s.keyframe) {
+        const double dt = r.steps.empty() ? 0.0 : t - r.steps.back().t;
+        m.elevation.add(deskewedRoad(prepared->road_points, s, dt, r.options.slam.odometry), s.T_world_sensor);
+    }
     s.registration.hessian.setZero();  // not needed past this point
     s.plane_hessian.setZero();
     r.steps.push_back(s);
@@ -198,6 +237,7 @@ Result Pipeline::finish() {
     Result& r = m.r;
     r.stats.scans = r.steps.size();
     collect(*m.slam, r);
+    r.elevation_error = m.elevation.summary();
     if (!r.prior_note.empty() && m.hooks.warning) m.hooks.warning(r.prior_note);
     if (r.stats.unreliable_matches > 0 && m.hooks.warning)
         m.hooks.warning(std::to_string(r.stats.unreliable_matches) + " of " +

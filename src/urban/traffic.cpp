@@ -204,36 +204,51 @@ MovingObjectFilter::Detection MovingObjectFilter::detect(const PointCloud& scan)
     return d;
 }
 
-PointCloud MovingObjectFilter::apply(const PointCloud& scan, const Detection& d, const Eigen::Isometry3d& T_prev_curr,
-                                     double dt, std::size_t& removed) {
-    if (d.label.size() != scan.size()) throw Error("moving-object filter", "detection is of another scan");
-    std::vector<Vehicle> v = d.vehicles;  // marked here, kept for the next call
-    if (has_previous_) markMoving(v, previous_, T_prev_curr, dt, config_);
-    // While the ego barely moves by the prediction (a start, a stop, or a match that stalled),
-    // vehicles driving along with it look parked, and they hold the match at zero motion:
-    // every vehicle goes then.
-    const bool slow = all_when_slow_ && T_prev_curr.translation().norm() < config_.moving_speed * dt;
-    std::vector<char> drop(v.size(), 0);
-    bool any = false;
-    last_moving_ = 0;
-    for (std::size_t k = 0; k < v.size(); ++k) {
-        any = (drop[k] = char(v[k].moving || slow)) || any;
-        last_moving_ += v[k].moving ? 1 : 0;
-    }
-    previous_ = std::move(v);
-    has_previous_ = true;
+namespace {
+PointCloud withoutVehicles(const PointCloud& scan, const std::vector<std::int32_t>& label,
+                           const std::vector<char>& drop, std::size_t& removed) {
     removed = 0;
-    if (!any) return scan;
     PointCloud out;
     out.reserve(scan.size(), scan.hasIntensity());
     for (std::size_t i = 0; i < scan.size(); ++i) {
-        if (d.label[i] >= 0 && drop[std::size_t(d.label[i])]) {
+        if (label[i] >= 0 && drop[std::size_t(label[i])]) {
             ++removed;
             continue;
         }
         out.pushFrom(scan, i);
     }
     return out;
+}
+}  // namespace
+
+PointCloud MovingObjectFilter::apply(const PointCloud& scan, const Detection& d, const Eigen::Isometry3d& T_prev_curr,
+                                     double dt, std::size_t& removed, PointCloud* moving_only) {
+    if (d.label.size() != scan.size()) throw Error("moving-object filter", "detection is of another scan");
+    if (moving_only) *moving_only = PointCloud{};
+    std::vector<Vehicle> v = d.vehicles;  // marked here, kept for the next call
+    if (has_previous_) markMoving(v, previous_, T_prev_curr, dt, config_);
+    // While the ego barely moves by the prediction (a start, a stop, or a match that stalled),
+    // vehicles driving along with it look parked, and they hold the match at zero motion:
+    // every vehicle goes then.
+    const bool slow = all_when_slow_ && T_prev_curr.translation().norm() < config_.moving_speed * dt;
+    std::vector<char> drop(v.size(), 0), moving(v.size(), 0);
+    bool any = false, any_parked = false;
+    last_moving_ = 0;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+        moving[k] = char(v[k].moving);
+        any = (drop[k] = char(v[k].moving || slow)) || any;
+        any_parked = any_parked || !v[k].moving;
+        last_moving_ += v[k].moving ? 1 : 0;
+    }
+    previous_ = std::move(v);
+    has_previous_ = true;
+    removed = 0;
+    if (!any) return scan;
+    if (slow && any_parked && moving_only) {
+        std::size_t unused = 0;
+        *moving_only = withoutVehicles(scan, d.label, moving, unused);
+    }
+    return withoutVehicles(scan, d.label, drop, removed);
 }
 
 TrafficConfig movingFilterConfig(double voxel) {

@@ -55,7 +55,7 @@ struct SlamConfig {
     int optimize_every = 10;
     // The 95 % radius. Default mode's is the drift model with the traffic term, as `calibrate
     // --floor 0` fits it on 72 simulated 60 s drives (6 scenarios x seeds 1-12, the scenario
-    // as GROUP): per scenario it is closer to 95 % than the graph's scaled radius on held-out
+    // as GROUP; scripts/fit-radius): per scenario it is closer to 95 % than the graph's scaled radius on held-out
     // drives (`ndtslam calibrate --holdout`). The graph's marginal covariance with eq 8-10's
     // edges is ~160x too wide for default mode's errors; radius95_scale, refitted on the same
     // drives, is for `radius95_per_m: 0`.
@@ -64,12 +64,12 @@ struct SlamConfig {
     // The drift model (radius95_per_m > 0 selects it): floor + per_m x the distance travelled
     // along the optimised trajectory. Odometry errors grow with distance (a drift), not as the
     // graph's random walk.
-    double radius95_per_m = 0.00333;
+    double radius95_per_m = 0.00792;
     double radius95_floor_m = 0.0;
     // Traffic in the drift model: the per-metre rate times exp(gain x the mean number of
     // vehicles the moving-object filter judged moving per scan so far). Moving vehicles hide
     // and bias the scene, so drives in dense traffic drift faster (0: distance only).
-    double radius95_moving_gain = 0.05;
+    double radius95_moving_gain = 0.215;
     GnssConfig gnss;
     // The defaults above are default mode's. The paper's preset: its odometry
     // (OdometryConfig::paperMode), consecutive NDT edges only (no loop closure) and eq 9-10's

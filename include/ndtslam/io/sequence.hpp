@@ -18,7 +18,8 @@ public:
     std::vector<std::string> warnings;
     // Per-point fields of the first scan: the time field used and the ring field kept ("" none).
     std::string time_field, ring_field;
-    // A folder in the KITTI odometry layout (velodyne/*.bin): the scans are KITTI's.
+    // A folder in the KITTI odometry layout (velodyne/*.bin), not a simulated drive: the scans
+    // are KITTI's.
     bool kitti_layout = false;
 };
 

@@ -138,6 +138,10 @@ struct OdometryStep {
 PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int azimuth_sign,
                   const std::vector<float>& times = {});
 
+// Raises every point's elevation angle by `degrees` (odometry.vertical_correction_deg),
+// keeping its range and azimuth.
+void raiseElevations(PointCloud& cloud, double degrees);
+
 // Drops NaN, crops range, removes the ego-vehicle box and voxel-downsamples (sensor frame).
 PointCloud preprocess(const PointCloud& scan, const OdometryConfig& config);
 
@@ -179,11 +183,13 @@ public:
     // no state: it runs in prepare(), so on the thread that prepares the next scan. apply()
     // gets the scan deskewed (same points, same order), what detect() returned on it, the
     // motion since the previous scan and the time since it; returns the scan without moving
-    // objects, and how many points it dropped.
+    // objects, and how many points it dropped. When it dropped more than the moving ones (the
+    // ego too slow to tell parked from driving along), it also sets `alternative` to the scan
+    // without the moving ones only; default mode then matches both and keeps the better one.
     struct PointFilter {
         std::function<std::any(const PointCloud& scan)> detect;
         std::function<PointCloud(const PointCloud& scan, const std::any& detection, const Eigen::Isometry3d& T_prev_curr,
-                                 double dt, std::size_t& removed)>
+                                 double dt, std::size_t& removed, PointCloud* alternative)>
             apply;
         std::function<int()> moving;  // vehicles the last apply() judged moving (optional)
     };
@@ -196,7 +202,9 @@ private:
     // The steps of process(), in order.
     PointCloud undistort(const PointCloud& scan, const PreparedScan& prepared, double dt, OdometryStep& s);
     void matchToPreviousScan(const PointCloud& cloud, OdometryStep& s);
-    void matchToLocalMap(const PointCloud& cloud, OdometryStep& s);
+    void matchToLocalMap(const PointCloud& cloud, OdometryStep& s, const ndt::Levels* map = nullptr,
+                         bool wide_always = false);
+    std::shared_ptr<const PointCloud> matchBothWaysWhenSlow(std::shared_ptr<const PointCloud> cloud, OdometryStep& s);
     const ndt::Levels& wideLevels();  // first_resolutions on the local map, built when first needed
     void judge(OdometryStep& s);
     void advance(OdometryStep& s, std::shared_ptr<const PointCloud> cloud);
@@ -216,6 +224,10 @@ private:
     // changes (a keyframe): the voxel maps and the residual k-d tree are reused across scans.
     ndt::Levels levels_;
     ndt::Levels first_levels_;
+    PointCloud moving_only_;  // the scan without the moving vehicles only (PointFilter), or empty
+    // The first scan with its vehicles and its levels, while it is the map (matchBothWaysWhenSlow).
+    PointCloud vehicle_cloud_;
+    ndt::Levels with_vehicles_, wide_with_vehicles_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // last T_prev_curr
     PointFilter filter_;

@@ -95,6 +95,10 @@ struct Result {
     std::vector<double> loop_from_t, loop_to_t;  // per loop: the keyframes' times
     std::vector<TrafficRow> traffic;             // per scan with Options::traffic
     odometry::VerticalConsistency vertical;
+    // The lasers' common elevation error left after the applied vertical correction, from the
+    // road seen from successive keyframes (odometry::elevationErrorFromPair). Evidence, not a
+    // correction: a scatter of the single lasers' elevations reads as a common error too.
+    odometry::ElevationError elevation_error;
     std::size_t priors_used = 0;
     std::string prior_note;
     Stats stats;
@@ -106,6 +110,7 @@ struct Result {
 struct PreparedScan {
     odometry::PreparedScan scan;
     std::optional<Eigen::Vector3d> road;  // the scan's road normal (sensor frame)
+    PointCloud road_points;  // odometry::roadPoints out to 30 m, elevations corrected as the odometry's
 };
 
 // Live use, one scan at a time (a vehicle, a ROS node): add() matches each scan as it comes

@@ -14,8 +14,9 @@ inline odometry::Odometry::PointFilter odometryMovingFilter(double voxel) {
     auto f = std::make_shared<MovingObjectFilter>(movingFilterConfig(voxel));
     odometry::Odometry::PointFilter pf;
     pf.detect = [f](const PointCloud& scan) { return std::any(f->detect(scan)); };
-    pf.apply = [f](const PointCloud& scan, const std::any& d, const Eigen::Isometry3d& T, double dt, std::size_t& removed) {
-        return f->apply(scan, std::any_cast<const MovingObjectFilter::Detection&>(d), T, dt, removed);
+    pf.apply = [f](const PointCloud& scan, const std::any& d, const Eigen::Isometry3d& T, double dt, std::size_t& removed,
+                   PointCloud* alternative) {
+        return f->apply(scan, std::any_cast<const MovingObjectFilter::Detection&>(d), T, dt, removed, alternative);
     };
     pf.moving = [f] { return f->lastMoving(); };
     return pf;

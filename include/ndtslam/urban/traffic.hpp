@@ -52,8 +52,10 @@ void markMoving(std::vector<Vehicle>& current, const std::vector<Vehicle>& previ
 // the previous scan (after the given ego motion) and drops the points inside their boxes
 // (grown by `margin`). While the given ego motion is slower than moving_speed (a start, a
 // stop, a stalled match), every vehicle is dropped (all_when_slow): those driving along with
-// the ego cannot be told from parked ones then, and they hold the match at zero motion. Keeps
-// the previous scan's vehicles between calls.
+// the ego cannot be told from parked ones then, and they hold the match at zero motion. But
+// parked cars may be most of what a sparse street shows, and without them the match stalls
+// at zero motion instead; so apply() also hands back the scan without the moving ones only,
+// for the odometry to match both ways. Keeps the previous scan's vehicles between calls.
 class MovingObjectFilter {
 public:
     explicit MovingObjectFilter(const TrafficConfig& config = {}, double margin = 0.3, bool all_when_slow = true)
@@ -67,8 +69,10 @@ public:
     Detection detect(const PointCloud& scan) const;
     // Marks the moving ones against the previous call's and drops their points. `scan` is the
     // detected one or that scan moved point by point (deskewed: same points, same order).
+    // `moving_only`, when given, is cleared, or, when every vehicle went because the ego was
+    // slow, set to the scan without the moving ones only.
     PointCloud apply(const PointCloud& scan, const Detection& detection, const Eigen::Isometry3d& T_prev_curr, double dt,
-                     std::size_t& removed);
+                     std::size_t& removed, PointCloud* moving_only = nullptr);
     PointCloud operator()(const PointCloud& scan, const Eigen::Isometry3d& T_prev_curr, double dt,
                           std::size_t& removed) {
         return apply(scan, detect(scan), T_prev_curr, dt, removed);
