@@ -75,6 +75,17 @@ if(NDTSLAM_FUZZ)
 endif()
 add_subdirectory(src)
 
+# The Python module (python/): built when pybind11 and the system Python's headers are there,
+# not in sanitizer or fuzzing builds (the interpreter is not instrumented).
+if(NDTSLAM_BUILD_CLI AND NOT NDTSLAM_SANITIZE AND NOT NDTSLAM_FUZZ)
+  set(_python_default ON)
+else()
+  set(_python_default OFF)
+endif()
+option(NDTSLAM_PYTHON "The ndtslam Python module (pybind11, numpy)" ${_python_default})
+if(NDTSLAM_PYTHON)
+  add_subdirectory(python)
+endif()
 if(NDTSLAM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

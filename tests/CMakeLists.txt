@@ -92,3 +92,10 @@ add_dependencies(test_realism ndtslam_cli)
 add_dependencies(test_pipeline ndtslam_cli)
 ndtslam_test(test_docs ndtslam_io)
 add_dependencies(test_docs ndtslam_cli)
+# The Python module's tests (pytest), against the CLI on the same inputs.
+if(TARGET ndtslam_python)
+  add_test(NAME Python.Bindings
+           COMMAND ${NDTSLAM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Bindings PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${NDTSLAM_PYTHON_DIR};NDTSLAM_CLI=$<TARGET_FILE:ndtslam_cli>;NDTSLAM_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data")
+endif()

@@ -1,0 +1,28 @@
+# The ndtslam Python module over the library: build/python/ndtslam*.so (PYTHONPATH=build/python),
+# installed into the system Python's dist-packages. Debian's Python, not a pyenv or venv shim
+# earlier on PATH: its numpy and pytest are the packaged ones (scripts/setup).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG)
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  message(WARNING "pybind11 or the Python headers not found (scripts/setup installs them): no Python module")
+  return()
+endif()
+pybind11_add_module(ndtslam_python module.cpp bind_match.cpp bind_pipeline.cpp)
+set_target_properties(ndtslam_python PROPERTIES OUTPUT_NAME ndtslam
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+target_link_libraries(ndtslam_python PRIVATE ndtslam_pipeline ndtslam_eval ndtslam_io ndtslam_uncertainty
+                      nlohmann_json::nlohmann_json)
+ndtslam_target_options(ndtslam_python NO_NATIVE)
+add_custom_command(TARGET ndtslam_python POST_BUILD
+                   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/ndtslam.pyi
+                           ${PROJECT_BINARY_DIR}/python/ndtslam.pyi)
+set(NDTSLAM_PYTHON_DIR ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)
+set(NDTSLAM_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)
+# Debian's Python looks in PREFIX/lib/python3.X/dist-packages for PREFIX /usr/local.
+set(NDTSLAM_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "where cmake --install puts the Python module, relative to the prefix")
+install(TARGETS ndtslam_python LIBRARY DESTINATION ${NDTSLAM_PYTHON_INSTALL_DIR} COMPONENT python)
+install(FILES ndtslam.pyi DESTINATION ${NDTSLAM_PYTHON_INSTALL_DIR} COMPONENT python)

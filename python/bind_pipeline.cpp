@@ -1,0 +1,199 @@
+// ndtslam.Odometry (a scan at a time, as KISS-ICP's pipeline) and ndtslam.run (a whole
+// sequence, as `ndtslam run`), over pipeline::Pipeline and pipeline::run.
+#include <pybind11/stl.h>
+
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "ndtslam/io/sequence.hpp"
+#include "ndtslam/pipeline/config_yaml.hpp"
+#include "ndtslam/pipeline/pipeline.hpp"
+
+namespace ndtslam::python {
+
+namespace {
+
+// The run configuration as `run --config` reads it: the mode's preset, then a YAML text or a
+// dict with the same nested keys (docs/config.md). All cores unless the config names them,
+// as the CLI does (the result is the same for any number).
+pipeline::Options options(const std::optional<std::string>& mode, const py::object& config, const std::string& sensor) {
+    std::string text;
+    if (py::isinstance<py::dict>(config)) text = py::module_::import("json").attr("dumps")(config).cast<std::string>();
+    else if (py::isinstance<py::str>(config)) text = config.cast<std::string>();
+    else if (!config.is_none()) throw py::value_error("config: expected a dict, a YAML text or None");
+    std::optional<odometry::Mode> m;
+    if (mode) m = odometry::modeFromString(*mode);
+    pipeline::LoadedConfig loaded = pipeline::configFromYaml(text, "config", m);
+    odometry::OdometryConfig& odo = loaded.config.odometry;
+    if (!loaded.keys.count("odometry.ndt.num_threads") || odo.ndt.num_threads == 0)
+        odo.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    pipeline::validateConfig(loaded.config, "config");
+    pipeline::Options o;
+    o.slam = loaded.config;
+    o.sensor = sensor;
+    const auto& k = loaded.keys;
+    o.user = {k.count("odometry.deskew_azimuth") > 0 || k.count("odometry.deskew_times") > 0,
+              k.count("odometry.vertical_correction_deg") > 0, k.count("odometry.max_range") > 0};
+    return o;
+}
+
+py::array_t<double> poseStack(const std::vector<Eigen::Isometry3d>& poses) {
+    py::array_t<double> a({py::ssize_t(poses.size()), py::ssize_t(4), py::ssize_t(4)});
+    auto w = a.mutable_unchecked<3>();
+    for (std::size_t i = 0; i < poses.size(); ++i)
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) w(py::ssize_t(i), r, c) = poses[i].matrix()(r, c);
+    return a;
+}
+
+// reliability.csv as a dict of columns (numpy arrays), its header's names.
+py::dict reliabilityColumns(const std::vector<io::ReliabilityRow>& rows) {
+    py::dict d;
+    auto column = [&](const char* name, auto get) {
+        py::array_t<double> a(py::ssize_t(rows.size()));
+        auto w = a.mutable_unchecked<1>();
+        for (std::size_t i = 0; i < rows.size(); ++i) w(py::ssize_t(i)) = double(get(rows[i]));
+        d[name] = a;
+    };
+    using Row = io::ReliabilityRow;
+    column("t", [](const Row& r) { return r.t; });
+    column("U", [](const Row& r) { return r.U; });
+    column("reliability_m", [](const Row& r) { return r.reliability_m; });
+    column("radius95_m", [](const Row& r) { return r.radius95_m; });
+    column("iterations", [](const Row& r) { return r.iterations; });
+    column("converged", [](const Row& r) { return r.converged; });
+    column("matched_fraction", [](const Row& r) { return r.matched_fraction; });
+    column("degenerate", [](const Row& r) { return r.degenerate; });
+    column("distance_m", [](const Row& r) { return r.distance_m; });
+    column("moving_objects", [](const Row& r) { return r.moving_objects; });
+    column("reliable", [](const Row& r) { return r.reliable; });
+    column("inlier_fraction", [](const Row& r) { return r.inlier_fraction; });
+    column("median_residual_m", [](const Row& r) { return r.median_residual_m; });
+    return d;
+}
+
+struct RunResult {
+    std::shared_ptr<pipeline::Result> r;
+    std::vector<std::string> warnings;
+};
+
+void bindRunResult(py::module_& m) {
+    py::class_<RunResult>(m, "RunResult", "What `ndtslam run` writes, as arrays.")
+        .def_property_readonly("times", [](const RunResult& x) {
+            py::array_t<double> a(py::ssize_t(x.r->steps.size()));
+            auto w = a.mutable_unchecked<1>();
+            for (std::size_t i = 0; i < x.r->steps.size(); ++i) w(py::ssize_t(i)) = x.r->steps[i].t;
+            return a;
+        })
+        .def_property_readonly("poses", [](const RunResult& x) { return poseStack(x.r->optimized); },
+                               "N x 4 x 4: each scan's pose after the pose graph (trajectory.tum)")
+        .def_property_readonly("odometry", [](const RunResult& x) { return poseStack(x.r->odometry); },
+                               "N x 4 x 4: the chained odometry (odometry.tum)")
+        .def_property_readonly("reliability", [](const RunResult& x) { return reliabilityColumns(x.r->reliability); },
+                               "reliability.csv's columns by name")
+        .def_property_readonly("sensor", [](const RunResult& x) { return x.r->sensor.preset; })
+        .def_property_readonly("world_frame", [](const RunResult& x) { return x.r->world_frame; })
+        .def_property_readonly("keyframes", [](const RunResult& x) { return x.r->stats.keyframes; })
+        .def_property_readonly("unreliable_matches", [](const RunResult& x) { return x.r->stats.unreliable_matches; })
+        .def_property_readonly("loops_accepted", [](const RunResult& x) { return x.r->stats.loops_accepted; })
+        .def_property_readonly("warnings", [](const RunResult& x) { return x.warnings; });
+}
+
+RunResult runSequence(const std::string& input, const std::optional<std::string>& mode, const py::object& config,
+                      const std::string& sensor, const std::optional<std::string>& out) {
+    const pipeline::Options o = options(mode, config, sensor);
+    RunResult res;
+    {
+        py::gil_scoped_release unlocked;
+        const auto seq = onFile(input, [&] { return io::openScans(input); });
+        res.warnings = seq->warnings;
+        const pipeline::Hooks hooks{[&](const std::string& w) { res.warnings.push_back(w); }, {}};
+        res.r = std::make_shared<pipeline::Result>(pipeline::run(o, *seq, hooks));
+        if (out) {
+            pipeline::OutputOptions oo;
+            oo.run_json_head = "{\"input\": " + nlohmann::json(input).dump() + ", \"config\": " +
+                               pipeline::configToJson(res.r->options.slam) + "}";
+            onFile(*out, [&] { return pipeline::writeOutputs(*out, *res.r, oo); });
+        }
+    }
+    return res;
+}
+
+// A scan at a time: register_frame() matches it and returns its pose (KISS-ICP's shape).
+class Odometry {
+  public:
+    Odometry(const std::optional<std::string>& mode, const py::object& config, const std::string& sensor)
+        : pipeline_(std::make_unique<pipeline::Pipeline>(options(mode, config, sensor))) {}
+
+    py::array_t<double> registerFrame(const py::handle& points, const std::optional<double>& timestamp) {
+        if (!pipeline_) throw py::value_error("register_frame: finish() was called");
+        PointCloud scan = cloudFromArray(points, "points");
+        const double t = timestamp ? *timestamp : last_t_ + 0.1;
+        if (!steps_.empty() && !(t > last_t_))
+            throw py::value_error("timestamp: " + std::to_string(t) + " does not follow the previous scan's " +
+                                  std::to_string(last_t_));
+        const odometry::OdometryStep* s = nullptr;
+        {
+            py::gil_scoped_release unlocked;
+            s = &pipeline_->add(t, scan);
+        }
+        steps_.push_back(s->T_world_sensor);
+        last_reliable_ = s->verdict.reliable;
+        last_verdict_ = s->verdict.reliable ? "reliable" : s->verdict.reasonText();
+        last_t_ = t;
+        return arrayFromPose(s->T_world_sensor);
+    }
+    RunResult finish() {
+        if (!pipeline_) throw py::value_error("finish: called twice");
+        RunResult res;
+        {
+            py::gil_scoped_release unlocked;
+            res.r = std::make_shared<pipeline::Result>(pipeline_->finish());
+        }
+        pipeline_.reset();
+        return res;
+    }
+    py::array_t<double> poses() const { return poseStack(steps_); }
+    bool lastReliable() const { return last_reliable_; }
+    const std::string& lastVerdict() const { return last_verdict_; }
+
+  private:
+    std::unique_ptr<pipeline::Pipeline> pipeline_;
+    std::vector<Eigen::Isometry3d> steps_;
+    double last_t_ = -0.1;
+    bool last_reliable_ = true;
+    std::string last_verdict_ = "reliable";
+};
+
+}  // namespace
+
+void bindPipeline(py::module_& m) {
+    bindRunResult(m);
+    py::class_<Odometry>(m, "Odometry", R"(LiDAR odometry a scan at a time, with the pose graph behind it.
+
+mode: "default" or "paper" (default: the config's, else default); config: a dict or YAML text
+with run --config's nested keys (docs/config.md); sensor: auto | none | kitti | hdl64e |
+hdl32e | vlp16 | os1-64.)")
+        .def(py::init<const std::optional<std::string>&, const py::object&, const std::string&>(),
+             py::arg("mode") = py::none(), py::arg("config") = py::none(), py::arg("sensor") = "auto")
+        .def("register_frame", &Odometry::registerFrame, py::arg("points"), py::arg("timestamp") = py::none(),
+             "Matches the next scan (N x 3 or N x 4); returns its 4 x 4 pose in the first scan's frame. "
+             "timestamp in s (default: 0.1 s after the previous scan).")
+        .def_property_readonly("poses", &Odometry::poses, "N x 4 x 4: every scan's odometry pose so far")
+        .def_property_readonly("last_reliable", &Odometry::lastReliable, "the last match's verdict")
+        .def_property_readonly("last_verdict", &Odometry::lastVerdict, "\"reliable\" or why not")
+        .def("finish", &Odometry::finish, "Optimises the pose graph once more; returns the RunResult.");
+    m.def("run", &runSequence, py::arg("input"), py::arg("mode") = py::none(), py::arg("config") = py::none(),
+          py::arg("sensor") = "auto", py::arg("out") = py::none(),
+          R"(The whole sequence through odometry, the pose graph and loop closure, as `ndtslam run`.
+
+input: a folder (KITTI layout or *.pcd / *.ply / *.bin) or a ROS1 bag; mode, config and sensor
+as for Odometry; out: also write run's files into this folder. The Python lock is released.)");
+}
+
+}  // namespace ndtslam::python

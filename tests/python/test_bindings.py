@@ -1,0 +1,136 @@
+"""The Python module against the CLI on the same inputs, and its handling of numpy arrays."""
+import json
+import os
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import ndtslam
+
+CLI = os.environ["NDTSLAM_CLI"]
+DATA = os.environ["NDTSLAM_TEST_DATA"]
+SEQ = os.path.join(DATA, "kitti00", "seq")
+
+
+def scan_path(i):
+    return os.path.join(SEQ, "velodyne", "%06d.bin" % i)
+
+
+def cli(*args):
+    done = subprocess.run([CLI, *args], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_register_equals_the_cli_bit_for_bit():
+    printed = json.loads(cli("register", scan_path(21), scan_path(20)))
+    got = ndtslam.register(ndtslam.read_scan(scan_path(21)), ndtslam.read_scan(scan_path(20)))
+    assert np.array_equal(got.transform, np.array(printed["transform"]))
+    assert got.reliable == printed["reliable"] and got.converged == printed["converged"]
+    assert got.iterations == printed["iterations"]
+    assert got.hessian.shape == (6, 6) and np.array_equal(got.hessian, np.array(printed["hessian"]))
+    assert got.source_points == printed["source_points"]
+
+
+def test_point_arrays_of_any_layout_give_the_same_match():
+    a, b = ndtslam.read_scan(scan_path(21)), ndtslam.read_scan(scan_path(20))
+    plain = ndtslam.register(a, b).transform
+    fortran = ndtslam.register(np.asfortranarray(a), b).transform
+    as_float32 = ndtslam.register(a.astype(np.float32), b).transform
+    with_intensity = ndtslam.register(np.hstack([a, np.ones((len(a), 1))]), b).transform
+    strided = np.zeros((len(a), 6))
+    strided[:, ::2] = a  # every other column: a non-contiguous view
+    from_view = ndtslam.register(strided[:, ::2], b).transform
+    with_nan = ndtslam.register(np.vstack([a, [[np.nan, 0.0, 0.0], [1.0, np.inf, 2.0]]]), b).transform
+    for other in (fortran, as_float32, with_intensity, from_view, with_nan):
+        assert np.array_equal(plain, other)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((10, 2)), np.zeros(30), "points", np.zeros((4, 5))])
+def test_arrays_that_are_not_points_are_value_errors(bad):
+    with pytest.raises(ValueError, match="N x 3 or N x 4"):
+        ndtslam.register(bad, ndtslam.read_scan(scan_path(20)))
+
+
+def test_bad_inputs_raise_with_the_clis_messages():
+    b = ndtslam.read_scan(scan_path(20))
+    with pytest.raises(ValueError, match="source: empty point cloud"):
+        ndtslam.register(np.zeros((0, 3)), b)
+    with pytest.raises(ValueError, match="guess: not a rigid transform"):
+        ndtslam.register(b, b, guess=np.ones((4, 4)))
+    with pytest.raises(ValueError, match="resolutions"):
+        ndtslam.register(b, b, resolutions=[2.0, -1.0])
+    with pytest.raises(OSError, match="nope.bin: no such file"):
+        ndtslam.read_scan("/nope.bin")
+    with pytest.raises(OSError):
+        ndtslam.run("/no/such/folder")
+    with pytest.raises(ValueError, match="config"):
+        ndtslam.run(SEQ, config={"odometry": {"no_such_key": 1}})
+
+
+def test_two_threads_register_at_once():
+    a, b = ndtslam.read_scan(scan_path(21)), ndtslam.read_scan(scan_path(20))
+    alone = ndtslam.register(a, b, voxel=0.0).transform
+    results, spins = [None, None], [0]
+
+    def work(k):
+        results[k] = ndtslam.register(a, b, voxel=0.0).transform
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    # With the lock held through a match this loop could not run while the threads match.
+    while any(t.is_alive() for t in threads):
+        spins[0] += 1
+    for t in threads:
+        t.join()
+    assert all(np.array_equal(r, alone) for r in results)
+    assert spins[0] > 100
+
+
+def test_run_equals_the_cli_and_writes_the_same_files(tmp_path):
+    cli("run", SEQ, "--quiet", "--out", str(tmp_path / "cli"))
+    got = ndtslam.run(SEQ, out=str(tmp_path / "py"))
+    for name in ("trajectory.tum", "odometry.tum", "reliability.csv", "trajectory.kitti"):
+        assert (tmp_path / "cli" / name).read_text() == (tmp_path / "py" / name).read_text(), name
+    times, poses = ndtslam.read_trajectory(str(tmp_path / "cli" / "trajectory.tum"))
+    assert np.array_equal(times, got.times)
+    assert np.abs(poses - got.poses).max() < 1e-8
+    assert got.sensor == "kitti" and got.poses.shape == (31, 4, 4)
+    assert np.all(got.reliability["reliable"] == 1.0)
+    ndtslam.write_trajectory(str(tmp_path / "again.tum"), times, poses)
+    assert (tmp_path / "again.tum").read_text() == (tmp_path / "cli" / "trajectory.tum").read_text()
+
+
+def test_odometry_a_scan_at_a_time_equals_run():
+    times = [float(line) for line in open(os.path.join(SEQ, "times.txt"))][:31]
+    odometry = ndtslam.Odometry(sensor="kitti")
+    for i, t in enumerate(times):
+        pose = odometry.register_frame(ndtslam.read_scan(scan_path(i)), timestamp=t)
+        assert pose.shape == (4, 4)
+    whole = ndtslam.run(SEQ, sensor="kitti")
+    assert np.array_equal(odometry.poses, whole.odometry)
+    assert odometry.last_reliable
+    finished = odometry.finish()
+    assert np.array_equal(finished.poses, whole.poses)
+    with pytest.raises(ValueError, match="finish"):
+        odometry.register_frame(ndtslam.read_scan(scan_path(0)))
+
+
+def test_odometry_rejects_time_going_back():
+    odometry = ndtslam.Odometry()
+    scan = ndtslam.read_scan(scan_path(0))
+    odometry.register_frame(scan, timestamp=1.0)
+    with pytest.raises(ValueError, match="does not follow"):
+        odometry.register_frame(scan, timestamp=1.0)
+
+
+def test_the_readmes_example_runs_as_written():
+    readme = open(os.path.join(DATA, "..", "..", "README.md")).read()
+    block = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    root = os.path.abspath(os.path.join(DATA, "..", ".."))
+    done = subprocess.run(["/usr/bin/python3", "-c", block], cwd=root, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("True [")
