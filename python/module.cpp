@@ -79,10 +79,10 @@ void bindFiles(py::module_& m) {
         "The points of a scan file (.pcd, .ply, KITTI .bin) as an N x 3 float64 array; non-finite points dropped.");
     m.def(
         "read_trajectory",
-        [](const std::string& path, const std::string& format) {
+        [](const std::string& path, const std::string& format, const std::string& calib, const std::string& times_path) {
             const io::Trajectory t = onFile(path, [&] {
                 if (format == "tum") return io::readTum(path);
-                if (format == "kitti") return io::readKittiPoses(path);
+                if (format == "kitti") return io::readKittiPoses(path, calib, times_path);
                 throw py::value_error("format: expected tum or kitti, got '" + format + "'");
             });
             py::array_t<double> times(py::ssize_t(t.size()));
@@ -96,8 +96,9 @@ void bindFiles(py::module_& m) {
             }
             return py::make_tuple(times, poses);
         },
-        py::arg("path"), py::arg("format") = "tum",
-        "(times, poses): an N array of seconds and N x 4 x 4 poses from a TUM or KITTI file.");
+        py::arg("path"), py::arg("format") = "tum", py::arg("calib") = "", py::arg("times") = "",
+        "(times, poses): an N array of seconds and N x 4 x 4 poses from a TUM or KITTI file; for KITTI, calib "
+        "(calib.txt: poses into the LiDAR frame) and times (times.txt; default 0.1 s apart).");
     m.def(
         "write_trajectory",
         [](const std::string& path, const py::array_t<double, py::array::forcecast>& times,
@@ -135,4 +136,5 @@ PYBIND11_MODULE(ndtslam, m) {
     bindFiles(m);
     bindMatch(m);
     bindPipeline(m);
+    bindEval(m);
 }

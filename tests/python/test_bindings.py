@@ -134,3 +134,25 @@ def test_the_readmes_example_runs_as_written():
     done = subprocess.run(["/usr/bin/python3", "-c", block], cwd=root, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("True [")
+
+
+@pytest.mark.parametrize("align", ["initial", "se3"])
+def test_evaluate_equals_the_clis_summary(tmp_path, align):
+    cli("run", SEQ, "--quiet", "--out", str(tmp_path / "run"))
+    cli("eval", "--estimate", str(tmp_path / "run" / "trajectory.tum"), "--gt", os.path.join(SEQ, "poses.txt"),
+        "--align", align, "--quiet", "--out", str(tmp_path / "eval"))
+    printed = json.load(open(tmp_path / "eval" / "summary.json"))
+    estimate = ndtslam.read_trajectory(str(tmp_path / "run" / "trajectory.tum"))
+    truth = ndtslam.read_trajectory(os.path.join(SEQ, "poses.txt"), "kitti", calib=os.path.join(SEQ, "calib.txt"),
+                                    times=os.path.join(SEQ, "times.txt"))
+    got = ndtslam.evaluate(estimate, truth, align=align)
+    for key in ("lateral", "longitudinal", "altitude", "horizontal", "error_3d", "paper_3d"):
+        for stat in ("mean", "std", "rmse", "max"):
+            assert got[key][stat] == printed[key][stat], (key, stat)
+    for key in ("epochs", "ate_rmse_m", "rpe_trans_rmse_m", "gradient_3d", "paper_gradient_3d"):
+        assert got[key] == printed[key], key
+    assert got["errors"].shape == (printed["epochs"], 7)
+    with pytest.raises(ValueError, match="align"):
+        ndtslam.evaluate(estimate, truth, align="sideways")
+    with pytest.raises(ValueError, match="ground_truth"):
+        ndtslam.evaluate(estimate, truth[1])

@@ -1,0 +1,105 @@
+// ndtslam.evaluate: a trajectory against ground truth, the numbers of `ndtslam eval`'s
+// summary.json.
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "ndtslam/eval/metrics.hpp"
+
+namespace ndtslam::python {
+
+namespace {
+
+// (times, poses) as read_trajectory returns them.
+io::Trajectory trajectoryFrom(const py::handle& h, const char* what) {
+    if (!py::isinstance<py::tuple>(h) || py::len(h) != 2)
+        throw py::value_error(std::string(what) + ": expected (times, poses) as read_trajectory returns them");
+    const auto pair = py::reinterpret_borrow<py::tuple>(h);
+    const auto times = py::array_t<double, py::array::forcecast>::ensure(pair[0]);
+    const auto poses = py::array_t<double, py::array::forcecast>::ensure(pair[1]);
+    if (!times || !poses || times.ndim() != 1 || poses.ndim() != 3 || poses.shape(0) != times.shape(0) ||
+        poses.shape(1) != 4 || poses.shape(2) != 4)
+        throw py::value_error(std::string(what) + ": expected N times and N x 4 x 4 poses");
+    io::Trajectory t(std::size_t(times.shape(0)));
+    const auto tv = times.unchecked<1>();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+        t[i].t = tv(py::ssize_t(i));
+        t[i].T = poseFromArray(py::array_t<double>::ensure(poses[py::int_(i)]), what);
+    }
+    return t;
+}
+
+py::dict statsDict(const eval::Stats& s) {
+    py::dict d;
+    d["mean"] = s.mean;
+    d["std"] = s.std;
+    d["rmse"] = s.rmse;
+    d["max"] = s.max;
+    return d;
+}
+
+py::dict summary(const eval::EvalResult& r, const std::string& align) {
+    py::dict j;
+    j["epochs"] = r.epochs.size();
+    j["duration_s"] = r.duration_s;
+    j["alignment"] = align;
+    const std::pair<const char*, const eval::Stats*> stats[] = {
+        {"lateral", &r.lateral},     {"longitudinal", &r.longitudinal}, {"altitude", &r.altitude},
+        {"horizontal", &r.horizontal}, {"error_3d", &r.error_3d},       {"paper_2d", &r.paper_2d},
+        {"paper_3d", &r.paper_3d}};
+    for (const auto& [key, s] : stats) j[key] = statsDict(*s);
+    j["gradient_2d"] = r.gradient_2d;
+    j["gradient_3d"] = r.gradient_3d;
+    j["paper_gradient_2d"] = r.paper_gradient_2d;
+    j["paper_gradient_3d"] = r.paper_gradient_3d;
+    j["ate_rmse_m"] = r.ate_rmse_m;
+    j["rpe_trans_rmse_m"] = r.rpe_trans_rmse_m;
+    j["rpe_rot_rmse_deg"] = r.rpe_rot_rmse_deg;
+    j["kitti_t_err_pct"] = r.kitti_t_err_pct ? py::object(py::float_(*r.kitti_t_err_pct)) : py::none();
+    j["kitti_r_err_deg_per_100m"] =
+        r.kitti_r_err_deg_per_100m ? py::object(py::float_(*r.kitti_r_err_deg_per_100m)) : py::none();
+    py::array_t<double> errors({py::ssize_t(r.epochs.size()), py::ssize_t(7)});
+    auto w = errors.mutable_unchecked<2>();
+    for (std::size_t i = 0; i < r.epochs.size(); ++i) {
+        const eval::EpochError& e = r.epochs[i];
+        const double row[7] = {e.t, e.lateral, e.longitudinal, e.altitude, e.horizontal, e.error_3d, e.rpe_trans};
+        for (int k = 0; k < 7; ++k) w(py::ssize_t(i), k) = row[k];
+    }
+    j["errors"] = errors;  // errors.csv's t, lateral, longitudinal, altitude, horizontal, 3D, RPE
+    return j;
+}
+
+}  // namespace
+
+void bindEval(py::module_& m) {
+    m.def(
+        "evaluate",
+        [](const py::handle& estimate, const py::handle& ground_truth, const std::string& align, const std::string& at,
+           double max_dt) {
+            eval::EvalConfig cfg;
+            cfg.alignment = eval::alignmentFromString(align);
+            if (at == "gt") cfg.at = eval::AssociateAt::GroundTruth;
+            else if (at == "estimate") cfg.at = eval::AssociateAt::Estimate;
+            else throw py::value_error("at: expected gt or estimate, got '" + at + "'");
+            if (!(max_dt > 0.0)) throw py::value_error("max_dt: must be positive seconds");
+            cfg.max_dt = max_dt;
+            const io::Trajectory est = trajectoryFrom(estimate, "estimate"), gt = trajectoryFrom(ground_truth, "ground_truth");
+            eval::EvalResult r;
+            {
+                py::gil_scoped_release unlocked;
+                r = eval::evaluate(est, gt, cfg);
+            }
+            return summary(r, align);
+        },
+        py::arg("estimate"), py::arg("ground_truth"), py::arg("align") = "initial", py::arg("at") = "gt",
+        py::arg("max_dt") = 0.5,
+        R"(Errors of a trajectory against ground truth in ENU, as `ndtslam eval` (summary.json's numbers).
+
+estimate, ground_truth: (times, poses) as read_trajectory returns them (KITTI poses with their
+calib.txt, so both are LiDAR poses). align: initial (the paper's) | se3 | none; at: gt | estimate.
+Returns a dict: lateral, longitudinal, altitude, horizontal, error_3d, paper_2d, paper_3d (each
+mean, std, rmse, max), the gradients, ate_rmse_m, rpe_*, kitti_* and `errors` (N x 7: t,
+lateral, longitudinal, altitude, horizontal, 3D, RPE).)");
+}
+
+}  // namespace ndtslam::python
