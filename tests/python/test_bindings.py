@@ -156,3 +156,14 @@ def test_evaluate_equals_the_clis_summary(tmp_path, align):
         ndtslam.evaluate(estimate, truth, align="sideways")
     with pytest.raises(ValueError, match="ground_truth"):
         ndtslam.evaluate(estimate, truth[1])
+
+
+def test_the_notebook_example_runs_and_plots(tmp_path):
+    example = os.path.join(DATA, "..", "..", "examples", "python", "kitti_notebook.py")
+    png = tmp_path / "trajectory.png"
+    done = subprocess.run(["/usr/bin/python3", example, SEQ, str(png)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "reliable: True" in done.stdout and "31 scans, 0 unreliable" in done.stdout
+    ate = float(done.stdout.split("ATE ")[1].split(" m")[0])
+    assert ate < 0.5  # SE3-aligned against KITTI's ground truth
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10000
