@@ -141,7 +141,8 @@ std::optional<ConeVector> fitRobust(const std::vector<ConeObservation>& obs, dou
             g += w * ob.dz * ob.f;
         }
         const Eigen::LDLT<Eigen::Matrix<double, 9, 9>> ldlt(A);
-        if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-14)) return std::nullopt;
+        const ConeVector pivots = ldlt.vectorD().cwiseAbs();
+        if (ldlt.info() != Eigen::Success || !(pivots.minCoeff() > 1e-14 * pivots.maxCoeff())) return std::nullopt;
         x = ldlt.solve(g);
         if (!x.allFinite()) return std::nullopt;
     }
