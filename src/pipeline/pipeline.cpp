@@ -195,8 +195,6 @@ PreparedScan Pipeline::prepare(const PointCloud& scan) const {
     PreparedScan p;
     p.scan = impl_->slam->odometry().prepare(scan);
     p.road = odometry::roadNormal(scan);
-    p.road_points = odometry::roadPoints(scan, odometry::elevationRoadConfig());
-    odometry::raiseElevations(p.road_points, impl_->r.options.slam.odometry.vertical_correction_deg);
     return p;
 }
 
@@ -218,9 +216,12 @@ const odometry::OdometryStep& Pipeline::add(double t, const PointCloud& scan,
         r.stats.vehicles += double(r.traffic.back().vehicles);
     }
     r.roads.push_back(prepared->road);
-    if (s.keyframe) {
+    if (s.keyframe) {  // the road of keyframes only: a few metres apart, a tenth of the scans
+        const odometry::OdometryConfig& odo = r.options.slam.odometry;
+        PointCloud road = odometry::roadPoints(scan, odometry::elevationRoadConfig());
+        odometry::raiseElevations(road, odo.vertical_correction_deg);  // as the odometry's scans
         const double dt = r.steps.empty() ? 0.0 : t - r.steps.back().t;
-        m.elevation.add(deskewedRoad(prepared->road_points, s, dt, r.options.slam.odometry), s.T_world_sensor);
+        m.elevation.add(deskewedRoad(road, s, dt, odo), s.T_world_sensor);
     }
     s.registration.hessian.setZero();  // not needed past this point
     s.plane_hessian.setZero();

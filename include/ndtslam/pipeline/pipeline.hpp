@@ -110,7 +110,6 @@ struct Result {
 struct PreparedScan {
     odometry::PreparedScan scan;
     std::optional<Eigen::Vector3d> road;  // the scan's road normal (sensor frame)
-    PointCloud road_points;  // odometry::roadPoints out to 30 m, elevations corrected as the odometry's
 };
 
 // Live use, one scan at a time (a vehicle, a ROS node): add() matches each scan as it comes
