@@ -188,6 +188,15 @@ hdl32e | vlp16 | os1-64.)")
         .def_property_readonly("last_reliable", &Odometry::lastReliable, "the last match's verdict")
         .def_property_readonly("last_verdict", &Odometry::lastVerdict, "\"reliable\" or why not")
         .def("finish", &Odometry::finish, "Optimises the pose graph once more; returns the RunResult.");
+    m.def(
+        "default_config",
+        [](const std::string& mode) {
+            const pipeline::LoadedConfig c = pipeline::configFromYaml("", "mode", odometry::modeFromString(mode));
+            return py::module_::import("json").attr("loads")(pipeline::configToJson(c.config));
+        },
+        py::arg("mode") = "default",
+        "Every configuration key of `mode` (default | paper) with its value, nested as run --config's YAML: "
+        "change it and hand it to run() or Odometry() as config.");
     m.def("run", &runSequence, py::arg("input"), py::arg("mode") = py::none(), py::arg("config") = py::none(),
           py::arg("sensor") = "auto", py::arg("out") = py::none(),
           R"(The whole sequence through odometry, the pose graph and loop closure, as `ndtslam run`.

@@ -129,6 +129,9 @@ nlohmann::ordered_json toJson(const YAML::Node& n) {
     const std::string s = n.as<std::string>();
     if (s == "true" || s == "false") return s == "true";
     char* end = nullptr;
+    // Integers stay integers, so that the JSON reads back as the YAML does (an int key).
+    const long long i = std::strtoll(s.c_str(), &end, 10);
+    if (end != s.c_str() && *end == '\0') return i;
     const double v = std::strtod(s.c_str(), &end);
     if (end != s.c_str() && *end == '\0') return v;
     return s;

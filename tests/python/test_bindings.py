@@ -167,3 +167,15 @@ def test_the_notebook_example_runs_and_plots(tmp_path):
     ate = float(done.stdout.split("ATE ")[1].split(" m")[0])
     assert ate < 0.5  # SE3-aligned against KITTI's ground truth
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10000
+
+
+def test_default_config_is_the_clis_and_goes_back_in():
+    config = ndtslam.default_config()
+    printed = cli("run", "x", "--print-config")
+    assert "voxel: %g\n" % config["odometry"]["voxel"] in printed
+    assert config["mode"] == "default" and ndtslam.default_config("paper")["mode"] == "paper"
+    config["odometry"]["keyframe_distance"] = 5.0
+    fewer = ndtslam.run(SEQ, config=config)
+    assert fewer.keyframes < ndtslam.run(SEQ).keyframes
+    with pytest.raises(ValueError, match="mode"):
+        ndtslam.default_config("fast")
