@@ -6,4 +6,5 @@ namespace ndtslam::python {
 void bindMatch(pybind11::module_& m);     // register
 void bindPipeline(pybind11::module_& m);  // Odometry, run
 void bindEval(pybind11::module_& m);      // evaluate
+void bindUrban(pybind11::module_& m);     // urbanization
 }  // namespace ndtslam::python

@@ -137,4 +137,5 @@ PYBIND11_MODULE(ndtslam, m) {
     bindMatch(m);
     bindPipeline(m);
     bindEval(m);
+    bindUrban(m);
 }

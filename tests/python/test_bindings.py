@@ -179,3 +179,23 @@ def test_default_config_is_the_clis_and_goes_back_in():
     assert fewer.keyframes < ndtslam.run(SEQ).keyframes
     with pytest.raises(ValueError, match="mode"):
         ndtslam.default_config("fast")
+
+
+def test_urbanization_equals_the_clis_skyplot(tmp_path):
+    city = os.path.join(DATA, "buildings", "Rotterdam_3-20-DELFSHAVEN.cityjson_v0.2.json")
+    route = np.array([[20.0, 20.0, 2.0], [60.0, -40.0, 2.0], [-30.0, 80.0, 2.0]])
+    poses = np.tile(np.eye(4), (3, 1, 1))
+    poses[:, :3, 3] = route
+    ndtslam.write_trajectory(str(tmp_path / "route.tum"), np.arange(3.0), poses)
+    cli("skyplot", "--buildings", city, "--trajectory", str(tmp_path / "route.tum"), "--out", str(tmp_path / "sky"))
+    rows = [line.split(",") for line in open(tmp_path / "sky" / "urbanization.csv").read().split("\n")[1:] if line]
+    got = ndtslam.urbanization(city, route)
+    assert np.allclose(got["urbanization_deg"], [float(r[4]) for r in rows], rtol=0, atol=1e-8)
+    assert got["classes"] == [r[5] for r in rows]
+    summary = json.load(open(tmp_path / "sky" / "summary.json"))
+    assert abs(got["mean_urbanization_deg"] - summary["urbanization_deg"]) < 1e-9 and got["mean_class"] == summary["class"]
+    assert got["mean_mask_deg"].shape == (360,) and max(got["urbanization_deg"]) > 0.0
+    with pytest.raises(OSError):
+        ndtslam.urbanization("/no/city.geojson", route)
+    with pytest.raises(ValueError, match="positions"):
+        ndtslam.urbanization(city, np.zeros((2, 2)))
