@@ -10,10 +10,10 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
   message(WARNING "pybind11 or the Python headers not found (scripts/setup installs them): no Python module")
   return()
 endif()
-pybind11_add_module(ndtslam_python module.cpp bind_match.cpp bind_pipeline.cpp bind_eval.cpp bind_urban.cpp)
+pybind11_add_module(ndtslam_python module.cpp bind_match.cpp bind_pipeline.cpp bind_eval.cpp bind_urban.cpp bind_sim.cpp)
 set_target_properties(ndtslam_python PROPERTIES OUTPUT_NAME ndtslam
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
-target_link_libraries(ndtslam_python PRIVATE ndtslam_pipeline ndtslam_eval ndtslam_io ndtslam_uncertainty ndtslam_buildings
+target_link_libraries(ndtslam_python PRIVATE ndtslam_pipeline ndtslam_eval ndtslam_io ndtslam_uncertainty ndtslam_buildings ndtslam_sim
                       nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_python NO_NATIVE)
 add_custom_command(TARGET ndtslam_python POST_BUILD

@@ -7,4 +7,5 @@ void bindMatch(pybind11::module_& m);     // register
 void bindPipeline(pybind11::module_& m);  // Odometry, run
 void bindEval(pybind11::module_& m);      // evaluate
 void bindUrban(pybind11::module_& m);     // urbanization
+void bindSim(pybind11::module_& m);       // simulate
 }  // namespace ndtslam::python

@@ -138,4 +138,5 @@ PYBIND11_MODULE(ndtslam, m) {
     bindPipeline(m);
     bindEval(m);
     bindUrban(m);
+    bindSim(m);
 }

@@ -199,3 +199,16 @@ def test_urbanization_equals_the_clis_skyplot(tmp_path):
         ndtslam.urbanization("/no/city.geojson", route)
     with pytest.raises(ValueError, match="positions"):
         ndtslam.urbanization(city, np.zeros((2, 2)))
+
+
+def test_simulate_casts_the_clis_scans(tmp_path):
+    cli("simulate", "--scenario", "exp5-suburban-normal", "--duration", "0.3", "--quiet", "--out", str(tmp_path / "sim"))
+    drive = ndtslam.simulate("exp5-suburban-normal", duration=0.3)
+    assert len(drive) == 3
+    times, truth = ndtslam.read_trajectory(str(tmp_path / "sim" / "gt.tum"))
+    for k, (t, points, pose) in enumerate(drive):
+        written = ndtslam.read_scan(str(tmp_path / "sim" / "velodyne" / ("%06d.bin" % k)))
+        assert np.array_equal(points, written)
+        assert abs(t - times[k]) < 1e-9 and np.abs(pose - truth[k]).max() < 1e-8
+    with pytest.raises(ValueError, match="scenario|unknown"):
+        ndtslam.simulate("exp9-moon")
