@@ -159,6 +159,10 @@ class Odometry {
         return res;
     }
     py::array_t<double> poses() const { return poseStack(steps_); }
+    py::array_t<double> localMap() const {
+        if (!pipeline_) throw py::value_error("local_map: finish() was called");
+        return arrayFromCloud(pipeline_->localMap());
+    }
     bool lastReliable() const { return last_reliable_; }
     const std::string& lastVerdict() const { return last_verdict_; }
 
@@ -185,6 +189,8 @@ hdl32e | vlp16 | os1-64.)")
              "Matches the next scan (N x 3 or N x 4); returns its 4 x 4 pose in the first scan's frame. "
              "timestamp in s (default: 0.1 s after the previous scan).")
         .def_property_readonly("poses", &Odometry::poses, "N x 4 x 4: every scan's odometry pose so far")
+        .def_property_readonly("local_map", &Odometry::localMap,
+                               "N x 3: what the next scan is matched against (default mode's local map, world frame)")
         .def_property_readonly("last_reliable", &Odometry::lastReliable, "the last match's verdict")
         .def_property_readonly("last_verdict", &Odometry::lastVerdict, "\"reliable\" or why not")
         .def("finish", &Odometry::finish, "Optimises the pose graph once more; returns the RunResult.");

@@ -190,6 +190,10 @@ Pipeline::~Pipeline() = default;
 
 bool Pipeline::started() const { return impl_->slam != nullptr; }
 
+PointCloud Pipeline::localMap() const {
+    return impl_->slam ? impl_->slam->odometry().localMap() : PointCloud{};
+}
+
 PreparedScan Pipeline::prepare(const PointCloud& scan) const {
     if (!impl_->slam) throw Error("pipeline", "prepare() needs the first scan added");
     PreparedScan p;

@@ -112,6 +112,10 @@ def test_odometry_a_scan_at_a_time_equals_run():
         assert pose.shape == (4, 4)
     whole = ndtslam.run(SEQ, sensor="kitti")
     assert np.array_equal(odometry.poses, whole.odometry)
+    # The local map lies around the last pose: the last keyframes' centroids, 0.4 m apart.
+    local = odometry.local_map
+    assert local.shape[1] == 3 and len(local) > 1000
+    assert np.median(np.linalg.norm(local[:, :2] - odometry.poses[-1][:2, 3], axis=1)) < 40.0
     assert odometry.last_reliable
     finished = odometry.finish()
     assert np.array_equal(finished.poses, whole.poses)

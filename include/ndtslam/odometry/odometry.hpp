@@ -166,6 +166,9 @@ public:
     PreparedScan prepare(const PointCloud& scan) const;
     OdometryStep process(double t, const PointCloud& scan, const PreparedScan* prepared = nullptr);
     const OdometryConfig& config() const { return config_; }
+    // What the next scan is matched against, in the odometry's world: default mode's local map
+    // (the last keyframes as voxel centroids); empty in paper mode, which matches scan to scan.
+    const PointCloud& localMap() const { return local_map_; }
     // Keyframes: pose (odometry) and preprocessed scan (sensor frame, positions), for loops and
     // the map. Only the last few keyframes' scans are held in full (the local map's); older
     // ones are moved into a compact archive (core/cloud_archive.hpp: 3 mm quantization), on disk

@@ -127,6 +127,8 @@ class Pipeline {
                                       const PreparedScan* prepared = nullptr,
                                       bool kitti_layout = false);
     bool started() const;  // the first scan is in: prepare() may be called
+    // The odometry's local map now (odometry::Odometry::localMap); empty before the first scan.
+    PointCloud localMap() const;
     PreparedScan prepare(const PointCloud& scan) const;  // thread-safe
     Result finish();                                     // once, after the last scan
 
