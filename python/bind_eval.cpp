@@ -15,18 +15,7 @@ io::Trajectory trajectoryFrom(const py::handle& h, const char* what) {
     if (!py::isinstance<py::tuple>(h) || py::len(h) != 2)
         throw py::value_error(std::string(what) + ": expected (times, poses) as read_trajectory returns them");
     const auto pair = py::reinterpret_borrow<py::tuple>(h);
-    const auto times = py::array_t<double, py::array::forcecast>::ensure(pair[0]);
-    const auto poses = py::array_t<double, py::array::forcecast>::ensure(pair[1]);
-    if (!times || !poses || times.ndim() != 1 || poses.ndim() != 3 || poses.shape(0) != times.shape(0) ||
-        poses.shape(1) != 4 || poses.shape(2) != 4)
-        throw py::value_error(std::string(what) + ": expected N times and N x 4 x 4 poses");
-    io::Trajectory t(std::size_t(times.shape(0)));
-    const auto tv = times.unchecked<1>();
-    for (std::size_t i = 0; i < t.size(); ++i) {
-        t[i].t = tv(py::ssize_t(i));
-        t[i].T = poseFromArray(py::array_t<double>::ensure(poses[py::int_(i)]), what);
-    }
-    return t;
+    return trajectoryFromArrays(pair[0], pair[1], what);
 }
 
 py::dict statsDict(const eval::Stats& s) {

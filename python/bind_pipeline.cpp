@@ -42,15 +42,6 @@ pipeline::Options options(const std::optional<std::string>& mode, const py::obje
     return o;
 }
 
-py::array_t<double> poseStack(const std::vector<Eigen::Isometry3d>& poses) {
-    py::array_t<double> a({py::ssize_t(poses.size()), py::ssize_t(4), py::ssize_t(4)});
-    auto w = a.mutable_unchecked<3>();
-    for (std::size_t i = 0; i < poses.size(); ++i)
-        for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) w(py::ssize_t(i), r, c) = poses[i].matrix()(r, c);
-    return a;
-}
-
 // reliability.csv as a dict of columns (numpy arrays), its header's names.
 py::dict reliabilityColumns(const std::vector<io::ReliabilityRow>& rows) {
     py::dict d;
@@ -90,9 +81,9 @@ void bindRunResult(py::module_& m) {
             for (std::size_t i = 0; i < x.r->steps.size(); ++i) w(py::ssize_t(i)) = x.r->steps[i].t;
             return a;
         })
-        .def_property_readonly("poses", [](const RunResult& x) { return poseStack(x.r->optimized); },
+        .def_property_readonly("poses", [](const RunResult& x) { return arrayFromPoses(x.r->optimized); },
                                "N x 4 x 4: each scan's pose after the pose graph (trajectory.tum)")
-        .def_property_readonly("odometry", [](const RunResult& x) { return poseStack(x.r->odometry); },
+        .def_property_readonly("odometry", [](const RunResult& x) { return arrayFromPoses(x.r->odometry); },
                                "N x 4 x 4: the chained odometry (odometry.tum)")
         .def_property_readonly("reliability", [](const RunResult& x) { return reliabilityColumns(x.r->reliability); },
                                "reliability.csv's columns by name")
@@ -158,7 +149,7 @@ class Odometry {
         pipeline_.reset();
         return res;
     }
-    py::array_t<double> poses() const { return poseStack(steps_); }
+    py::array_t<double> poses() const { return arrayFromPoses(steps_); }
     py::array_t<double> localMap() const {
         if (!pipeline_) throw py::value_error("local_map: finish() was called");
         return arrayFromCloud(pipeline_->localMap());

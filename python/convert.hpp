@@ -6,9 +6,11 @@
 #include <Eigen/Geometry>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/core/point_cloud.hpp"
+#include "ndtslam/io/trajectory_io.hpp"
 
 namespace ndtslam::python {
 
@@ -37,9 +39,19 @@ auto onFile(const std::string& path, F&& f) {
 PointCloud cloudFromArray(const py::handle& array, const char* what);
 py::array_t<double> arrayFromCloud(const PointCloud& cloud);  // N x 3, float64
 
+// Any array-like as float64 (a copy only where the dtype differs); empty when it is not one.
+inline py::array_t<double, py::array::forcecast> asDoubleArray(const py::handle& h) {
+    return py::array_t<double, py::array::forcecast>::ensure(h);  // clears the Python error itself
+}
+
 // A 4 x 4 rigid transform (None: identity); ValueError naming `what` otherwise.
 Eigen::Isometry3d poseFromArray(const py::handle& array, const char* what);
 py::array_t<double> arrayFromMatrix(const Eigen::MatrixXd& m);
 inline py::array_t<double> arrayFromPose(const Eigen::Isometry3d& T) { return arrayFromMatrix(T.matrix()); }
+py::array_t<double> arrayFromPoses(const std::vector<Eigen::Isometry3d>& poses);  // N x 4 x 4
+
+// A trajectory as (times N, poses N x 4 x 4) and back; ValueError naming `what` for other shapes.
+py::tuple arraysFromTrajectory(const io::Trajectory& trajectory);
+io::Trajectory trajectoryFromArrays(const py::handle& times, const py::handle& poses, const char* what);
 
 }  // namespace ndtslam::python

@@ -5,17 +5,14 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 
 namespace ndtslam::python {
 
 PointCloud cloudFromArray(const py::handle& h, const char* what) {
-    py::array_t<double, py::array::forcecast> a;
-    try {
-        a = py::array_t<double, py::array::forcecast>::ensure(h);
-    } catch (const py::error_already_set&) {
-    }
+    const auto a = asDoubleArray(h);
     if (!a || a.ndim() != 2 || (a.shape(1) != 3 && a.shape(1) != 4))
         throw py::value_error(std::string(what) + ": expected an N x 3 or N x 4 array of points (x, y, z[, intensity])");
     const auto v = a.unchecked<2>();
@@ -40,20 +37,14 @@ py::array_t<double> arrayFromCloud(const PointCloud& c) {
 
 Eigen::Isometry3d poseFromArray(const py::handle& h, const char* what) {
     if (h.is_none()) return Eigen::Isometry3d::Identity();
-    py::array_t<double, py::array::forcecast> a;
-    try {
-        a = py::array_t<double, py::array::forcecast>::ensure(h);
-    } catch (const py::error_already_set&) {
-    }
+    const auto a = asDoubleArray(h);
     if (!a || a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
         throw py::value_error(std::string(what) + ": expected a 4 x 4 transform");
     const auto v = a.unchecked<2>();
     Eigen::Matrix4d M;
     for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c) M(r, c) = v(r, c);
-    if (!M.allFinite() || !M.topLeftCorner<3, 3>().isUnitary(1e-4) ||
-        !M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
-        throw py::value_error(std::string(what) + ": not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)");
+    if (!isRigid(M)) throw py::value_error(std::string(what) + ": " + kNotRigid);
     Eigen::Isometry3d T;
     T.matrix() = M;
     return T;
@@ -65,6 +56,45 @@ py::array_t<double> arrayFromMatrix(const Eigen::MatrixXd& m) {
     for (Eigen::Index r = 0; r < m.rows(); ++r)
         for (Eigen::Index c = 0; c < m.cols(); ++c) w(r, c) = m(r, c);
     return a;
+}
+
+py::array_t<double> arrayFromPoses(const std::vector<Eigen::Isometry3d>& poses) {
+    py::array_t<double> a({py::ssize_t(poses.size()), py::ssize_t(4), py::ssize_t(4)});
+    auto w = a.mutable_unchecked<3>();
+    for (std::size_t i = 0; i < poses.size(); ++i)
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) w(py::ssize_t(i), r, c) = poses[i].matrix()(r, c);
+    return a;
+}
+
+py::tuple arraysFromTrajectory(const io::Trajectory& t) {
+    py::array_t<double> times(py::ssize_t(t.size()));
+    auto tw = times.mutable_unchecked<1>();
+    std::vector<Eigen::Isometry3d> poses;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+        tw(py::ssize_t(i)) = t[i].t;
+        poses.push_back(t[i].T);
+    }
+    return py::make_tuple(times, arrayFromPoses(poses));
+}
+
+io::Trajectory trajectoryFromArrays(const py::handle& times_h, const py::handle& poses_h, const char* what) {
+    const auto times = asDoubleArray(times_h), poses = asDoubleArray(poses_h);
+    if (!times || !poses || times.ndim() != 1 || poses.ndim() != 3 || poses.shape(0) != times.shape(0) ||
+        poses.shape(1) != 4 || poses.shape(2) != 4)
+        throw py::value_error(std::string(what) + ": expected N times and N x 4 x 4 poses");
+    io::Trajectory t(std::size_t(times.shape(0)));
+    const auto tv = times.unchecked<1>();
+    const auto pv = poses.unchecked<3>();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+        t[i].t = tv(py::ssize_t(i));
+        Eigen::Matrix4d M;
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) M(r, c) = pv(py::ssize_t(i), r, c);
+        if (!isRigid(M)) throw py::value_error(std::string(what) + ": pose " + std::to_string(i) + ": " + kNotRigid);
+        t[i].T.matrix() = M;
+    }
+    return t;
 }
 
 namespace {
@@ -80,39 +110,19 @@ void bindFiles(py::module_& m) {
     m.def(
         "read_trajectory",
         [](const std::string& path, const std::string& format, const std::string& calib, const std::string& times_path) {
-            const io::Trajectory t = onFile(path, [&] {
+            return arraysFromTrajectory(onFile(path, [&] {
                 if (format == "tum") return io::readTum(path);
                 if (format == "kitti") return io::readKittiPoses(path, calib, times_path);
                 throw py::value_error("format: expected tum or kitti, got '" + format + "'");
-            });
-            py::array_t<double> times(py::ssize_t(t.size()));
-            py::array_t<double> poses({py::ssize_t(t.size()), py::ssize_t(4), py::ssize_t(4)});
-            auto tw = times.mutable_unchecked<1>();
-            auto pw = poses.mutable_unchecked<3>();
-            for (std::size_t i = 0; i < t.size(); ++i) {
-                tw(py::ssize_t(i)) = t[i].t;
-                for (int r = 0; r < 4; ++r)
-                    for (int c = 0; c < 4; ++c) pw(py::ssize_t(i), r, c) = t[i].T.matrix()(r, c);
-            }
-            return py::make_tuple(times, poses);
+            }));
         },
         py::arg("path"), py::arg("format") = "tum", py::arg("calib") = "", py::arg("times") = "",
         "(times, poses): an N array of seconds and N x 4 x 4 poses from a TUM or KITTI file; for KITTI, calib "
         "(calib.txt: poses into the LiDAR frame) and times (times.txt; default 0.1 s apart).");
     m.def(
         "write_trajectory",
-        [](const std::string& path, const py::array_t<double, py::array::forcecast>& times,
-           const py::array_t<double, py::array::forcecast>& poses) {
-            if (times.ndim() != 1 || poses.ndim() != 3 || poses.shape(0) != times.shape(0) || poses.shape(1) != 4 ||
-                poses.shape(2) != 4)
-                throw py::value_error("write_trajectory: expected N times and N x 4 x 4 poses");
-            io::Trajectory t(std::size_t(times.shape(0)));
-            const auto tv = times.unchecked<1>();
-            for (std::size_t i = 0; i < t.size(); ++i) {
-                t[i].t = tv(py::ssize_t(i));
-                py::array_t<double> one = py::array_t<double>::ensure(poses[py::int_(i)]);
-                t[i].T = poseFromArray(one, "poses");
-            }
+        [](const std::string& path, const py::handle& times, const py::handle& poses) {
+            const io::Trajectory t = trajectoryFromArrays(times, poses, "write_trajectory");
             onFile(path, [&] { io::writeTum(path, t); return 0; });
         },
         py::arg("path"), py::arg("times"), py::arg("poses"), "Writes a TUM trajectory (through a temporary file).");

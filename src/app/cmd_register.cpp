@@ -79,8 +79,7 @@ Eigen::Isometry3d readMatrixFile(const std::string& path) {
         for (int c = 0; c < 4; ++c)
             if (!(f >> M(r, c)) || !std::isfinite(M(r, c)))
                 throw Error(path, "expected 16 numbers (a row-major 4x4 transform)");
-    if (!M.topLeftCorner<3, 3>().isUnitary(1e-4) || !M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
-        throw Error(path, "not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)");
+    if (!isRigid(M)) throw Error(path, kNotRigid);
     Eigen::Isometry3d T;
     T.matrix() = M;
     return T;

@@ -30,6 +30,14 @@ Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R);
 // slightly scaled rotation feeds the scale back into the next prediction.
 Eigen::Isometry3d orthonormalized(const Eigen::Isometry3d& T);
 
+// Whether M is a rigid transform as a user gives one: finite, the rotation orthonormal to
+// 1e-4, the last row 0 0 0 1. The message for one that is not is kNotRigid.
+inline bool isRigid(const Eigen::Matrix4d& M) {
+    return M.allFinite() && M.topLeftCorner<3, 3>().isUnitary(1e-4) &&
+           M.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1));
+}
+inline constexpr const char* kNotRigid = "not a rigid transform (rotation not orthonormal or last row not 0 0 0 1)";
+
 // Applies the local update [dt, domega] used by the NDT solver: R <- exp(domega) R, t <- t + dt.
 Eigen::Isometry3d applyUpdate(const Eigen::Isometry3d& T, const Vector6d& delta);
 
