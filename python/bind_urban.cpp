@@ -11,14 +11,14 @@ namespace ndtslam::python {
 namespace {
 
 std::vector<Eigen::Vector3d> receiversFrom(const py::handle& h) {
-    const auto a = py::array_t<double, py::array::forcecast>::ensure(h);
-    if (!a || !((a.ndim() == 2 && a.shape(1) == 3) || (a.ndim() == 1 && a.shape(0) == 3)))
+    auto a = asDoubleArray(h);
+    if (a && a.ndim() == 1 && a.shape(0) == 3) a = asDoubleArray(a.reshape({1, 3}));
+    if (!a || a.ndim() != 2 || a.shape(1) != 3)
         throw py::value_error("positions: expected receivers as an N x 3 array (or one x, y, z) in the ENU frame of origin");
     std::vector<Eigen::Vector3d> out;
-    const py::ssize_t n = a.ndim() == 1 ? 1 : a.shape(0);
-    const double* d = a.data();
-    for (py::ssize_t i = 0; i < n; ++i) {
-        const Eigen::Vector3d p(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+    const auto v = a.unchecked<2>();  // any strides
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+        const Eigen::Vector3d p(v(i, 0), v(i, 1), v(i, 2));
         if (!p.allFinite()) throw py::value_error("positions: row " + std::to_string(i) + " is not finite");
         out.push_back(p);
     }

@@ -199,6 +199,11 @@ def test_urbanization_equals_the_clis_skyplot(tmp_path):
     summary = json.load(open(tmp_path / "sky" / "summary.json"))
     assert abs(got["mean_urbanization_deg"] - summary["urbanization_deg"]) < 1e-9 and got["mean_class"] == summary["class"]
     assert got["mean_mask_deg"].shape == (360,) and max(got["urbanization_deg"]) > 0.0
+    # The same receivers as a strided view, and one receiver as a plain x, y, z.
+    wide = np.zeros((3, 6))
+    wide[:, ::2] = route
+    assert np.array_equal(ndtslam.urbanization(city, wide[:, ::2])["urbanization_deg"], got["urbanization_deg"])
+    assert ndtslam.urbanization(city, route[0])["urbanization_deg"][0] == got["urbanization_deg"][0]
     with pytest.raises(OSError):
         ndtslam.urbanization("/no/city.geojson", route)
     with pytest.raises(ValueError, match="positions"):
