@@ -6,7 +6,6 @@
 
 #include <memory>
 #include <optional>
-#include <thread>
 
 #include "bindings.hpp"
 #include "convert.hpp"
@@ -29,16 +28,12 @@ pipeline::Options options(const std::optional<std::string>& mode, const py::obje
     std::optional<odometry::Mode> m;
     if (mode) m = odometry::modeFromString(*mode);
     pipeline::LoadedConfig loaded = pipeline::configFromYaml(text, "config", m);
-    odometry::OdometryConfig& odo = loaded.config.odometry;
-    if (!loaded.keys.count("odometry.ndt.num_threads") || odo.ndt.num_threads == 0)
-        odo.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    pipeline::resolveThreads(loaded);
     pipeline::validateConfig(loaded.config, "config");
     pipeline::Options o;
     o.slam = loaded.config;
     o.sensor = sensor;
-    const auto& k = loaded.keys;
-    o.user = {k.count("odometry.deskew_azimuth") > 0 || k.count("odometry.deskew_times") > 0,
-              k.count("odometry.vertical_correction_deg") > 0, k.count("odometry.max_range") > 0};
+    o.user = pipeline::keysSetByConfig(loaded);
     return o;
 }
 

@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
-#include <thread>
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
@@ -58,13 +57,8 @@ pipeline::LoadedConfig slamConfig(const RunOptions& o) {
     graph::SlamConfig& scfg = loaded.config;
     odometry::OdometryConfig& cfg = scfg.odometry;
     // The result is bit-identical for any number of threads, so all cores unless told.
-    if (!loaded.keys.count("odometry.ndt.num_threads")) cfg.ndt.num_threads = 0;
-    if (o.given("--threads")) {
-        if (o.threads < 0) throw Error("--threads", "must be at least 1 (or 0 for all cores)");
-        cfg.ndt.num_threads = o.threads;
-    }
-    if (cfg.ndt.num_threads == 0)
-        cfg.ndt.num_threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    if (o.given("--threads") && o.threads < 0) throw Error("--threads", "must be at least 1 (or 0 for all cores)");
+    pipeline::resolveThreads(loaded, o.given("--threads") ? std::optional<int>(o.threads) : std::nullopt);
     if (o.given("--vertical-correction")) {
         if (!(std::abs(o.vertical_correction) < 5.0))
             throw Error("--vertical-correction", "must be within +-5 deg");
@@ -190,10 +184,9 @@ int runRun(RunOptions& o) {
     for (const auto& w : seq->warnings)
         if (!o.quiet) std::cerr << "ndtslam: warning: " << w << "\n";
     selectScans(o, *seq, p);
-    const std::set<std::string>& yaml = loaded.keys;
-    p.user = {o.given("--deskew") || yaml.count("odometry.deskew_azimuth") > 0,
-              o.given("--vertical-correction") || yaml.count("odometry.vertical_correction_deg") > 0,
-              yaml.count("odometry.max_range") > 0};
+    p.user = pipeline::keysSetByConfig(loaded);
+    p.user.deskew = p.user.deskew || o.given("--deskew");
+    p.user.vertical_correction = p.user.vertical_correction || o.given("--vertical-correction");
     if (!o.gnss_topic.empty()) o.output.gnss_json = gnssPriors(o, p.slam.gnss, p).dump();
     Progress progress(p.last - p.first, o.quiet);
     const pipeline::Hooks hooks{warn,

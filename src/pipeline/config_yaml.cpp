@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "config_fields.hpp"
 #include "ndtslam/core/error.hpp"
@@ -175,6 +176,19 @@ std::string configToYaml(const graph::SlamConfig& config) {
     emitNested(e, detail::fields(c));
     e << YAML::EndMap;
     return std::string(e.c_str()) + "\n";
+}
+
+void resolveThreads(LoadedConfig& loaded, std::optional<int> threads) {
+    int& n = loaded.config.odometry.ndt.num_threads;
+    if (threads) n = *threads;
+    else if (!loaded.keys.count("odometry.ndt.num_threads")) n = 0;
+    if (n == 0) n = int(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+odometry::UserSet keysSetByConfig(const LoadedConfig& loaded) {
+    const auto& k = loaded.keys;
+    return {k.count("odometry.deskew_azimuth") > 0, k.count("odometry.vertical_correction_deg") > 0,
+            k.count("odometry.max_range") > 0};
 }
 
 std::string configToJson(const graph::SlamConfig& config) {

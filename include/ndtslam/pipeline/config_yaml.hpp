@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ndtslam/graph/slam.hpp"
+#include "ndtslam/odometry/sensor.hpp"
 
 namespace ndtslam::pipeline {
 
@@ -26,6 +27,13 @@ LoadedConfig configFromYaml(const std::string& text, const std::string& where,
 // The same from a file; Error naming it when it cannot be read or is not YAML.
 LoadedConfig loadConfigFile(const std::string& path,
                             std::optional<odometry::Mode> mode = std::nullopt);
+
+// The worker threads of a run: `threads` when given, else the configuration's
+// odometry.ndt.num_threads when it sets the key, else 0; 0 means every core. The result is the
+// same for any number.
+void resolveThreads(LoadedConfig& loaded, std::optional<int> threads = std::nullopt);
+// The keys a sensor preset would set that the configuration sets itself (they win over it).
+odometry::UserSet keysSetByConfig(const LoadedConfig& loaded);
 
 // Every key with its value, nested; configFromYaml reads it back to the same config.
 std::string configToYaml(const graph::SlamConfig& config);
