@@ -122,9 +122,7 @@ PointCloud Odometry::undistort(const PointCloud& scan, const PreparedScan& prepa
     PointCloud pre;
     const bool by_time = config_.deskew_times && scan.hasTime() && steps_ >= 2 && dt > 0.0;
     if (by_time) {
-        std::vector<float> s_frac(scan.size());
-        for (std::size_t i = 0; i < scan.size(); ++i) s_frac[i] = float(0.5 + scan.time[i] / dt);
-        pre = preprocess(deskew(scan, velocity_, 0, s_frac), config_);
+        pre = preprocess(deskewByTimes(scan, velocity_, dt), config_);
         s.deskewed = true;
     } else {
         pre = prepared.preprocessed ? prepared.cloud : preprocess(scan, config_);

@@ -27,6 +27,12 @@ PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int a
     return out;
 }
 
+PointCloud deskewByTimes(const PointCloud& scan, const Eigen::Isometry3d& motion, double dt) {
+    std::vector<float> fraction(scan.size());
+    for (std::size_t i = 0; i < scan.size(); ++i) fraction[i] = float(0.5 + scan.time[i] / dt);
+    return deskew(scan, motion, 0, fraction);
+}
+
 void raiseElevations(PointCloud& cloud, double degrees) {
     if (degrees == 0.0) return;
     // Each point's elevation angle up by a, its range and azimuth kept:

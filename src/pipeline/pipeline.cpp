@@ -51,11 +51,7 @@ void addToStats(Stats& st, const odometry::OdometryStep& s) {
 PointCloud deskewedRoad(const PointCloud& road, const odometry::OdometryStep& s, double dt,
                         const odometry::OdometryConfig& c) {
     if (!s.deskewed) return road;
-    if (c.deskew_times && road.hasTime() && dt > 0.0) {
-        std::vector<float> fraction(road.size());
-        for (std::size_t i = 0; i < road.size(); ++i) fraction[i] = float(0.5 + road.time[i] / dt);
-        return odometry::deskew(road, s.T_prev_curr, 0, fraction);
-    }
+    if (c.deskew_times && road.hasTime() && dt > 0.0) return odometry::deskewByTimes(road, s.T_prev_curr, dt);
     return c.deskew_azimuth != 0 ? odometry::deskew(road, s.T_prev_curr, c.deskew_azimuth) : road;
 }
 

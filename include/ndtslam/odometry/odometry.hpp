@@ -138,6 +138,10 @@ struct OdometryStep {
 PointCloud deskew(const PointCloud& scan, const Eigen::Isometry3d& motion, int azimuth_sign,
                   const std::vector<float>& times = {});
 
+// deskew() by per-point times (seconds from the stamp, PointCloud::time) over a motion that
+// took dt seconds: into the frame at the stamp.
+PointCloud deskewByTimes(const PointCloud& scan, const Eigen::Isometry3d& motion, double dt);
+
 // Raises every point's elevation angle by `degrees` (odometry.vertical_correction_deg),
 // keeping its range and azimuth.
 void raiseElevations(PointCloud& cloud, double degrees);
