@@ -16,21 +16,18 @@ struct RegisterResult {
     std::size_t source_points = 0, target_points = 0;
 };
 
-uncertainty::MatchConfig matchConfig(const std::optional<std::vector<double>>& resolutions, int coarse_stride,
-                                     bool verify, int threads, const std::string& neighbors) {
-    uncertainty::MatchConfig c;
-    if (resolutions) {
-        if (resolutions->empty()) throw py::value_error("resolutions: needs at least one cell size");
-        for (double r : *resolutions)
-            if (!(r > 0.0)) throw py::value_error("resolutions: values must be positive metres");
-        c.resolutions = *resolutions;
-    }
-    if (coarse_stride < 1) throw py::value_error("coarse_stride: must be at least 1");
-    if (threads < 1) throw py::value_error("threads: must be at least 1");
-    c.coarse_stride = coarse_stride;
-    c.verify = verify;
-    c.ndt.num_threads = threads;
+// register()'s settings beyond the clouds and the guess, as `ndtslam register`'s options.
+struct RegisterSettings {
+    std::optional<std::vector<double>> resolutions;
+    double voxel = 0.2;
+    uncertainty::MatchConfig match;
+};
+
+uncertainty::MatchConfig matchConfig(const RegisterSettings& s, const std::string& neighbors) {
+    uncertainty::MatchConfig c = s.match;
+    if (s.resolutions) c.resolutions = *s.resolutions;
     if (!neighbors.empty()) c.ndt.neighbors = ndt::neighborSearchFromString(neighbors);
+    uncertainty::validateMatchConfig(c, s.voxel, [](const std::string& setting) { return setting; });
     return c;
 }
 
@@ -74,13 +71,25 @@ void bindRegisterResult(py::module_& m) {
 
 void bindMatch(py::module_& m) {
     bindRegisterResult(m);
+    const ndt::NdtConfig ndt_defaults;
     m.def(
         "register",
         [](const py::handle& source, const py::handle& target, const py::handle& guess,
            const std::optional<std::vector<double>>& resolutions, double voxel, int coarse_stride, bool verify,
-           int threads, const std::string& neighbors) {
-            if (!(voxel >= 0.0)) throw py::value_error("voxel: must be >= 0 (0 = no downsampling)");
-            const uncertainty::MatchConfig config = matchConfig(resolutions, coarse_stride, verify, threads, neighbors);
+           int threads, const std::string& neighbors, double epsilon, double step, int max_iterations, int min_points,
+           double eigen_ratio, double outlier_ratio) {
+            RegisterSettings settings{resolutions, voxel, {}};
+            uncertainty::MatchConfig& c = settings.match;
+            c.coarse_stride = coarse_stride;
+            c.verify = verify;
+            c.ndt.num_threads = threads;
+            c.ndt.transformation_epsilon = epsilon;
+            c.ndt.step_size = step;
+            c.ndt.max_iterations = max_iterations;
+            c.ndt.min_points_per_cell = min_points;
+            c.ndt.min_eigen_ratio = eigen_ratio;
+            c.ndt.outlier_ratio = outlier_ratio;
+            const uncertainty::MatchConfig config = matchConfig(settings, neighbors);
             const Eigen::Isometry3d T0 = poseFromArray(guess, "guess");
             PointCloud s = cloudFromArray(source, "source"), t = cloudFromArray(target, "target");
             RegisterResult r;
@@ -97,6 +106,9 @@ void bindMatch(py::module_& m) {
         py::arg("source"), py::arg("target"), py::arg("guess") = py::none(), py::arg("resolutions") = py::none(),
         py::arg("voxel") = 0.2, py::arg("coarse_stride") = uncertainty::MatchConfig{}.coarse_stride,
         py::arg("verify") = true, py::arg("threads") = 1, py::arg("neighbors") = "",
+        py::arg("epsilon") = ndt_defaults.transformation_epsilon, py::arg("step") = ndt_defaults.step_size,
+        py::arg("max_iterations") = ndt_defaults.max_iterations, py::arg("min_points") = ndt_defaults.min_points_per_cell,
+        py::arg("eigen_ratio") = ndt_defaults.min_eigen_ratio, py::arg("outlier_ratio") = ndt_defaults.outlier_ratio,
         R"(Aligns source to target with NDT (eq 1-3), as `ndtslam register` does.
 
 source, target: N x 3 or N x 4 arrays (x, y, z[, intensity]); rows with NaN are dropped.
@@ -107,6 +119,10 @@ coarse_stride: levels coarser than the finest use every n-th source point.
 verify: a second start 1 m / 5 deg away checks the result (the verdict's last test).
 threads: worker threads (the result is the same for any count).
 neighbors: direct1 | direct7 | direct27 | radius (default direct1).
+epsilon: transformation epsilon (m); step: line-search step bound (m); max_iterations: per
+resolution; min_points: points needed for a cell; eigen_ratio: covariance eigenvalue floor
+relative to the largest; outlier_ratio: uniform outlier share.
+Each is `ndtslam register`'s option of that name (resolutions: --resolution).
 The Python lock is released while matching.)");
 }
 

@@ -17,17 +17,10 @@ namespace ndtslam::python {
 
 namespace {
 
-// The run configuration as `run --config` reads it: the mode's preset, then a YAML text or a
-// dict with the same nested keys (docs/config.md). All cores unless the config names them,
-// as the CLI does (the result is the same for any number).
+// The run configuration as `run --config` reads it (loadConfig). All cores unless the config
+// names them, as the CLI does (the result is the same for any number).
 pipeline::Options options(const std::optional<std::string>& mode, const py::object& config, const std::string& sensor) {
-    std::string text;
-    if (py::isinstance<py::dict>(config)) text = py::module_::import("json").attr("dumps")(config).cast<std::string>();
-    else if (py::isinstance<py::str>(config)) text = config.cast<std::string>();
-    else if (!config.is_none()) throw py::value_error("config: expected a dict, a YAML text or None");
-    std::optional<odometry::Mode> m;
-    if (mode) m = odometry::modeFromString(*mode);
-    pipeline::LoadedConfig loaded = pipeline::configFromYaml(text, "config", m);
+    pipeline::LoadedConfig loaded = loadConfig(mode, config);
     pipeline::resolveThreads(loaded);
     pipeline::validateConfig(loaded.config, "config");
     pipeline::Options o;
@@ -166,8 +159,8 @@ void bindPipeline(py::module_& m) {
     bindRunResult(m);
     py::class_<Odometry>(m, "Odometry", R"(LiDAR odometry a scan at a time, with the pose graph behind it.
 
-mode: "default" or "paper" (default: the config's, else default); config: a dict or YAML text
-with run --config's nested keys (docs/config.md); sensor: auto | none | kitti | hdl64e |
+mode: "default" or "paper" (default: the config's, else default); config: a Config, a dict or
+YAML text with run --config's nested keys (docs/config.md); sensor: auto | none | kitti | hdl64e |
 hdl32e | vlp16 | os1-64.)")
         .def(py::init<const std::optional<std::string>&, const py::object&, const std::string&>(),
              py::arg("mode") = py::none(), py::arg("config") = py::none(), py::arg("sensor") = "auto")
@@ -180,15 +173,6 @@ hdl32e | vlp16 | os1-64.)")
         .def_property_readonly("last_reliable", &Odometry::lastReliable, "the last match's verdict")
         .def_property_readonly("last_verdict", &Odometry::lastVerdict, "\"reliable\" or why not")
         .def("finish", &Odometry::finish, "Optimises the pose graph once more; returns the RunResult.");
-    m.def(
-        "default_config",
-        [](const std::string& mode) {
-            const pipeline::LoadedConfig c = pipeline::configFromYaml("", "mode", odometry::modeFromString(mode));
-            return py::module_::import("json").attr("loads")(pipeline::configToJson(c.config));
-        },
-        py::arg("mode") = "default",
-        "Every configuration key of `mode` (default | paper) with its value, nested as run --config's YAML: "
-        "change it and hand it to run() or Odometry() as config.");
     m.def("run", &runSequence, py::arg("input"), py::arg("mode") = py::none(), py::arg("config") = py::none(),
           py::arg("sensor") = "auto", py::arg("out") = py::none(),
           R"(The whole sequence through odometry, the pose graph and loop closure, as `ndtslam run`.

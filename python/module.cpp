@@ -144,6 +144,7 @@ PYBIND11_MODULE(ndtslam, m) {
         }
     });
     bindFiles(m);
+    bindConfig(m);
     bindMatch(m);
     bindPipeline(m);
     bindEval(m);

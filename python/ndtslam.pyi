@@ -5,7 +5,7 @@ import numpy as np
 import numpy.typing as npt
 
 Points = npt.ArrayLike  # N x 3 or N x 4 (x, y, z[, intensity]), any real dtype
-Config = Union[None, str, Dict[str, Any]]  # YAML text or a dict of run --config's keys
+ConfigLike = Union[None, str, Dict[str, Any], "Config"]  # a Config, YAML text or a dict of run --config's keys
 
 class FileError(OSError): ...
 
@@ -43,7 +43,7 @@ class RunResult:
     warnings: List[str]
 
 class Odometry:
-    def __init__(self, mode: Optional[str] = None, config: Config = None, sensor: str = "auto") -> None: ...
+    def __init__(self, mode: Optional[str] = None, config: ConfigLike = None, sensor: str = "auto") -> None: ...
     def register_frame(self, points: Points, timestamp: Optional[float] = None) -> np.ndarray: ...
     @property
     def poses(self) -> np.ndarray: ...
@@ -57,8 +57,10 @@ class Odometry:
 
 def register(source: Points, target: Points, guess: Optional[npt.ArrayLike] = None,
              resolutions: Optional[Sequence[float]] = None, voxel: float = 0.2, coarse_stride: int = 4,
-             verify: bool = True, threads: int = 1, neighbors: str = "") -> RegisterResult: ...
-def run(input: str, mode: Optional[str] = None, config: Config = None, sensor: str = "auto",
+             verify: bool = True, threads: int = 1, neighbors: str = "", epsilon: float = 0.01,
+             step: float = 0.1, max_iterations: int = 35, min_points: int = 5, eigen_ratio: float = 0.01,
+             outlier_ratio: float = 0.55) -> RegisterResult: ...
+def run(input: str, mode: Optional[str] = None, config: ConfigLike = None, sensor: str = "auto",
         out: Optional[str] = None) -> RunResult: ...
 def urbanization(buildings: str, positions: npt.ArrayLike, origin: Optional[Sequence[float]] = None,
                  height_field: str = "height", default_height: Optional[float] = None, crs: str = "",

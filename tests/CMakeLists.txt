@@ -92,10 +92,14 @@ add_dependencies(test_realism ndtslam_cli)
 add_dependencies(test_pipeline ndtslam_cli)
 ndtslam_test(test_docs ndtslam_io)
 add_dependencies(test_docs ndtslam_cli)
-# The Python module's tests (pytest), against the CLI on the same inputs.
+# The Python module's tests (pytest), against the CLI on the same inputs: a ctest per file.
 if(TARGET ndtslam_python)
-  add_test(NAME Python.Bindings
-           COMMAND ${NDTSLAM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(Python.Bindings PROPERTIES ENVIRONMENT
-    "PYTHONPATH=${NDTSLAM_PYTHON_DIR};NDTSLAM_CLI=$<TARGET_FILE:ndtslam_cli>;NDTSLAM_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data")
+  file(GLOB NDTSLAM_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(file ${NDTSLAM_PYTHON_TESTS})
+    get_filename_component(area ${file} NAME_WE)
+    string(REGEX REPLACE "^test_" "" area ${area})
+    add_test(NAME Python.${area} COMMAND ${NDTSLAM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file})
+    set_tests_properties(Python.${area} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${NDTSLAM_PYTHON_DIR};NDTSLAM_CLI=$<TARGET_FILE:ndtslam_cli>;NDTSLAM_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data")
+  endforeach()
 endif()

@@ -1,4 +1,5 @@
 // `ndtslam register SOURCE TARGET`: one NDT match, the result as one JSON object on stdout.
+#include <algorithm>
 #include <fstream>
 #include <cmath>
 #include <iostream>
@@ -93,31 +94,24 @@ nlohmann::ordered_json toJson(const Eigen::Matrix4d& M) {
 
 // The match's settings from the options (NDT's own defaults where an option is not given).
 uncertainty::MatchConfig matchConfig(const RegisterOptions& o) {
-    ndt::NdtConfig cfg;
+    uncertainty::MatchConfig match;
+    ndt::NdtConfig& cfg = match.ndt;
     if (!o.neighbors.empty()) cfg.neighbors = ndt::neighborSearchFromString(o.neighbors);
-    if (o.threads < 1) throw Error("--threads", "must be at least 1");
     cfg.num_threads = o.threads;
-    if (!(o.epsilon > 0.0)) throw Error("--epsilon", "must be positive metres");
-    if (!(o.step > 0.0)) throw Error("--step", "must be positive");
-    if (o.max_iterations < 1) throw Error("--max-iterations", "must be at least 1");
-    if (o.min_points < 3) throw Error("--min-points", "must be at least 3");
-    if (!(o.eigen_ratio > 0.0 && o.eigen_ratio <= 1.0)) throw Error("--eigen-ratio", "must be in (0, 1]");
-    if (!(o.outlier_ratio > 0.0 && o.outlier_ratio < 1.0)) throw Error("--outlier-ratio", "must be in (0, 1)");
     cfg.transformation_epsilon = o.epsilon;
     cfg.step_size = o.step;
     cfg.max_iterations = o.max_iterations;
     cfg.min_points_per_cell = o.min_points;
     cfg.min_eigen_ratio = o.eigen_ratio;
     cfg.outlier_ratio = o.outlier_ratio;
-    if (!(o.voxel >= 0.0)) throw Error("--voxel", "must be >= 0 (0 = no downsampling)");
-    if (o.coarse_stride < 1) throw Error("--coarse-stride", "must be at least 1");
-    uncertainty::MatchConfig match;
-    match.ndt = cfg;
     match.resolutions = parseNumberList("--resolution", o.resolution);
-    for (double r : match.resolutions)
-        if (!(r > 0.0)) throw Error("--resolution", "values must be positive metres");
     match.coarse_stride = o.coarse_stride;
     match.verify = !o.no_verify;
+    uncertainty::validateMatchConfig(match, o.voxel, [](std::string setting) {
+        if (setting == "resolutions") return std::string("--resolution");
+        std::replace(setting.begin(), setting.end(), '_', '-');
+        return "--" + setting;
+    });
     return match;
 }
 

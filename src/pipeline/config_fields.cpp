@@ -1,6 +1,7 @@
 #include "config_fields.hpp"
 
 #include <algorithm>
+#include <type_traits>
 
 #include "ndtslam/core/error.hpp"
 
@@ -9,13 +10,21 @@ namespace ndtslam::pipeline::detail {
 namespace {
 
 template <typename T>
+const char* typeName() {
+    if constexpr (std::is_same_v<T, bool>) return "bool";
+    else if constexpr (std::is_integral_v<T>) return "int";
+    else if constexpr (std::is_floating_point_v<T>) return "float";
+    else return "str";
+}
+
+template <typename T>
 Field scalar(std::string key, T& ref, std::string meaning) {
-    return {std::move(key), std::move(meaning), [&ref](const YAML::Node& n) { ref = n.as<T>(); },
+    return {std::move(key), std::move(meaning), typeName<T>(), [&ref](const YAML::Node& n) { ref = n.as<T>(); },
             [&ref](YAML::Emitter& e) { e << ref; }};
 }
 
 Field doubles(std::string key, std::vector<double>& ref, std::string meaning) {
-    return {std::move(key), std::move(meaning),
+    return {std::move(key), std::move(meaning), "list[float]",
             [&ref](const YAML::Node& n) {
                 ref = n.as<std::vector<double>>();
                 if (ref.empty()) throw YAML::Exception(n.Mark(), "needs at least one value");
@@ -24,7 +33,7 @@ Field doubles(std::string key, std::vector<double>& ref, std::string meaning) {
 }
 
 Field vector3(std::string key, Eigen::Vector3d& ref, std::string meaning) {
-    return {std::move(key), std::move(meaning),
+    return {std::move(key), std::move(meaning), "list[float]",
             [&ref](const YAML::Node& n) {
                 const auto v = n.as<std::vector<double>>();
                 if (v.size() != 3) throw YAML::Exception(n.Mark(), "needs 3 values");
@@ -38,7 +47,7 @@ Field vector3(std::string key, Eigen::Vector3d& ref, std::string meaning) {
 // A field written as a word: `parse` throws Error for an unknown one.
 template <typename T, typename Parse, typename Print>
 Field word(std::string key, T& ref, Parse parse, Print print, std::string meaning) {
-    return {std::move(key), std::move(meaning),
+    return {std::move(key), std::move(meaning), "str",
             [&ref, parse](const YAML::Node& n) { ref = parse(n.as<std::string>()); },
             [&ref, print](YAML::Emitter& e) { e << print(ref); }};
 }

@@ -13,6 +13,7 @@ namespace ndtslam::pipeline::detail {
 struct Field {
     std::string key;  // dotted path, as the structs nest
     std::string meaning;
+    std::string type;  // bool | int | float | str | list[float]: what a binding declares
     std::function<void(const YAML::Node&)> read;  // throws YAML::Exception or Error
     std::function<void(YAML::Emitter&)> write;
 };

@@ -200,9 +200,9 @@ std::vector<ConfigKey> configKeys() {
     graph::SlamConfig paper = graph::SlamConfig::forMode(odometry::Mode::Paper);
     const Fields d = detail::fields(def), p = detail::fields(paper);
     std::vector<ConfigKey> keys = {
-        {"mode", "default", "paper", "the preset the other keys refine (read first)"}};
+        {"mode", "default", "paper", "the preset the other keys refine (read first)", "str"}};
     for (std::size_t k = 0; k < d.size(); ++k)
-        keys.push_back({d[k].key, valueText(d[k]), valueText(p[k]), d[k].meaning});
+        keys.push_back({d[k].key, valueText(d[k]), valueText(p[k]), d[k].meaning, d[k].type});
     return keys;
 }
 

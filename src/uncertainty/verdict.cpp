@@ -71,6 +71,25 @@ Verdict judgeMatch(const ndt::RegistrationResult& match, const VerdictConfig& co
     return v;
 }
 
+void validateMatchConfig(const MatchConfig& config, double voxel,
+                         const std::function<std::string(const std::string&)>& name) {
+    const ndt::NdtConfig& n = config.ndt;
+    auto require = [&](bool ok, const char* setting, const char* problem) {
+        if (!ok) throw Error(name(setting), problem);
+    };
+    require(!config.resolutions.empty(), "resolutions", "needs at least one cell size");
+    for (double r : config.resolutions) require(r > 0.0, "resolutions", "values must be positive metres");
+    require(config.coarse_stride >= 1, "coarse_stride", "must be at least 1");
+    require(n.num_threads >= 1, "threads", "must be at least 1");
+    require(n.transformation_epsilon > 0.0, "epsilon", "must be positive metres");
+    require(n.step_size > 0.0, "step", "must be positive");
+    require(n.max_iterations >= 1, "max_iterations", "must be at least 1");
+    require(n.min_points_per_cell >= 3, "min_points", "must be at least 3");
+    require(n.min_eigen_ratio > 0.0 && n.min_eigen_ratio <= 1.0, "eigen_ratio", "must be in (0, 1]");
+    require(n.outlier_ratio > 0.0 && n.outlier_ratio < 1.0, "outlier_ratio", "must be in (0, 1)");
+    require(voxel >= 0.0, "voxel", "must be >= 0 (0 = no downsampling)");
+}
+
 Match matchClouds(const PointCloud& source, const PointCloud& target,
                   const Eigen::Isometry3d& guess, const MatchConfig& config) {
     if (config.resolutions.empty()) throw Error("resolutions", "needs at least one value");

@@ -44,9 +44,10 @@ std::string configToJson(const graph::SlamConfig& config);
 // when the values came from flags only.
 void validateConfig(const graph::SlamConfig& config, const std::string& source);
 
-// The reference: each key with its value in default and paper mode and what it means.
+// The reference: each key with its value in default and paper mode, what it means and its
+// type (bool | int | float | str | list[float]).
 struct ConfigKey {
-    std::string key, default_value, paper_value, meaning;
+    std::string key, default_value, paper_value, meaning, type;
 };
 std::vector<ConfigKey> configKeys();
 

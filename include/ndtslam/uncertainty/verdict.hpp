@@ -1,5 +1,6 @@
 #pragma once
 #include <Eigen/Geometry>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -57,6 +58,13 @@ struct MatchConfig {
     bool verify = true;
     VerdictConfig verdict;
 };
+
+// Throws Error for a setting out of its range (or a `voxel` below 0), naming it through `name`,
+// which turns a setting's name (resolutions, coarse_stride, threads, epsilon, step,
+// max_iterations, min_points, eigen_ratio, outlier_ratio, voxel) into the caller's: a CLI
+// flag, a Python argument.
+void validateMatchConfig(const MatchConfig& config, double voxel,
+                         const std::function<std::string(const std::string&)>& name);
 
 struct Match {
     ndt::RegistrationResult result;
