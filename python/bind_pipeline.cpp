@@ -59,6 +59,7 @@ py::dict reliabilityColumns(const std::vector<io::ReliabilityRow>& rows) {
 struct RunResult {
     std::shared_ptr<pipeline::Result> r;
     std::vector<std::string> warnings;
+    std::optional<py::array_t<double>> map;  // built on first use
 };
 
 void bindRunResult(py::module_& m) {
@@ -80,22 +81,48 @@ void bindRunResult(py::module_& m) {
         .def_property_readonly("keyframes", [](const RunResult& x) { return x.r->stats.keyframes; })
         .def_property_readonly("unreliable_matches", [](const RunResult& x) { return x.r->stats.unreliable_matches; })
         .def_property_readonly("loops_accepted", [](const RunResult& x) { return x.r->stats.loops_accepted; })
-        .def_property_readonly("warnings", [](const RunResult& x) { return x.warnings; });
+        .def_property_readonly("warnings", [](const RunResult& x) { return x.warnings; })
+        .def_property_readonly(
+            "map",
+            [](RunResult& x) {
+                if (!x.map) x.map = arrayFromCloud(pipeline::mapCloud(*x.r));
+                return *x.map;
+            },
+            "N x 3: the keyframe scans at their optimised poses as 0.2 m voxel centroids (map.pcd's points)");
 }
 
-RunResult runSequence(const std::string& input, const std::optional<std::string>& mode, const py::object& config,
+// Scans from Python: arrays of points (0.1 s apart) or (t, points, ...) tuples, such as
+// simulate() yields.
+std::unique_ptr<io::ScanSequence> scansFromPython(const py::handle& input) {
+    std::vector<PointCloud> scans;
+    std::vector<double> times;
+    for (const py::handle item : input) {
+        const bool timed = py::isinstance<py::tuple>(item) && py::len(item) >= 2;
+        const std::string what = "scan " + std::to_string(scans.size());
+        scans.push_back(cloudFromArray(timed ? item[py::int_(1)] : item, what.c_str()));
+        times.push_back(timed ? item[py::int_(0)].cast<double>() : (times.empty() ? 0.0 : times.back() + 0.1));
+    }
+    if (scans.empty()) throw py::value_error("input: no scans");
+    return std::make_unique<io::MemorySequence>(std::move(scans), std::move(times));
+}
+
+RunResult runSequence(const py::object& input, const std::optional<std::string>& mode, const py::object& config,
                       const std::string& sensor, const std::optional<std::string>& out) {
     const pipeline::Options o = options(mode, config, sensor);
+    const bool is_path = py::isinstance<py::str>(input);
+    const std::string name = is_path ? input.cast<std::string>() : "scans";
+    std::unique_ptr<io::ScanSequence> memory;
+    if (!is_path) memory = scansFromPython(input);
     RunResult res;
     {
         py::gil_scoped_release unlocked;
-        const auto seq = onFile(input, [&] { return io::openScans(input); });
+        const auto seq = is_path ? onFile(name, [&] { return io::openScans(name); }) : std::move(memory);
         res.warnings = seq->warnings;
         const pipeline::Hooks hooks{[&](const std::string& w) { res.warnings.push_back(w); }, {}};
         res.r = std::make_shared<pipeline::Result>(pipeline::run(o, *seq, hooks));
         if (out) {
             pipeline::OutputOptions oo;
-            oo.run_json_head = "{\"input\": " + nlohmann::json(input).dump() + ", \"config\": " +
+            oo.run_json_head = "{\"input\": " + nlohmann::json(name).dump() + ", \"config\": " +
                                pipeline::configToJson(res.r->options.slam) + "}";
             onFile(*out, [&] { return pipeline::writeOutputs(*out, *res.r, oo); });
         }
@@ -177,8 +204,9 @@ hdl32e | vlp16 | os1-64.)")
           py::arg("sensor") = "auto", py::arg("out") = py::none(),
           R"(The whole sequence through odometry, the pose graph and loop closure, as `ndtslam run`.
 
-input: a folder (KITTI layout or *.pcd / *.ply / *.bin) or a ROS1 bag; mode, config and sensor
-as for Odometry; out: also write run's files into this folder. The Python lock is released.)");
+input: a folder (KITTI layout or *.pcd / *.ply / *.bin), a ROS1 bag, or the scans themselves: an
+iterable of N x 3 / N x 4 arrays (0.1 s apart) or of (t, points, ...) tuples, as simulate()
+yields; mode, config and sensor as for Odometry; out: also write run's files into this folder. The Python lock is released.)");
 }
 
 }  // namespace ndtslam::python

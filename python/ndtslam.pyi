@@ -1,5 +1,5 @@
 """NDT-based LiDAR odometry and graph SLAM over numpy arrays (docs/python.md)."""
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -41,6 +41,7 @@ class RunResult:
     unreliable_matches: int
     loops_accepted: int
     warnings: List[str]
+    map: np.ndarray  # N x 3, map.pcd's points (0.2 m voxel centroids)
 
 class Odometry:
     def __init__(self, mode: Optional[str] = None, config: ConfigLike = None, sensor: str = "auto") -> None: ...
@@ -60,7 +61,7 @@ def register(source: Points, target: Points, guess: Optional[npt.ArrayLike] = No
              verify: bool = True, threads: int = 1, neighbors: str = "", epsilon: float = 0.01,
              step: float = 0.1, max_iterations: int = 35, min_points: int = 5, eigen_ratio: float = 0.01,
              outlier_ratio: float = 0.55) -> RegisterResult: ...
-def run(input: str, mode: Optional[str] = None, config: ConfigLike = None, sensor: str = "auto",
+def run(input: Union[str, Iterable[Any]], mode: Optional[str] = None, config: ConfigLike = None, sensor: str = "auto",
         out: Optional[str] = None) -> RunResult: ...
 def urbanization(buildings: str, positions: npt.ArrayLike, origin: Optional[Sequence[float]] = None,
                  height_field: str = "height", default_height: Optional[float] = None, crs: str = "",

@@ -1,6 +1,7 @@
 // The files of a run: trajectories, reliability.csv, loops.csv, traffic.csv, run.json, map.pcd.
 #include <sys/resource.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -129,25 +130,45 @@ std::string trafficCsv(const Result& r) {
 
 }  // namespace
 
+namespace {
+
+// Adds the keyframe scans at their optimised poses to `acc`; false as soon as it holds more than
+// max_voxels voxels.
+bool addKeyframes(VoxelCentroids& acc, const Result& result, std::size_t max_voxels) {
+    const graph::Slam& slam = *result.slam;
+    const odometry::Odometry& odo = slam.odometry();
+    for (std::size_t k = 0; k < odo.numKeyframes(); ++k) {
+        if (!odo.hasKeyframeCloud(k)) continue;
+        acc.add(odo.keyframeCloud(k), result.world * slam.graph().pose(int(k)));
+        if (acc.size() > max_voxels) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
 MapStats writeMap(const std::string& path, const Result& result, double voxel,
                   std::size_t max_voxels) {
     if (!result.slam) throw Error(path, "the result holds no keyframes");
-    const graph::Slam& slam = *result.slam;
-    const odometry::Odometry& odo = slam.odometry();
     for (unsigned parts = 1;; parts *= 4) {
         io::PcdStreamWriter writer(path);
         bool overflow = false;
         for (unsigned part = 0; part < parts && !overflow; ++part) {
             VoxelCentroids acc(voxel, part, parts);
-            for (std::size_t k = 0; k < odo.numKeyframes() && !overflow; ++k) {
-                if (!odo.hasKeyframeCloud(k)) continue;
-                acc.add(odo.keyframeCloud(k), result.world * slam.graph().pose(int(k)));
-                overflow = acc.size() > max_voxels && parts < (1u << 20);
-            }
+            overflow = !addKeyframes(acc, result, parts < (1u << 20) ? max_voxels : SIZE_MAX);
             if (!overflow) writer.append(acc.centroids());
         }
         if (!overflow) return {writer.finish(), parts};
     }
+}
+
+PointCloud mapCloud(const Result& result, double voxel) {
+    if (!result.slam) throw Error("map", "the result holds no keyframes");
+    VoxelCentroids acc(voxel);
+    addKeyframes(acc, result, SIZE_MAX);
+    PointCloud map;
+    map.points = acc.centroids();
+    return map;
 }
 
 MapStats writeOutputs(const std::string& dir, const Result& r, const OutputOptions& o) {

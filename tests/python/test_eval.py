@@ -3,6 +3,7 @@ import json
 import os
 import subprocess
 
+import numpy as np
 import pytest
 
 import ndtslam
@@ -29,6 +30,39 @@ def test_evaluate_equals_the_clis_summary(tmp_path, align):
         ndtslam.evaluate(estimate, truth, align="sideways")
     with pytest.raises(ValueError, match="ground_truth"):
         ndtslam.evaluate(estimate, truth[1])
+
+
+def heading_track(heading_deg, seconds=100.0, step=0.1):
+    """1 m/s along a heading in the xy plane: (times, poses), each pose facing the heading."""
+    h = np.radians(heading_deg)
+    times = np.arange(0.0, seconds + step / 2, step)
+    poses = np.tile(np.eye(4), (len(times), 1, 1))
+    poses[:, :3, :3] = [[np.cos(h), -np.sin(h), 0], [np.sin(h), np.cos(h), 0], [0, 0, 1]]
+    poses[:, 0, 3], poses[:, 1, 3] = times * np.cos(h), times * np.sin(h)
+    return times, poses
+
+
+def test_evaluate_gives_the_hand_derived_components_of_a_shifted_estimate(tmp_path):
+    # Heading 30 deg; the estimate 1 m left of, 2 m ahead of and 0.5 m above the truth.
+    times, truth = heading_track(30.0)
+    h = np.radians(30.0)
+    shifted = truth.copy()
+    shifted[:, :3, 3] += 2.0 * np.array([np.cos(h), np.sin(h), 0]) + np.array([-np.sin(h), np.cos(h), 0.5])
+    got = ndtslam.evaluate((times, shifted), (times, truth), align="none")
+    expected = {"lateral": 1.0, "longitudinal": 2.0, "altitude": 0.5, "horizontal": 5 ** 0.5,
+                "error_3d": 5.25 ** 0.5, "paper_2d": 3.0, "paper_3d": 3.5}
+    for key, value in expected.items():
+        assert abs(got[key]["mean"] - value) < 1e-9, key
+    assert abs(got["ate_rmse_m"] - 5.25 ** 0.5) < 1e-9 and abs(got["rpe_trans_rmse_m"]) < 1e-9
+    assert abs(got["gradient_3d"] - 5.25 ** 0.5 / 100.0) < 1e-12
+    # The CLI on the same two files says the same.
+    ndtslam.write_trajectory(str(tmp_path / "est.tum"), times, shifted)
+    ndtslam.write_trajectory(str(tmp_path / "gt.tum"), times, truth)
+    cli("eval", "--estimate", str(tmp_path / "est.tum"), "--gt", str(tmp_path / "gt.tum"), "--align", "none",
+        "--quiet", "--out", str(tmp_path / "eval"))
+    printed = json.load(open(tmp_path / "eval" / "summary.json"))
+    for key in expected:
+        assert abs(got[key]["mean"] - printed[key]["mean"]) < 1e-9, key
 
 
 def test_the_notebook_example_runs_and_plots(tmp_path):

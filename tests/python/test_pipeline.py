@@ -23,6 +23,25 @@ def test_run_equals_the_cli_and_writes_the_same_files(tmp_path):
     assert (tmp_path / "again.tum").read_text() == (tmp_path / "cli" / "trajectory.tum").read_text()
 
 
+def test_run_on_arrays_equals_run_on_the_folder_and_its_map_is_map_pcd(tmp_path):
+    times = [float(line) for line in open(os.path.join(SEQ, "times.txt"))][:31]
+    scans = [(t, ndtslam.read_scan(scan_path(i))) for i, t in enumerate(times)]
+    folder = ndtslam.run(SEQ, sensor="kitti", out=str(tmp_path / "run"))
+    arrays = ndtslam.run(scans, sensor="kitti")
+    assert np.array_equal(arrays.poses, folder.poses) and np.array_equal(arrays.times, folder.times)
+    written = ndtslam.read_scan(str(tmp_path / "run" / "map.pcd"))
+    assert folder.map.shape == written.shape and np.array_equal(folder.map.astype(np.float32), written)
+    # Arrays alone are 0.1 s apart, as a folder without times is.
+    untimed = ndtslam.run([points for _, points in scans[:5]], sensor="kitti")
+    assert np.allclose(untimed.times, np.arange(5) * 0.1)
+    with pytest.raises(ValueError, match="no scans"):
+        ndtslam.run([])
+    with pytest.raises(ValueError, match="scan 1"):
+        ndtslam.run([scans[0][1], np.zeros((3, 2))])
+    with pytest.raises(ValueError, match="time does not increase"):
+        ndtslam.run([scans[1], scans[0]])
+
+
 def test_odometry_a_scan_at_a_time_equals_run():
     times = [float(line) for line in open(os.path.join(SEQ, "times.txt"))][:31]
     odometry = ndtslam.Odometry(sensor="kitti")

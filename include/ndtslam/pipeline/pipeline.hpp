@@ -153,6 +153,9 @@ struct MapStats {
 MapStats writeMap(const std::string& path, const Result& result, double voxel = 0.2,
                   std::size_t max_voxels = 4000000);
 
+// The same points in memory, in one pass: map.pcd's points (at the same voxel) in the same order.
+PointCloud mapCloud(const Result& result, double voxel = 0.2);
+
 struct OutputOptions {
     double map_voxel = 0.2;
     std::size_t map_max_voxels = 4000000;
