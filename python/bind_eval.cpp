@@ -18,35 +18,13 @@ io::Trajectory trajectoryFrom(const py::handle& h, const char* what) {
     return trajectoryFromArrays(pair[0], pair[1], what);
 }
 
-py::dict statsDict(const eval::Stats& s) {
-    py::dict d;
-    d["mean"] = s.mean;
-    d["std"] = s.std;
-    d["rmse"] = s.rmse;
-    d["max"] = s.max;
-    return d;
-}
-
+// summary.json's numbers (eval::metricsJson) and each epoch's errors.
 py::dict summary(const eval::EvalResult& r, const std::string& align) {
     py::dict j;
     j["epochs"] = r.epochs.size();
     j["duration_s"] = r.duration_s;
     j["alignment"] = align;
-    const std::pair<const char*, const eval::Stats*> stats[] = {
-        {"lateral", &r.lateral},     {"longitudinal", &r.longitudinal}, {"altitude", &r.altitude},
-        {"horizontal", &r.horizontal}, {"error_3d", &r.error_3d},       {"paper_2d", &r.paper_2d},
-        {"paper_3d", &r.paper_3d}};
-    for (const auto& [key, s] : stats) j[key] = statsDict(*s);
-    j["gradient_2d"] = r.gradient_2d;
-    j["gradient_3d"] = r.gradient_3d;
-    j["paper_gradient_2d"] = r.paper_gradient_2d;
-    j["paper_gradient_3d"] = r.paper_gradient_3d;
-    j["ate_rmse_m"] = r.ate_rmse_m;
-    j["rpe_trans_rmse_m"] = r.rpe_trans_rmse_m;
-    j["rpe_rot_rmse_deg"] = r.rpe_rot_rmse_deg;
-    j["kitti_t_err_pct"] = r.kitti_t_err_pct ? py::object(py::float_(*r.kitti_t_err_pct)) : py::none();
-    j["kitti_r_err_deg_per_100m"] =
-        r.kitti_r_err_deg_per_100m ? py::object(py::float_(*r.kitti_r_err_deg_per_100m)) : py::none();
+    j.attr("update")(py::module_::import("json").attr("loads")(eval::metricsJson(r)));
     py::array_t<double> errors({py::ssize_t(r.epochs.size()), py::ssize_t(7)});
     auto w = errors.mutable_unchecked<2>();
     for (std::size_t i = 0; i < r.epochs.size(); ++i) {

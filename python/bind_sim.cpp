@@ -43,10 +43,7 @@ sim::ScenarioConfig scenarioConfig(const std::string& scenario, std::uint64_t se
                                    const std::string& lidar) {
     sim::ScenarioConfig c = sim::scenarioPreset(scenario);
     c.seed = seed;
-    if (duration) {
-        if (!(*duration > 0.0) || *duration > 4000.0) throw py::value_error("duration: must be in (0, 4000] seconds");
-        c.duration = *duration;
-    }
+    if (duration) sim::setDuration(c, *duration, "duration");
     if (!lidar.empty()) c.lidar = sim::lidarPreset(lidar);
     return c;
 }

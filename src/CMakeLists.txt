@@ -41,8 +41,8 @@ ndtslam_library(ndt ndt/voxel_map.cpp ndt/registration.cpp ndt/registration_setu
 target_link_libraries(ndtslam_ndt PUBLIC ndtslam_core PRIVATE TBB::tbb $<BUILD_INTERFACE:nanoflann::nanoflann>)
 ndtslam_target_options(ndtslam_ndt)
 
-ndtslam_library(eval eval/metrics.cpp eval/realism.cpp)
-target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core)
+ndtslam_library(eval eval/metrics.cpp eval/summary.cpp eval/realism.cpp)
+target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core PRIVATE nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_eval)
 
 ndtslam_library(uncertainty uncertainty/paper_model.cpp uncertainty/degeneracy.cpp uncertainty/verdict.cpp

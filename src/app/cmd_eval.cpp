@@ -271,22 +271,9 @@ ojson summaryJson(const EvalOptions& o, const eval::EvalConfig& cfg, const eval:
     if (!o.gt_calib.empty()) j["gt_calib"] = o.gt_calib;
     if (!o.gt_times.empty()) j["gt_times"] = o.gt_times;
     j["gt_attitude"] = cfg.gt_attitude;
-    for (const auto& [key, stats] : {std::pair{"lateral", &r.lateral}, {"longitudinal", &r.longitudinal},
-                                     {"altitude", &r.altitude}, {"horizontal", &r.horizontal},
-                                     {"error_3d", &r.error_3d}, {"paper_2d", &r.paper_2d}, {"paper_3d", &r.paper_3d}})
-        j[key] = statsJson(*stats);
+    const ojson metrics = ojson::parse(eval::metricsJson(r));
+    for (const auto& [key, value] : metrics.items()) j[key] = value;
     j["reliability"] = rel ? statsJson(rel->radius) : ojson(nullptr);
-    j["gradient_2d"] = r.gradient_2d;
-    j["gradient_3d"] = r.gradient_3d;
-    j["paper_gradient_2d"] = r.paper_gradient_2d;
-    j["paper_gradient_3d"] = r.paper_gradient_3d;
-    // The gradients' std as the paper's tables give it: the error's std over the duration.
-    if (r.duration_s > 0.0) {
-        j["gradient_2d_std"] = r.horizontal.std / r.duration_s;
-        j["gradient_3d_std"] = r.error_3d.std / r.duration_s;
-        j["paper_gradient_2d_std"] = r.paper_2d.std / r.duration_s;
-        j["paper_gradient_3d_std"] = r.paper_3d.std / r.duration_s;
-    }
     j["coverage"] = rel ? ojson(rel->coverage) : ojson(nullptr);
     if (rel) {
         j["reliability_epochs"] = rel->epochs;
@@ -299,11 +286,6 @@ ojson summaryJson(const EvalOptions& o, const eval::EvalConfig& cfg, const eval:
         j["radius95_mean_over_m"] = rel95->mean_over_m;
         j["radius95_mean_under_m"] = rel95->mean_under_m;
     }
-    j["ate_rmse_m"] = r.ate_rmse_m;
-    j["rpe_trans_rmse_m"] = r.rpe_trans_rmse_m;
-    j["rpe_rot_rmse_deg"] = r.rpe_rot_rmse_deg;
-    j["kitti_t_err_pct"] = r.kitti_t_err_pct ? ojson(*r.kitti_t_err_pct) : nullptr;
-    j["kitti_r_err_deg_per_100m"] = r.kitti_r_err_deg_per_100m ? ojson(*r.kitti_r_err_deg_per_100m) : nullptr;
     return j;
 }
 

@@ -72,10 +72,7 @@ int runSimulate(const SimulateOptions& o) {
         throw Error(o.bag, "this ndtslam was built without ROS bag support");
     sim::ScenarioConfig c = sim::scenarioPreset(o.scenario);
     c.seed = o.seed;
-    if (!std::isnan(o.duration)) {
-        if (!(o.duration > 0.0) || o.duration > 4000.0) throw Error("--duration", "must be in (0, 4000] seconds");
-        c.duration = o.duration;
-    }
+    if (!std::isnan(o.duration)) sim::setDuration(c, o.duration, "--duration");
     if (!o.lidar.empty()) c.lidar = sim::lidarPreset(o.lidar);
     c.lidar.distortion = !o.no_distortion;
     if (!(std::abs(o.mount_pitch) <= 10.0)) throw Error("--mount-pitch", "must be within +-10 deg");

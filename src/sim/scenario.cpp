@@ -21,6 +21,11 @@ std::vector<std::string> presetNames() {
             "exp4-dense-dense",    "exp5-suburban-normal", "exp6-suburban-dense"};
 }
 
+void setDuration(ScenarioConfig& config, double seconds, const std::string& option) {
+    if (!(seconds > 0.0) || seconds > 4000.0) throw Error(option, "must be in (0, 4000] seconds");
+    config.duration = seconds;
+}
+
 ScenarioConfig scenarioPreset(const std::string& name) {
     struct P {
         const char* name;

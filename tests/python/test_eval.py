@@ -20,10 +20,10 @@ def test_evaluate_equals_the_clis_summary(tmp_path, align):
     truth = ndtslam.read_trajectory(os.path.join(SEQ, "poses.txt"), "kitti", calib=os.path.join(SEQ, "calib.txt"),
                                     times=os.path.join(SEQ, "times.txt"))
     got = ndtslam.evaluate(estimate, truth, align=align)
-    for key in ("lateral", "longitudinal", "altitude", "horizontal", "error_3d", "paper_3d"):
-        for stat in ("mean", "std", "rmse", "max"):
-            assert got[key][stat] == printed[key][stat], (key, stat)
-    for key in ("epochs", "ate_rmse_m", "rpe_trans_rmse_m", "gradient_3d", "paper_gradient_3d"):
+    # Every number the dict has is summary.json's (which adds the files and reliability).
+    numbers = set(got) - {"errors"}
+    assert {"lateral", "paper_3d", "gradient_3d_std", "ate_rmse_m", "kitti_t_err_pct"} <= numbers
+    for key in numbers:
         assert got[key] == printed[key], key
     assert got["errors"].shape == (printed["epochs"], 7)
     with pytest.raises(ValueError, match="align"):

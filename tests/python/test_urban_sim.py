@@ -45,3 +45,5 @@ def test_simulate_casts_the_clis_scans(tmp_path):
         assert abs(t - times[k]) < 1e-9 and np.abs(pose - truth[k]).max() < 1e-8
     with pytest.raises(ValueError, match="scenario|unknown"):
         ndtslam.simulate("exp9-moon")
+    with pytest.raises(ValueError, match=r"^duration: must be in \(0, 4000\] seconds$"):
+        ndtslam.simulate("exp5-suburban-normal", duration=-1.0)

@@ -84,6 +84,11 @@ std::optional<Eigen::Isometry3d> interpolate(const io::Trajectory& tr, double t,
 EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
                     const EvalConfig& config);
 
+// summary.json's numbers of a result, as a JSON object's text: each error component's mean, std,
+// rmse and max (lateral, longitudinal, altitude, horizontal, error_3d, paper_2d, paper_3d), the
+// gradients and their std, ATE, RPE and KITTI's metric (null below 100 m).
+std::string metricsJson(const EvalResult& result);
+
 // KITTI devkit odometry metric over 100..800 m segments (every 10th frame as first frame):
 // mean translational error (%) and rotational error (deg / 100 m). nullopt when the trajectory
 // is shorter than 100 m. Both trajectories must be associated pose by pose.

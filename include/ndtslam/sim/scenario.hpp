@@ -107,6 +107,8 @@ std::vector<std::string> lidarNames();
 // with KITTI's HDL-64E, the scene for checking the simulator against KITTI's scans. Throws
 // Error listing the names for an unknown one.
 ScenarioConfig scenarioPreset(const std::string& name);
+// Sets the drive's length; throws Error naming `option` unless it is in (0, 4000] s.
+void setDuration(ScenarioConfig& config, double seconds, const std::string& option);
 
 struct Scenario {
     ScenarioConfig config;
