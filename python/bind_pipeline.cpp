@@ -91,15 +91,17 @@ void bindRunResult(py::module_& m) {
             "N x 3: the keyframe scans at their optimised poses as 0.2 m voxel centroids (map.pcd's points)");
 }
 
-// Scans from Python: arrays of points (0.1 s apart) or (t, points, ...) tuples, such as
-// simulate() yields.
+// Scans from Python: arrays of points (0.1 s apart) or (t, points[, pose[, point_times]])
+// tuples, as simulate() yields them.
 std::unique_ptr<io::ScanSequence> scansFromPython(const py::handle& input) {
     std::vector<PointCloud> scans;
     std::vector<double> times;
     for (const py::handle item : input) {
         const bool timed = py::isinstance<py::tuple>(item) && py::len(item) >= 2;
         const std::string what = "scan " + std::to_string(scans.size());
-        scans.push_back(cloudFromArray(timed ? item[py::int_(1)] : item, what.c_str()));
+        const bool point_times = timed && py::len(item) >= 4;
+        scans.push_back(cloudFromArray(timed ? item[py::int_(1)] : item, what.c_str(),
+                                       point_times ? py::object(item[py::int_(3)]) : py::object(py::none())));
         times.push_back(timed ? item[py::int_(0)].cast<double>() : (times.empty() ? 0.0 : times.back() + 0.1));
     }
     if (scans.empty()) throw py::value_error("input: no scans");
@@ -136,9 +138,10 @@ class Odometry {
     Odometry(const std::optional<std::string>& mode, const py::object& config, const std::string& sensor)
         : pipeline_(std::make_unique<pipeline::Pipeline>(options(mode, config, sensor))) {}
 
-    py::array_t<double> registerFrame(const py::handle& points, const std::optional<double>& timestamp) {
+    py::array_t<double> registerFrame(const py::handle& points, const std::optional<double>& timestamp,
+                                      const py::handle& timestamps) {
         if (!pipeline_) throw py::value_error("register_frame: finish() was called");
-        PointCloud scan = cloudFromArray(points, "points");
+        PointCloud scan = cloudFromArray(points, "points", timestamps);
         const double t = timestamp ? *timestamp : last_t_ + 0.1;
         if (!steps_.empty() && !(t > last_t_))
             throw py::value_error("timestamp: " + std::to_string(t) + " does not follow the previous scan's " +
@@ -192,8 +195,11 @@ hdl32e | vlp16 | os1-64.)")
         .def(py::init<const std::optional<std::string>&, const py::object&, const std::string&>(),
              py::arg("mode") = py::none(), py::arg("config") = py::none(), py::arg("sensor") = "auto")
         .def("register_frame", &Odometry::registerFrame, py::arg("points"), py::arg("timestamp") = py::none(),
+             py::arg("timestamps") = py::none(),
              "Matches the next scan (N x 3 or N x 4); returns its 4 x 4 pose in the first scan's frame. "
-             "timestamp in s (default: 0.1 s after the previous scan).")
+             "timestamp: the scan's time in s (default: 0.1 s after the previous scan); timestamps: each "
+             "point's time in s from the scan's (negative before it), which deskews the scan "
+             "(odometry.deskew_times).")
         .def_property_readonly("poses", &Odometry::poses, "N x 4 x 4: every scan's odometry pose so far")
         .def_property_readonly("local_map", &Odometry::localMap,
                                "N x 3: what the next scan is matched against (default mode's local map, world frame)")
@@ -205,8 +211,8 @@ hdl32e | vlp16 | os1-64.)")
           R"(The whole sequence through odometry, the pose graph and loop closure, as `ndtslam run`.
 
 input: a folder (KITTI layout or *.pcd / *.ply / *.bin), a ROS1 bag, or the scans themselves: an
-iterable of N x 3 / N x 4 arrays (0.1 s apart) or of (t, points, ...) tuples, as simulate()
-yields; mode, config and sensor as for Odometry; out: also write run's files into this folder. The Python lock is released.)");
+iterable of N x 3 / N x 4 arrays (0.1 s apart) or of (t, points[, pose[, point_times]]) tuples,
+as simulate() yields; mode, config and sensor as for Odometry; out: also write run's files into this folder. The Python lock is released.)");
 }
 
 }  // namespace ndtslam::python

@@ -18,24 +18,31 @@ namespace {
 // The scenario and its caster; next() casts one scan (the Python lock released).
 class Drive {
   public:
-    explicit Drive(const sim::ScenarioConfig& c)
+    Drive(const sim::ScenarioConfig& c, bool point_times)
         : scenario_(std::make_unique<sim::Scenario>(sim::makeScenario(c))),
-          lidar_(std::make_unique<sim::LidarSimulator>(*scenario_)) {}
+          lidar_(std::make_unique<sim::LidarSimulator>(*scenario_)),
+          point_times_(point_times) {}
     py::tuple next() {
         if (k_ >= scenario_->scans()) throw py::stop_iteration();
         PointCloud scan;
         {
             py::gil_scoped_release unlocked;
-            scan = lidar_->scan(k_);
+            scan = point_times_ ? lidar_->timedScan(k_) : lidar_->scan(k_);
         }
         const double t = scenario_->scanTime(k_++);
-        return py::make_tuple(t, arrayFromCloud(scan), arrayFromPose(scenario_->lidarPose(t)));
+        const py::array_t<double> points = arrayFromCloud(scan), pose = arrayFromPose(scenario_->lidarPose(t));
+        if (!point_times_) return py::make_tuple(t, points, pose);
+        py::array_t<double> times(py::ssize_t(scan.size()));
+        auto w = times.mutable_unchecked<1>();
+        for (std::size_t i = 0; i < scan.size(); ++i) w(py::ssize_t(i)) = scan.time[i];
+        return py::make_tuple(t, points, pose, times);
     }
     int size() const { return scenario_->scans(); }
 
   private:
     std::unique_ptr<sim::Scenario> scenario_;
     std::unique_ptr<sim::LidarSimulator> lidar_;
+    bool point_times_;
     int k_ = 0;
 };
 
@@ -57,14 +64,16 @@ void bindSim(py::module_& m) {
         .def("__len__", &Drive::size);
     m.def(
         "simulate",
-        [](const std::string& scenario, std::uint64_t seed, const std::optional<double>& duration, const std::string& lidar) {
-            return Drive(scenarioConfig(scenario, seed, duration, lidar));
-        },
+        [](const std::string& scenario, std::uint64_t seed, const std::optional<double>& duration, const std::string& lidar,
+           bool point_times) { return Drive(scenarioConfig(scenario, seed, duration, lidar), point_times); },
         py::arg("scenario"), py::arg("seed") = 1, py::arg("duration") = py::none(), py::arg("lidar") = "",
+        py::arg("point_times") = false,
         R"(One of the paper's six scenarios (or kitti-residential) as `ndtslam simulate` casts it:
 the same scans for the same scenario, seed and duration. The ground truth pose is the
 sensor's in the simulated world (gt.tum). lidar: hdl32e | hdl64e | vlp16 | os1-64 (default:
-the scenario's).)");
+the scenario's). point_times: also yield each point's time in s from the scan's, as the
+simulated bag's PointCloud2 has it: (t, points, pose, point_times), which run() and
+Odometry.register_frame(timestamps=) deskew with.)");
 }
 
 }  // namespace ndtslam::python

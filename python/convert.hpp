@@ -33,10 +33,11 @@ auto onFile(const std::string& path, F&& f) {
     }
 }
 
-// N x 3 or N x 4 (x, y, z[, intensity]) of any real dtype and any strides. Rows with a
-// non-finite x, y or z are dropped, as the file readers drop them; any other shape is a
+// N x 3 or N x 4 (x, y, z[, intensity]) of any real dtype and any strides, and optionally N
+// per-point times (s from the scan's time stamp). Rows with a non-finite x, y or z are dropped,
+// as the file readers drop them; any other shape, or a time that is not finite, is a
 // ValueError naming `what`.
-PointCloud cloudFromArray(const py::handle& array, const char* what);
+PointCloud cloudFromArray(const py::handle& array, const char* what, const py::handle& times = py::none());
 py::array_t<double> arrayFromCloud(const PointCloud& cloud);  // N x 3, float64
 
 // Any array-like as float64 (a copy only where the dtype differs); empty when it is not one.

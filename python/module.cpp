@@ -11,18 +11,26 @@
 
 namespace ndtslam::python {
 
-PointCloud cloudFromArray(const py::handle& h, const char* what) {
+PointCloud cloudFromArray(const py::handle& h, const char* what, const py::handle& times_h) {
     const auto a = asDoubleArray(h);
     if (!a || a.ndim() != 2 || (a.shape(1) != 3 && a.shape(1) != 4))
         throw py::value_error(std::string(what) + ": expected an N x 3 or N x 4 array of points (x, y, z[, intensity])");
+    const bool timed = !times_h.is_none();
+    const auto times = timed ? asDoubleArray(times_h) : py::array_t<double, py::array::forcecast>();
+    if (timed && (!times || times.ndim() != 1 || times.shape(0) != a.shape(0)))
+        throw py::value_error(std::string(what) + ": expected one time per point (" + std::to_string(a.shape(0)) + ")");
     const auto v = a.unchecked<2>();
     const bool with_intensity = a.shape(1) == 4;
     PointCloud c;
-    c.reserve(std::size_t(a.shape(0)), with_intensity);
+    c.reserve(std::size_t(a.shape(0)), with_intensity, timed);
     for (py::ssize_t i = 0; i < a.shape(0); ++i) {
         if (!std::isfinite(v(i, 0)) || !std::isfinite(v(i, 1)) || !std::isfinite(v(i, 2))) continue;
         c.points.emplace_back(float(v(i, 0)), float(v(i, 1)), float(v(i, 2)));
         if (with_intensity) c.intensity.push_back(float(v(i, 3)));
+        if (!timed) continue;
+        const double t = times.at(i);
+        if (!std::isfinite(t)) throw py::value_error(std::string(what) + ": point " + std::to_string(i) + "'s time is not finite");
+        c.time.push_back(float(t));
     }
     return c;
 }

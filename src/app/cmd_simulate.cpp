@@ -37,17 +37,12 @@ void writeSimulationBag(const sim::Scenario& sc, const std::string& folder, cons
         f.sd_u = sc.config.gnss_sd_vertical;
     }
     const sim::LidarSimulator lidar(sc);
-    const double period = 1.0 / sc.config.lidar.rate_hz;
     io::BagWriter bag(path);
     std::size_t next_fix = 0;
     for (int k = 0; k < sc.scans(); ++k) {
         const double t = sc.scanTime(k);
         for (; next_fix < fixes.size() && fixes[next_fix].t <= t; ++next_fix) bag.writeFix("/gnss/fix", fixes[next_fix]);
-        std::vector<float> frac;
-        PointCloud scan = lidar.scan(k, &frac);
-        scan.time.resize(frac.size());
-        for (std::size_t i = 0; i < frac.size(); ++i)
-            scan.time[i] = sc.config.lidar.distortion ? float((double(frac[i]) - 0.5) * period) : 0.0f;
+        const PointCloud scan = lidar.timedScan(k);
         bag.writeOdometry("/ground_truth/odometry", t, sc.lidarPose(t));
         bag.writeCloud("/velodyne_points", t, scan);
         progress.update(std::size_t(k + 1));

@@ -268,4 +268,15 @@ PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
     return cloud;
 }
 
+PointCloud LidarSimulator::timedScan(int k) const {
+    const LidarConfig& L = impl_->sc.config.lidar;
+    const double period = 1.0 / L.rate_hz;
+    std::vector<float> fraction;
+    PointCloud cloud = scan(k, &fraction);
+    cloud.time.resize(fraction.size());
+    for (std::size_t i = 0; i < fraction.size(); ++i)
+        cloud.time[i] = L.distortion ? float((double(fraction[i]) - 0.5) * period) : 0.0f;
+    return cloud;
+}
+
 }  // namespace ndtslam::sim

@@ -47,3 +47,27 @@ def test_simulate_casts_the_clis_scans(tmp_path):
         ndtslam.simulate("exp9-moon")
     with pytest.raises(ValueError, match=r"^duration: must be in \(0, 4000\] seconds$"):
         ndtslam.simulate("exp5-suburban-normal", duration=-1.0)
+
+
+def test_point_times_deskew_a_simulated_drive():
+    # 20 s at about 5.5 m/s: a sweep of 0.1 s moves the sensor 0.55 m while it scans.
+    drive = list(ndtslam.simulate("exp5-suburban-normal", duration=20.0, point_times=True))
+    t, points, pose, point_times = drive[0]
+    assert point_times.shape == (len(points),)
+    assert -0.05 <= point_times.min() < -0.049 and 0.049 < point_times.max() <= 0.05  # the 10 Hz sweep
+    times, truth = np.array([d[0] for d in drive]), np.array([d[2] for d in drive])
+
+    def error(scans):
+        result = ndtslam.run(scans, sensor="none")
+        return result, ndtslam.evaluate((result.times, result.poses), (times, truth))["error_3d"]["mean"]
+
+    deskewed, with_times = error(drive)
+    _, without = error([d[:3] for d in drive])
+    assert with_times < 0.5 * without, (with_times, without)
+    # A scan at a time with the same per-point times gives the same odometry.
+    odometry = ndtslam.Odometry(sensor="none")
+    for t, points, _, point_times in drive:
+        odometry.register_frame(points, timestamp=t, timestamps=point_times)
+    assert np.array_equal(odometry.poses, deskewed.odometry)
+    with pytest.raises(ValueError, match="one time per point"):
+        ndtslam.Odometry().register_frame(points, timestamps=point_times[:-1])

@@ -22,6 +22,9 @@ public:
     // ends at the sensor's -x axis, and the scan's time stamp is the middle of the sweep (when
     // the lasers point along +x). `times` (optional) gets each point's sweep fraction in [0,1].
     PointCloud scan(int k, std::vector<float>* times = nullptr) const;
+    // scan(k) with PointCloud::time: each point's time relative to the scan's time stamp, in
+    // seconds, as a driver stamps a spinning sensor's points (all 0 without motion distortion).
+    PointCloud timedScan(int k) const;
 
     // One ray in the world frame (no noise, no dropout) against the static city at time t:
     // range in metres, or a negative number when nothing is hit within max_range.
