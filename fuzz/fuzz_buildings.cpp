@@ -1,14 +1,17 @@
-// Building footprints through GDAL/OGR (GeoJSON here; GDAL picks the driver from the content).
+// Building footprints: GeoJSON and KML through GDAL/OGR, CityJSON through our reader
+// (readBuildings dispatches on the extension, NDTSLAM_FUZZ_EXT: one target per format).
+#include "buildings_check.hpp"
 #include "fuzz_util.hpp"
 #include "ndtslam/core/error.hpp"
-#include "ndtslam/urban/buildings_io.hpp"
+
+#ifndef NDTSLAM_FUZZ_EXT
+#define NDTSLAM_FUZZ_EXT ".geojson"
+#endif
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    const std::string path = ndtslam::fuzz::inputFile(data, size, ".geojson");
     try {
-        ndtslam::urban::BuildingReadOptions o;
-        o.default_height = 10.0;
-        ndtslam::urban::readBuildings(path, o, std::nullopt);
+        ndtslam::fuzz::readAndCheckBuildings(ndtslam::fuzz::inputFile(data, size, NDTSLAM_FUZZ_EXT));
+        ndtslam::fuzz::accepted();
     } catch (const ndtslam::Error&) {
     }
     return 0;

@@ -9,6 +9,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto loaded = ndtslam::pipeline::loadConfigFile(path);
         ndtslam::pipeline::validateConfig(loaded.config, path);
         ndtslam::pipeline::configToYaml(loaded.config);
+        ndtslam::fuzz::accepted();
     } catch (const ndtslam::Error&) {
     }
     return 0;

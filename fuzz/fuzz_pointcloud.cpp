@@ -11,6 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const ndtslam::PointCloud c = ndtslam::io::readPointCloud(path);
         for (const auto& p : c.points)
             if (!p.allFinite()) __builtin_trap();  // readers drop non-finite points
+        ndtslam::fuzz::accepted();
     } catch (const ndtslam::Error&) {
     }
     return 0;

@@ -19,6 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             } catch (const ndtslam::Error&) {
             }
         }
+        ndtslam::fuzz::accepted();
     } catch (const ndtslam::Error&) {
     }
     return 0;

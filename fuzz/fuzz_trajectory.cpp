@@ -21,6 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 ndtslam::io::gnssToEnu(fixes, std::nullopt);
             }
         }
+        ndtslam::fuzz::accepted();
     } catch (const ndtslam::Error&) {
     }
     return 0;

@@ -15,6 +15,7 @@
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/pipeline/config_yaml.hpp"
+#include "ndtslam/io/files.hpp"
 #include "test_util.hpp"
 
 using namespace ndtslam;
@@ -281,9 +282,22 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     std::ifstream sj(tmp.file("eval/summary.json"));
     const nlohmann::json s = nlohmann::json::parse(sj);
     EXPECT_EQ(s["reliability_epochs"].get<int>(), 7);  // 8 scans; the first has no reliability (U = 0)
+    // The 95 % radius against the error, recomputed here from the two files: each epoch's
+    // error (errors.csv) against the run's radius at that scan (reliability.csv, same times).
+    const auto errors = io::readCsvColumns(tmp.file("eval/errors.csv"), {"t", "error_3d_m"});
+    const auto radii = io::readCsvColumns(out + "/reliability.csv", {"t", "radius95_m"});
+    double covered = 0, bounded = 0, radius_sum = 0;
+    for (std::size_t i = 0; i < errors.at("t").size(); ++i)
+        for (std::size_t k = 0; k < radii.at("t").size(); ++k)
+            if (std::abs(radii.at("t")[k] - errors.at("t")[i]) < 1e-6 && radii.at("radius95_m")[k] > 0.0) {
+                ++bounded;
+                radius_sum += radii.at("radius95_m")[k];
+                covered += radii.at("radius95_m")[k] >= errors.at("error_3d_m")[i] ? 1 : 0;
+            }
+    ASSERT_EQ(bounded, 7);  // keyframes after the first have a radius
+    EXPECT_NEAR(s["coverage_95"].get<double>(), covered / bounded, 1e-12);
+    EXPECT_NEAR(s["radius95"]["mean"].get<double>(), radius_sum / bounded, 1e-9);
     EXPECT_TRUE(s["coverage"].is_number());
-    EXPECT_TRUE(s["coverage_95"].is_number());  // keyframes after the first have a radius
-    EXPECT_GT(s["radius95"]["mean"].get<double>(), 0.0);
     // The gradients' std, as the paper's tables define it: the error's std over the duration.
     const double d = s["duration_s"].get<double>();
     EXPECT_NEAR(s["paper_gradient_2d_std"].get<double>(), s["paper_2d"]["std"].get<double>() / d, 1e-12);

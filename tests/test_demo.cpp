@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -120,37 +121,37 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     }
     EXPECT_EQ(s["findings"].size(), 4u);
     EXPECT_TRUE(s["real_sequence"].is_object());
-    // Paper mode vs default mode: one row a drive, the numbers those of the drive's evals.
+    // Paper mode vs default mode: one row a drive, the numbers those of the drive's own eval
+    // folders (eval-paper/, eval-default/ beside its runs), read here from disk.
     ASSERT_EQ(s["paper_vs_default"].size(), 7u);
+    // The paper's published "3D" means, Tables 2-7 (exp1 ... exp6), none for KITTI.
+    const std::map<std::string, double> published = {
+        {"exp1-sparse-normal", 9.69}, {"exp2-sparse-dense", 11.99}, {"exp3-dense-normal", 14.85},
+        {"exp4-dense-dense", 23.22}, {"exp5-suburban-normal", 1.58}, {"exp6-suburban-dense", 1.91}};
     for (const auto& row : s["paper_vs_default"]) {
         const std::string name = row["name"].get<std::string>();
-        const nlohmann::json* e = &s["real_sequence"];
-        for (const auto& sc : s["scenarios"])
-            if (sc["name"] == name) e = &sc;
-        ASSERT_EQ((*e)["name"], name);
-        const double p3 = (*e)["paper_mode"]["paper_3d"]["mean"].get<double>();
-        const double d3 = (*e)["default_mode"]["paper_3d"]["mean"].get<double>();
+        const std::string dir = d.file(name == "kitti00" ? "demo/real/kitti00" : "demo/scenarios/" + name);
+        const nlohmann::json ep = nlohmann::json::parse(readFile(dir + "/eval-paper/summary.json"));
+        const nlohmann::json ed = nlohmann::json::parse(readFile(dir + "/eval-default/summary.json"));
+        const double p3 = ep["paper_3d"]["mean"].get<double>(), d3 = ed["paper_3d"]["mean"].get<double>();
+        const double de = ed["error_3d"]["mean"].get<double>();
         EXPECT_DOUBLE_EQ(row["paper_mode_paper_3d_m"].get<double>(), p3) << name;
         EXPECT_DOUBLE_EQ(row["default_mode_paper_3d_m"].get<double>(), d3) << name;
         EXPECT_DOUBLE_EQ(row["paper_over_default"].get<double>(), p3 / d3) << name;
-        EXPECT_DOUBLE_EQ(row["default_mode_error_3d_m"].get<double>(),
-                         (*e)["default_mode"]["error_3d"]["mean"].get<double>()) << name;
-        EXPECT_DOUBLE_EQ(row["coverage_default_mode"].get<double>(), (*e)["default_mode"]["coverage_95"].get<double>());
-        EXPECT_DOUBLE_EQ(row["coverage_default_mode_cp_sqrt_u"].get<double>(), (*e)["default_mode"]["coverage"].get<double>());
+        EXPECT_DOUBLE_EQ(row["default_mode_error_3d_m"].get<double>(), de) << name;
+        EXPECT_DOUBLE_EQ(row["coverage_default_mode"].get<double>(), ed["coverage_95"].get<double>()) << name;
+        EXPECT_DOUBLE_EQ(row["coverage_default_mode_cp_sqrt_u"].get<double>(), ed["coverage"].get<double>()) << name;
         // Over / under-estimation: each bound's mean over the same drive's mean 3D error.
-        const double de = (*e)["default_mode"]["error_3d"]["mean"].get<double>();
-        EXPECT_DOUBLE_EQ(row["bound_over_error_default_mode"].get<double>(),
-                         (*e)["default_mode"]["radius95"]["mean"].get<double>() / de) << name;
+        EXPECT_DOUBLE_EQ(row["bound_over_error_default_mode"].get<double>(), ed["radius95"]["mean"].get<double>() / de)
+            << name;
         EXPECT_DOUBLE_EQ(row["bound_over_error_default_mode_cp_sqrt_u"].get<double>(),
-                         (*e)["default_mode"]["reliability"]["mean"].get<double>() / de) << name;
+                         ed["reliability"]["mean"].get<double>() / de) << name;
         EXPECT_DOUBLE_EQ(row["bound_over_error_paper_mode"].get<double>(),
-                         (*e)["paper_mode"]["reliability"]["mean"].get<double>() /
-                             (*e)["paper_mode"]["error_3d"]["mean"].get<double>()) << name;
+                         ep["reliability"]["mean"].get<double>() / ep["error_3d"]["mean"].get<double>()) << name;
         EXPECT_GT(row["ms_per_scan_default"].get<double>(), 0.0) << name;
+        if (published.count(name)) EXPECT_DOUBLE_EQ(row["published_paper_3d_m"].get<double>(), published.at(name));
+        else EXPECT_TRUE(row["published_paper_3d_m"].is_null()) << name;
     }
-    // The paper's published means beside ours (Table 2: exp1 3D 9.69 m; none for KITTI).
-    EXPECT_DOUBLE_EQ(s["paper_vs_default"][0]["published_paper_3d_m"].get<double>(), 9.69);
-    EXPECT_TRUE(s["paper_vs_default"][6]["published_paper_3d_m"].is_null());
     const std::string html = readFile(d.file("demo/report.html"));
     EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
     EXPECT_NE(html.find("<h2 id='paper-vs-default'>Paper mode vs default mode</h2>"), std::string::npos);

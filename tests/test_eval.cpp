@@ -134,8 +134,9 @@ TEST(Eval, KittiMetricOfOnePercentScaleDrift) {
 }
 
 TEST(Eval, PaperConventionsReproduceThePublishedTables) {
-    // Tables 2-7: "2D" = lateral + longitudinal, "3D" = 2D + altitude, gradient = mean /
-    // duration; all within the tables' rounding.
+    // Tables 2-7 through our evaluation: an estimate off the truth by each table's mean lateral,
+    // longitudinal and altitude errors over its duration must give the table's "2D" (lateral +
+    // longitudinal), "3D" (2D + altitude) and gradients (mean / duration), within their rounding.
     std::ifstream f(dataPath("paper/published_tables.csv"));
     std::string line;
     std::getline(f, line);
@@ -146,14 +147,29 @@ TEST(Eval, PaperConventionsReproduceThePublishedTables) {
         const double dur = std::stod(c[3]), lat = std::stod(c[6]), lon = std::stod(c[7]),
                      alt = std::stod(c[8]), p2 = std::stod(c[10]), g2 = std::stod(c[11]),
                      p3 = std::stod(c[12]), g3 = std::stod(c[13]);
-        EXPECT_NEAR(lat + lon, p2, 0.015) << c[0];
-        // Tables 4-5 (exp3, exp4) publish the Euclidean eq-15 error as "3D", the others the sum
-        // (see tests/data/paper/README.md): the report states which it prints.
-        if (c[0] != "exp3" && c[0] != "exp4") EXPECT_NEAR(p2 + alt, p3, 0.015) << c[0];
-        else EXPECT_LT(p3, p2 + alt);
+        const double h = deg2rad(40.0);
+        const io::Trajectory gt = straightEast(dur, h);
+        io::Trajectory est = gt;
+        const Eigen::Vector3d fwd(std::cos(h), std::sin(h), 0), left(-std::sin(h), std::cos(h), 0);
+        for (auto& p : est) p.T.translation() += lon * fwd + lat * left + Eigen::Vector3d(0, 0, alt);
+        eval::EvalConfig cfg;
+        cfg.alignment = eval::Alignment::None;
+        const eval::EvalResult r = eval::evaluate(est, gt, cfg);
+        // Each published number is rounded to 0.01 m: 2D sums two rounded terms and is rounded
+        // itself (0.015 m at most), 3D three (0.02 m).
+        EXPECT_NEAR(r.paper_2d.mean, p2, 0.0151) << c[0];
         // Durations are "about N s": 2 % tolerance on the gradients.
-        EXPECT_NEAR(p2 / dur, g2, 0.02 * g2 + 0.0005) << c[0];
-        EXPECT_NEAR(p3 / dur, g3, 0.02 * g3 + 0.0005) << c[0];
+        EXPECT_NEAR(r.paper_gradient_2d, g2, 0.02 * g2 + 0.0005) << c[0];
+        // Tables 4-5 (exp3, exp4) publish the Euclidean eq-15 error of varying errors as "3D",
+        // the others the sum (tests/data/paper/README.md): ours is the sum, and the Euclidean
+        // error of constant errors is the norm of the means, below the published value.
+        if (c[0] != "exp3" && c[0] != "exp4") {
+            EXPECT_NEAR(r.paper_3d.mean, p3, 0.0201) << c[0];
+            EXPECT_NEAR(r.paper_gradient_3d, g3, 0.02 * g3 + 0.0005) << c[0];
+        } else {
+            EXPECT_NEAR(r.error_3d.mean, std::sqrt(lat * lat + lon * lon + alt * alt), 1e-9) << c[0];
+            EXPECT_LT(r.error_3d.mean, p3) << c[0];
+        }
         ++rows;
     }
     EXPECT_EQ(rows, 6);

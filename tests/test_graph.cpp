@@ -289,6 +289,9 @@ TEST(Degenerate, TunnelIsFlaggedAndItsCovarianceGrowsAlongTheTunnel) {
     // and half the floor's points in NDT, 16.8 m with all of them, under 12 m without the
     // ground term), constant velocity along the weak direction carries on.
     EXPECT_NEAR(on.end_x, 24.0, 2.0);
+    // The control: the scans hold no information along x, so no matcher can follow there
+    // without the remedy (a matcher that did would be reading the walls' sampling, not the
+    // motion); this checks the scene is degenerate, not today's NDT.
     EXPECT_LT(off.end_x, 22.0);
     // The covariance's main axis is the tunnel's (x), far larger than across it.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(on.last_cov);

@@ -184,8 +184,17 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         {"info " + F("trunc.pcd"), "trunc.pcd"},
     };
     ASSERT_GE(cases.size(), 50u);
+    // The inputs' folder, without the cases' own output folders: a case may add nothing to it
+    // (a partial or staged file named after an input or an --out that is a file).
+    auto inputsFolder = [&] {
+        std::vector<std::string> names;
+        for (const std::string& n : listFiles(d.path))
+            if (n.rfind("out", 0) != 0) names.push_back(n);
+        return names;
+    };
     int k = 0;
     for (Case c : cases) {
+        const std::vector<std::string> before = inputsFolder();
         const std::string out = d.file("out" + std::to_string(k++));
         for (std::size_t at = c.args.find("OUT"); at != std::string::npos; at = c.args.find("OUT"))
             c.args.replace(at, 3, out);
@@ -201,15 +210,10 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         EXPECT_EQ(errors, 1u) << c.args << "\n" << r.err;
         EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << "\n -> " << r.err;
         EXPECT_EQ(r.err.find("internal error"), std::string::npos) << c.args << "\n" << r.err;
-        // No output, not even a half-written one.
+        // No output, not even a half-written one, in its --out or beside its inputs.
         EXPECT_TRUE(!fs::exists(out) || listFiles(out).empty()) << c.args;
+        EXPECT_EQ(inputsFolder(), before) << c.args;
     }
-    // The case whose --out is an existing file: the file is left as it was, with nothing beside
-    // it (no staging folder or partial file named after it).
+    // The case whose --out is an existing file leaves the file as it was.
     EXPECT_EQ(readFile(F("afile")), "x");
-    for (const auto& e : fs::directory_iterator(fs::path(F("afile")).parent_path())) {
-        if (e.path().filename().string().rfind("afile", 0) == 0) {
-            EXPECT_EQ(e.path().filename(), "afile") << e.path();
-        }
-    }
 }

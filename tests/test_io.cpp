@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/files.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "test_util.hpp"
 
@@ -234,4 +235,34 @@ TEST(IO, WriteToUnwritablePlaceFailsCleanly) {
     PointCloud c;
     c.points = {{1, 2, 3}};
     EXPECT_THROW(io::writePcd("/nonexistent-dir/x.pcd", c), Error);
+}
+
+TEST(IO, CsvColumnsAreFoundByNameAndEveryValueIsAFiniteNumber) {
+    TempDir dir;
+    auto write = [&](const std::string& name, const std::string& text) {
+        std::ofstream(dir.path + "/" + name) << text;
+        return dir.path + "/" + name;
+    };
+    const std::string good = write("good.csv", "error_3d_m,x,t\n0.5,9,1\n\n0.25 ,9,2\r\n");
+    const auto cols = io::readCsvColumns(good, {"t", "error_3d_m"}, {"rpe_rot_deg", "x"});
+    EXPECT_EQ(cols.at("t"), (std::vector<double>{1.0, 2.0}));
+    EXPECT_EQ(cols.at("error_3d_m"), (std::vector<double>{0.5, 0.25}));
+    EXPECT_EQ(cols.count("rpe_rot_deg"), 0u);  // optional and absent: left out
+    EXPECT_EQ(cols.at("x").size(), 2u);
+    auto problem = [&](const std::string& text) {
+        const std::string path = write("bad.csv", text);
+        try {
+            io::readCsvColumns(path, {"t", "error_3d_m"});
+        } catch (const Error& e) {
+            EXPECT_EQ(e.where(), path);
+            return e.problem();
+        }
+        return std::string("read");
+    };
+    EXPECT_EQ(problem("t,error_3d_m\n1,nan\n"), "line 2, column error_3d_m: not a finite number ('nan')");
+    EXPECT_EQ(problem("t,error_3d_m\n1,inf\n"), "line 2, column error_3d_m: not a finite number ('inf')");
+    EXPECT_EQ(problem("t,error_3d_m\n1,0.5m\n"), "line 2, column error_3d_m: not a finite number ('0.5m')");
+    EXPECT_EQ(problem("t,error_3d_m\n1,2\n3\n"), "line 3 is short");
+    EXPECT_EQ(problem("t,x\n1,2\n"), "has no column 'error_3d_m'");
+    EXPECT_EQ(problem(""), "is empty");
 }

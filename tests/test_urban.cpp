@@ -182,7 +182,14 @@ TEST(Skyplot, CliWritesSkyplotAndSummary) {
               (std::vector<std::string>{"skyplot.csv", "skyplot.svg", "summary.json", "urbanization.csv"}));
     std::ifstream f(tmp.file("out/summary.json"));
     const nlohmann::json j = nlohmann::json::parse(f);
-    EXPECT_GT(j["urbanization_deg"].get<double>(), 15.0);
+    // Eq 14 by hand: the mean over the 360 azimuths of the walls' elevation, atan(30 / d) with
+    // d = 10 / |sin a| to the near wall, where the ray meets the 1 km long wall at all.
+    double sum = 0.0;
+    for (int a = 0; a < 360; ++a) {
+        const double s = std::abs(std::sin(deg2rad(a))), c = std::abs(std::cos(deg2rad(a)));
+        if (s > 0.0 && 10.0 / s * c <= 500.0) sum += rad2deg(std::atan(30.0 * s / 10.0));
+    }
+    EXPECT_NEAR(j["urbanization_deg"].get<double>(), sum / 360.0, 0.2);
     EXPECT_EQ(j["buildings"].get<int>(), 2);
     const CommandResult bad = runCommand("skyplot --buildings " + tmp.file("nope.geojson") + " --at 0,0,0 --out " + tmp.file("o2"));
     EXPECT_EQ(bad.exit_code, 2);

@@ -24,43 +24,6 @@ namespace ndtslam::app {
 
 namespace {
 
-// Named columns of a CSV with a header line; `optional` ones may be missing (left out).
-std::map<std::string, std::vector<double>> readColumns(const std::string& path, const std::vector<std::string>& names,
-                                                       const std::vector<std::string>& optional = {}) {
-    std::ifstream f(path);
-    if (!f) throw Error(path, "cannot open");
-    std::string line;
-    if (!std::getline(f, line)) throw Error(path, "is empty");
-    const std::vector<std::string> header = io::splitCsvLine(line);
-    std::vector<int> idx;
-    std::vector<std::string> cols;
-    for (const auto& n : names) {
-        const auto it = std::find(header.begin(), header.end(), n);
-        if (it == header.end()) throw Error(path, "has no column '" + n + "'");
-        idx.push_back(int(it - header.begin()));
-        cols.push_back(n);
-    }
-    for (const auto& n : optional) {
-        const auto it = std::find(header.begin(), header.end(), n);
-        if (it != header.end()) idx.push_back(int(it - header.begin())), cols.push_back(n);
-    }
-    std::map<std::string, std::vector<double>> out;
-    std::size_t row = 1;
-    while (std::getline(f, line)) {
-        ++row;
-        if (line.empty()) continue;
-        const std::vector<std::string> v = io::splitCsvLine(line);
-        for (std::size_t k = 0; k < cols.size(); ++k) {
-            if (std::size_t(idx[k]) >= v.size()) throw Error(path, "line " + std::to_string(row) + " is short");
-            char* end = nullptr;
-            const double x = std::strtod(v[std::size_t(idx[k])].c_str(), &end);
-            if (end == v[std::size_t(idx[k])].c_str()) throw Error(path, "line " + std::to_string(row) + ": not a number");
-            out[cols[k]].push_back(x);
-        }
-    }
-    return out;
-}
-
 // The run's configuration from its run.json (an empty object without one).
 nlohmann::json runConfig(const std::string& run) {
     const std::string path = run + "/run.json";
@@ -95,7 +58,7 @@ uncertainty::CalibrationRun join(const std::string& pair) {
     for (const char* need : {"U_t", "U_N", "U", "radius95_m", "distance_m"})
         if (std::find(missing.begin(), missing.end(), need) != missing.end())
             throw Error(rel_path, std::string("has no column '") + need + "'");
-    auto err = readColumns(ev + "/errors.csv", {"t", "error_3d_m"}, {"rpe_rot_deg"});
+    auto err = io::readCsvColumns(ev + "/errors.csv", {"t", "error_3d_m"}, {"rpe_rot_deg"});
     uncertainty::CalibrationRun j;
     j.name = run;
     const nlohmann::json cfg = runConfig(run);

@@ -1,5 +1,8 @@
 #include "ndtslam/io/files.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -48,6 +51,55 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
     std::stringstream ss(line);
     std::string field;
     while (std::getline(ss, field, ',')) out.push_back(field);
+    return out;
+}
+
+namespace {
+
+// The column positions of `names` (all needed) and of those `optional` ones the header has.
+std::vector<std::pair<std::string, std::size_t>> csvColumns(const std::string& path,
+                                                            const std::vector<std::string>& header,
+                                                            const std::vector<std::string>& names,
+                                                            const std::vector<std::string>& optional) {
+    std::vector<std::pair<std::string, std::size_t>> cols;
+    for (const auto& n : names) {
+        const auto it = std::find(header.begin(), header.end(), n);
+        if (it == header.end()) throw Error(path, "has no column '" + n + "'");
+        cols.emplace_back(n, std::size_t(it - header.begin()));
+    }
+    for (const auto& n : optional) {
+        const auto it = std::find(header.begin(), header.end(), n);
+        if (it != header.end()) cols.emplace_back(n, std::size_t(it - header.begin()));
+    }
+    return cols;
+}
+
+}  // namespace
+
+std::map<std::string, std::vector<double>> readCsvColumns(const std::string& path,
+                                                          const std::vector<std::string>& names,
+                                                          const std::vector<std::string>& optional) {
+    std::ifstream f(path);
+    if (!f) throw Error(path, "cannot open");
+    std::string line;
+    if (!std::getline(f, line)) throw Error(path, "is empty");
+    const auto cols = csvColumns(path, splitCsvLine(line), names, optional);
+    std::map<std::string, std::vector<double>> out;
+    for (std::size_t row = 2; std::getline(f, line); ++row) {
+        if (line.empty() || line == "\r") continue;
+        const std::vector<std::string> v = splitCsvLine(line);
+        const std::string where = "line " + std::to_string(row);
+        for (const auto& [name, at] : cols) {
+            if (at >= v.size()) throw Error(path, where + " is short");
+            const char* text = v[at].c_str();
+            char* end = nullptr;
+            const double x = std::strtod(text, &end);
+            while (end && (*end == ' ' || *end == '\r')) ++end;
+            if (end == text || *end != '\0' || !std::isfinite(x))
+                throw Error(path, where + ", column " + name + ": not a finite number ('" + v[at] + "')");
+            out[name].push_back(x);
+        }
+    }
     return out;
 }
 

@@ -221,7 +221,7 @@ ScenarioConfig readScenarioConfig(const std::string& dir) {
         j = nlohmann::json::parse(f);
         ScenarioConfig c = scenarioPreset(j.at("name").get<std::string>());
         c.seed = j.at("seed").get<std::uint64_t>();
-        c.duration = j.at("duration_s").get<double>();
+        setDuration(c, j.at("duration_s").get<double>(), path + ": duration_s");
         c.lidar = lidarPreset(j.at("lidar").value("preset", std::string("hdl32e")), path + ": lidar.preset");
         c.lidar.distortion = j.at("lidar").at("distortion").get<bool>();
         c.lidar.mount_pitch_deg = j.at("lidar").value("mount_pitch_deg", 0.0);

@@ -219,17 +219,19 @@ std::vector<Building> readCityJson(const std::string& path, const nlohmann::json
     Eigen::Vector3d scale(1, 1, 1), translate(0, 0, 0);
     if (j.contains("transform")) {
         for (int a = 0; a < 3; ++a) {
-            scale[a] = j["transform"]["scale"][a].get<double>();
-            translate[a] = j["transform"]["translate"][a].get<double>();
+            scale[a] = j.at("transform").at("scale").at(std::size_t(a)).get<double>();
+            translate[a] = j.at("transform").at("translate").at(std::size_t(a)).get<double>();
         }
     }
     const auto& V = j.at("vertices");
     auto vertex = [&](int i) {
         if (i < 0 || std::size_t(i) >= V.size()) throw Error(path, "vertex index " + std::to_string(i) + " out of range");
-        const auto& v = V[std::size_t(i)];
-        return Eigen::Vector3d(v[0].get<double>() * scale.x() + translate.x(),
-                               v[1].get<double>() * scale.y() + translate.y(),
-                               v[2].get<double>() * scale.z() + translate.z());
+        const auto& v = V.at(std::size_t(i));
+        const Eigen::Vector3d p(v.at(0).get<double>() * scale.x() + translate.x(),
+                                v.at(1).get<double>() * scale.y() + translate.y(),
+                                v.at(2).get<double>() * scale.z() + translate.z());
+        if (!p.allFinite()) throw Error(path, "vertex " + std::to_string(i) + " is not finite after the transform");
+        return p;
     };
     std::vector<Building> out;
     for (const auto& [id, obj] : j.at("CityObjects").items()) {

@@ -1,4 +1,5 @@
 #pragma once
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,5 +14,12 @@ void writeFilesAtomically(const std::string& dir,
 // The comma-separated fields of one CSV line (no quoting; empty fields kept, a trailing one
 // not).
 std::vector<std::string> splitCsvLine(const std::string& line);
+
+// Named columns of a CSV file with a header line, each value a finite number; `optional`
+// columns may be missing (left out of the result). Throws Error naming the file, and the line
+// for a short row or a value that is not a finite number.
+std::map<std::string, std::vector<double>> readCsvColumns(const std::string& path,
+                                                          const std::vector<std::string>& names,
+                                                          const std::vector<std::string>& optional = {});
 
 }  // namespace ndtslam::io

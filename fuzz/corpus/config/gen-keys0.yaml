@@ -1,0 +1,1 @@
+radius95_moving_gain: 0.215

@@ -1,0 +1,2 @@
+loop:
+  target_neighbors: 2

@@ -1,0 +1,2 @@
+- {"name": "drive-10_0", "input": ".", "gt": ".", "gt_format": "tum", "align": "se3", "config": {"odometry": {"voxel": 0.3}, "loop": {"enabled": false}}}
+- {"name": "drive-10_1", "input": ".", "gt": ".", "gt_format": "kitti", "align": "se3", "config": {"odometry": {"voxel": 0.4}, "loop": {"enabled": true}}}

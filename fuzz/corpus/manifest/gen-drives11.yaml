@@ -1,0 +1,3 @@
+- {"name": "drive-11_0", "input": ".", "mode": "default"}
+- {"name": "drive-11_1", "input": ".", "mode": "paper"}
+- {"name": "drive-11_2", "input": ".", "mode": "default"}

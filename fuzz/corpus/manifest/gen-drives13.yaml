@@ -1,0 +1,2 @@
+- {"name": "drive-13_0", "input": ".", "mode": "default", "gt": ".", "gt_format": "tum", "align": "se3", "start": 0, "count": 5}
+- {"name": "drive-13_1", "input": ".", "mode": "paper", "gt": ".", "gt_format": "kitti", "align": "se3", "start": 1, "count": 6}

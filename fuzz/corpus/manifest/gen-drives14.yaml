@@ -1,0 +1,3 @@
+- {"name": "drive-14_0", "input": ".", "config": {"odometry": {"voxel": 0.3}, "loop": {"enabled": false}}}
+- {"name": "drive-14_1", "input": ".", "config": {"odometry": {"voxel": 0.4}, "loop": {"enabled": true}}}
+- {"name": "drive-14_2", "input": ".", "config": {"odometry": {"voxel": 0.5}, "loop": {"enabled": false}}}

@@ -1,0 +1,1 @@
+- {"name": "drive-15_0", "input": ".", "mode": "default"}

@@ -1,0 +1,2 @@
+- {"name": "drive-16_0", "input": ".", "gt": ".", "gt_format": "tum", "align": "se3"}
+- {"name": "drive-16_1", "input": ".", "gt": ".", "gt_format": "kitti", "align": "se3"}

@@ -1,0 +1,3 @@
+- {"name": "drive-17_0", "input": ".", "mode": "default"}
+- {"name": "drive-17_1", "input": ".", "mode": "paper"}
+- {"name": "drive-17_2", "input": ".", "mode": "default"}

@@ -1,0 +1,1 @@
+- {"name": "drive-18_0", "input": ".", "config": {"odometry": {"voxel": 0.3}, "loop": {"enabled": false}}, "start": 0, "count": 5}

@@ -1,0 +1,2 @@
+- {"name": "drive-19_0", "input": ".", "mode": "default", "gt": ".", "gt_format": "tum", "align": "se3"}
+- {"name": "drive-19_1", "input": ".", "mode": "paper", "gt": ".", "gt_format": "kitti", "align": "se3"}

@@ -1,0 +1,3 @@
+- {"name": "drive-2_0", "input": ".", "config": {"odometry": {"voxel": 0.3}, "loop": {"enabled": false}}}
+- {"name": "drive-2_1", "input": ".", "config": {"odometry": {"voxel": 0.4}, "loop": {"enabled": true}}}
+- {"name": "drive-2_2", "input": ".", "config": {"odometry": {"voxel": 0.5}, "loop": {"enabled": false}}}

@@ -1,0 +1,3 @@
+- {"name": "drive-20_0", "input": "."}
+- {"name": "drive-20_1", "input": "."}
+- {"name": "drive-20_2", "input": "."}

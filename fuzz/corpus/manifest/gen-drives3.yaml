@@ -1,0 +1,1 @@
+- {"name": "drive-3_0", "input": ".", "mode": "default", "start": 0, "count": 5}

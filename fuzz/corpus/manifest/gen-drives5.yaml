@@ -1,0 +1,3 @@
+- {"name": "drive-5_0", "input": ".", "mode": "default"}
+- {"name": "drive-5_1", "input": ".", "mode": "paper"}
+- {"name": "drive-5_2", "input": ".", "mode": "default"}

@@ -1,0 +1,1 @@
+- {"name": "drive-6_0", "input": ".", "config": {"odometry": {"voxel": 0.3}, "loop": {"enabled": false}}}

@@ -1,0 +1,3 @@
+- {"name": "drive-8_0", "input": ".", "start": 0, "count": 5}
+- {"name": "drive-8_1", "input": ".", "start": 1, "count": 6}
+- {"name": "drive-8_2", "input": ".", "start": 2, "count": 7}

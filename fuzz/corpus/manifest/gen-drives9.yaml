@@ -1,0 +1,1 @@
+- {"name": "drive-9_0", "input": ".", "mode": "default"}
