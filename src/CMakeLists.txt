@@ -9,7 +9,7 @@ function(ndtslam_library name)
   set(NDTSLAM_LIBRARIES ${NDTSLAM_LIBRARIES} ndtslam_${name} PARENT_SCOPE)
 endfunction()
 
-ndtslam_library(core core/point_cloud.cpp core/se3.cpp core/cloud_archive.cpp core/statistics.cpp)
+ndtslam_library(core core/point_cloud.cpp core/se3.cpp core/cloud_archive.cpp core/statistics.cpp core/interrupt.cpp)
 target_include_directories(ndtslam_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ndtslam_core PUBLIC Eigen3::Eigen)

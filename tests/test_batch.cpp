@@ -1,7 +1,11 @@
 // `ndtslam batch`, locally: a failing drive is recorded and the rest finish, a second
 // run skips finished drives, manifest errors name the entry and field before any work.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -13,9 +17,10 @@ using json = nlohmann::json;
 
 namespace {
 
-std::string kittiEntry(const std::string& name, int start, const std::string& extra = "") {
+std::string kittiEntry(const std::string& name, int start, const std::string& extra = "", int count = 8) {
     const std::string s = dataPath("kitti00/seq");
-    return "- name: " + name + "\n  input: " + s + "\n  start: " + std::to_string(start) + "\n  count: 8\n  gt: " + s +
+    return "- name: " + name + "\n  input: " + s + "\n  start: " + std::to_string(start) +
+           "\n  count: " + std::to_string(count) + "\n  gt: " + s +
            "/poses.txt\n  gt_format: kitti\n  gt_calib: " + s + "/calib.txt\n  gt_times: " + s + "/times.txt\n" + extra;
 }
 
@@ -31,7 +36,65 @@ std::string manifest(const TempDir& d) {
     return d.file("drives.yaml");
 }
 
+// Runs `ndtslam ARGS...` with its stderr read line by line; SIGINT goes to it once a line
+// holds `signal_after`. Returns the exit code (-1 when a signal ended it) and the stderr text.
+std::pair<int, std::string> runAndInterrupt(const std::vector<std::string>& args, const std::string& signal_after) {
+    int fds[2];
+    if (pipe(fds) != 0) return {-1, "pipe failed"};
+    const pid_t pid = fork();
+    if (pid == 0) {
+        dup2(fds[1], 2);
+        close(fds[0]);
+        close(fds[1]);
+        std::vector<char*> argv;
+        const std::string exe = binaryPath();
+        argv.push_back(const_cast<char*>(exe.c_str()));
+        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        execv(exe.c_str(), argv.data());
+        _exit(127);
+    }
+    close(fds[1]);
+    FILE* err = fdopen(fds[0], "r");
+    std::string text, line;
+    bool sent = false;
+    for (int c; (c = std::fgetc(err)) != EOF;) {
+        line.push_back(char(c));
+        if (c != '\n') continue;
+        text += line;
+        if (!sent && line.find(signal_after) != std::string::npos) sent = kill(pid, SIGINT) == 0;
+        line.clear();
+    }
+    std::fclose(err);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text + line};
+}
+
 }  // namespace
+
+// SIGINT once the first step is done: the batch stops (the step in progress may finish, no new
+// one starts), exits 130 saying how to resume, and the same command again resumes with the
+// finished steps kept.
+TEST(Batch, AnInterruptStopsTheBatchAndTheSameCommandResumes) {
+    TempDir d;
+    // c is the whole test sequence: were the signal late, its run would still be in progress.
+    writeFile(d.file("m.yaml"), kittiEntry("a", 0) + kittiEntry("c", 0, "", 31));
+    const std::vector<std::string> args = {"batch", d.file("m.yaml"), "--out", d.file("out"), "--jobs", "1"};
+    const auto [code, err] = runAndInterrupt(args, "[1/");
+    EXPECT_EQ(code, 130) << err;
+    EXPECT_NE(err.find("ndtslam: interrupted: stopped on request; finished steps are kept: the same command "
+                       "again resumes"),
+              std::string::npos)
+        << err;
+    EXPECT_TRUE(fs::exists(d.file("out/a/run/run.json")));
+    EXPECT_FALSE(fs::exists(d.file("out/c/run/run.json")));  // never started
+    EXPECT_FALSE(fs::exists(d.file("out/batch.json")));      // no aggregate of a partial batch
+    auto again = runCommand("batch '" + d.file("m.yaml") + "' --out '" + d.file("out") + "' --jobs 1");
+    EXPECT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_NE(again.err.find("(cached)"), std::string::npos) << again.err;  // a's run kept
+    EXPECT_EQ(json::parse(readFile(d.file("out/batch.json")))["entries"].size(), 2u);
+}
 
 TEST(Batch, AFailingDriveIsRecordedTheOthersFinishAndARerunSkipsThem) {
     TempDir d;

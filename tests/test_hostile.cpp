@@ -2,10 +2,14 @@
 // against every command. Each must exit 2 with one line on stderr that names the file or the
 // option, and leave no output behind.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include "test_util.hpp"
 
@@ -216,4 +220,50 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
     }
     // The case whose --out is an existing file leaves the file as it was.
     EXPECT_EQ(readFile(F("afile")), "x");
+}
+
+// What the system, not the file's content, does to a run: a full disk (a file size limit of
+// 64 KiB, below map.pcd's size), a 20 GiB sparse file given as a scan, symbolic link loops and
+// dangling links among the scans, and an output folder that cannot be made. Each is one line
+// naming the path, exit 2, and nothing left behind.
+TEST(Hostile, FullDiskSparseFilesLinkLoopsAndUnwritableFolders) {
+    TempDir d;
+    const std::string seq = dataPath("kitti00/seq");
+    // dash's ulimit -f counts 512-byte blocks.
+    const std::string full = "ulimit -f 128; exec '" + binaryPath() + "' run '" + seq + "' --count 5 --quiet --out '" +
+                             d.file("full") + "' 2> '" + d.file("full.err") + "'";
+    const int status = std::system(full.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 2) << readFile(d.file("full.err"));
+    EXPECT_NE(readFile(d.file("full.err")).find("disk full"), std::string::npos) << readFile(d.file("full.err"));
+    EXPECT_FALSE(fs::exists(d.file("full")));
+
+    fs::create_directories(d.file("sparse"));
+    { std::ofstream(d.file("sparse/000000.bin")); }
+    fs::resize_file(d.file("sparse/000000.bin"), std::uintmax_t(20) << 30);  // no blocks on disk
+    fs::create_directories(d.file("loop"));
+    fs::copy_file(seq + "/velodyne/000000.bin", d.file("loop/000000.bin"));
+    fs::create_symlink("000002.bin", d.file("loop/000001.bin"));
+    fs::create_symlink("000001.bin", d.file("loop/000002.bin"));
+    fs::create_directories(d.file("dangling"));
+    fs::copy_file(seq + "/velodyne/000000.bin", d.file("dangling/000000.bin"));
+    fs::create_symlink("nowhere.bin", d.file("dangling/000001.bin"));
+    struct Case {
+        std::string args, needle;
+    };
+    const std::vector<Case> cases = {
+        {"info '" + d.file("sparse/000000.bin") + "'", "000000.bin: 20480 MiB: larger than a point-cloud file may be"},
+        {"run '" + d.file("sparse") + "' --out '" + d.file("o1") + "'", "000000.bin: 20480 MiB"},
+        {"register '" + d.file("sparse/000000.bin") + "' '" + seq + "/velodyne/000000.bin'", "20480 MiB"},
+        {"run '" + d.file("loop") + "' --out '" + d.file("o2") + "'", "000001.bin: cannot be read: Too many levels"},
+        {"run '" + d.file("dangling") + "' --out '" + d.file("o3") + "'", "000001.bin: cannot be read: No such file"},
+        {"run '" + seq + "' --count 3 --out /proc/ndtslam-out", "/proc/ndtslam-out: cannot create output folder"},
+    };
+    for (const Case& c : cases) {
+        const CommandResult r = runCommand(c.args);
+        EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+        EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << "\n" << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+    for (const char* o : {"o1", "o2", "o3"}) EXPECT_FALSE(fs::exists(d.file(o))) << o;
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/interrupt.hpp"
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/reliability_csv.hpp"
@@ -92,6 +93,26 @@ TEST(Pipeline, WriteOutputsMatchesTheCommandLine) {
     ASSERT_EQ(back.size(), r.reliability.size());
     EXPECT_NEAR(back[5].U, r.reliability[5].U, 1e-8 * r.reliability[5].U);
     EXPECT_EQ(back[5].iterations, r.reliability[5].iterations);
+}
+
+// A stop requested while scans are matched (what SIGINT does to the CLI) ends the run before
+// the next scan with Interrupted, on one thread and with the scans read ahead on another.
+TEST(Pipeline, AStopRequestEndsTheRunBeforeTheNextScan) {
+    io::MemorySequence scans = kittiInMemory(0, 8);
+    for (int threads : {1, 2}) {
+        pipeline::Options o;
+        o.slam.odometry.ndt.num_threads = threads;
+        std::size_t progress_calls = 0;
+        pipeline::Hooks hooks;
+        hooks.progress = [&](std::size_t done, std::size_t) {
+            ++progress_calls;
+            if (done == 3) requestStop();
+        };
+        EXPECT_THROW(pipeline::run(o, scans, hooks), Interrupted);
+        EXPECT_EQ(progress_calls, 3u) << threads;
+        clearStopRequest();
+    }
+    EXPECT_EQ(pipeline::run(pipeline::Options{}, scans).optimized.size(), 8u);  // cleared: runs again
 }
 
 TEST(Pipeline, AnEmptySelectionIsAnError) {

@@ -17,6 +17,7 @@
 #include "batch.hpp"
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/interrupt.hpp"
 #include "ndtslam/io/rosbag_io.hpp"
 #include "ndtslam/io/files.hpp"
 #include "steps.hpp"
@@ -198,7 +199,7 @@ int runBatch(const BatchOptions& o) {
     std::mutex err_mutex;
     std::string fatal;
     auto worker = [&] {
-        for (std::size_t i = next++; i < todo.size(); i = next++) {
+        for (std::size_t i = next++; i < todo.size() && !stopRequested(); i = next++) {
             try {
                 const json j = runEntry(*todo[i], out, runner, runner.build());
                 if (j["status"] == "failed") {
@@ -218,6 +219,7 @@ int runBatch(const BatchOptions& o) {
     std::vector<std::thread> pool;
     for (int j = 0; j < std::min<int>(o.jobs, int(todo.size())); ++j) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
+    if (stopRequested()) throw Interrupted(kResumeHint);
     if (!fatal.empty()) throw Error("ndtslam batch", fatal);
     if (o.only.empty()) aggregate(entries, out, o.manifest);
     if (!o.quiet) {

@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/interrupt.hpp"
 #include "ndtslam/report/report.hpp"
 #include "ndtslam/sim/scenario.hpp"
 #include "steps.hpp"
@@ -179,7 +180,7 @@ void runSequences(const std::vector<std::vector<Step>>& work, int jobs, Runner& 
     std::mutex err_mutex;
     std::string first_error;
     auto worker = [&] {
-        for (std::size_t i = next++; i < work.size(); i = next++) {
+        for (std::size_t i = next++; i < work.size() && !stopRequested(); i = next++) {
             try {
                 for (const Step& s : work[i]) runner.run(s);
             } catch (const std::exception& e) {
@@ -191,6 +192,7 @@ void runSequences(const std::vector<std::vector<Step>>& work, int jobs, Runner& 
     std::vector<std::thread> pool;
     for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
+    if (stopRequested()) throw Interrupted(kResumeHint);
     if (!first_error.empty()) throw Error("ndtslam demo", first_error);
 }
 

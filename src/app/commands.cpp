@@ -3,6 +3,7 @@
 #include <new>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/interrupt.hpp"
 
 namespace ndtslam::app {
 
@@ -21,6 +22,9 @@ int runChosen(const CLI::App& app, const std::vector<std::pair<std::string, Acti
     try {
         for (const auto& [name, action] : commands)
             if (app.got_subcommand(name)) return action();
+    } catch (const Interrupted& e) {
+        error = e.what();
+        return 130;
     } catch (const Error& e) {
         error = e.what();
         return 2;

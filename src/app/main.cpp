@@ -1,9 +1,12 @@
-// The `ndtslam` command line. Every failure is one line on stderr and exit code 2.
+// The `ndtslam` command line. Every failure is one line on stderr and exit code 2; a stop
+// asked for by SIGINT or SIGTERM is one line and exit code 130.
 #include <iostream>
 
 #include "commands.hpp"
+#include "ndtslam/core/interrupt.hpp"
 
 int main(int argc, char** argv) {
+    ndtslam::installStopHandlers();
     CLI::App app{"ndtslam: NDT-based LiDAR graph SLAM toolkit"};
     const auto commands = ndtslam::app::addCommands(app);
     try {

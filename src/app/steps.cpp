@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/interrupt.hpp"
 
 namespace ndtslam::app {
 
@@ -60,6 +61,7 @@ Runner::Runner(bool quiet, std::size_t total) : quiet_(quiet), total_(total) {
 }
 
 StepResult Runner::tryRun(const Step& s) {
+    if (stopRequested()) throw Interrupted(kResumeHint);
     StepResult r;
     const std::string cmd = commandLine(s.args);
     const std::string stamp = s.out + ".cmd";

@@ -18,6 +18,10 @@ std::string dataFolder();
 // A whole text file ("" when missing).
 std::string readText(const std::string& path);
 
+// What an interrupted demo or batch says: finished steps are kept and not redone.
+inline constexpr const char* kResumeHint =
+    "stopped on request; finished steps are kept: the same command again resumes";
+
 // One step of `demo` and `batch`: the command `ndtslam ARGS`, writing into `out`.
 struct Step {
     std::string label;

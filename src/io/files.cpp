@@ -1,8 +1,10 @@
 #include "ndtslam/io/files.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,11 +18,13 @@ namespace fs = std::filesystem;
 void writeFilesAtomically(const std::string& dir,
                           const std::vector<std::pair<std::string, std::string>>& files) {
     std::error_code ec;
+    const bool created = !fs::exists(dir, ec);
     fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir)) throw Error(dir, "cannot create output folder");
+    if (ec || !fs::is_directory(dir)) throw Error(dir, "cannot create output folder" + (ec ? ": " + ec.message() : ""));
     std::vector<std::string> tmps;
     auto cleanup = [&] {
         for (const auto& t : tmps) fs::remove(t, ec);
+        if (created) fs::remove_all(dir, ec);  // a folder of ours: nothing half-written stays
     };
     for (const auto& [name, content] : files) {
         const std::string tmp = dir + "/." + name + ".tmp";
@@ -33,8 +37,9 @@ void writeFilesAtomically(const std::string& dir,
         f << content;
         f.close();
         if (!f) {
+            const std::string why = std::strerror(errno);  // EFBIG, ENOSPC, EDQUOT: what the OS said
             cleanup();
-            throw Error(dir + "/" + name, "write failed");
+            throw Error(dir + "/" + name, "write failed: " + why);
         }
     }
     for (std::size_t i = 0; i < files.size(); ++i) {

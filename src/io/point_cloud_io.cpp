@@ -31,7 +31,13 @@ void checkReadableFile(const std::string& path) {
     if (fs::is_directory(status)) throw Error(path, "is a directory, expected a point-cloud file");
     std::ifstream f(path, std::ios::binary);
     if (!f) throw Error(path, "cannot open for reading");
-    if (fs::file_size(path, ec) == 0) throw Error(path, "empty file");
+    const std::uintmax_t size = fs::file_size(path, ec);
+    if (size == 0) throw Error(path, "empty file");
+    // 4 GiB: 268 million KITTI records, far more than a scan or a city's map; a larger file
+    // (a sparse one, or the wrong file) is refused before anything is read or allocated.
+    constexpr std::uintmax_t kMaxBytes = std::uintmax_t(4) << 30;
+    if (size > kMaxBytes)
+        throw Error(path, std::to_string(size >> 20) + " MiB: larger than a point-cloud file may be (4096 MiB); not read");
 }
 
 

@@ -71,11 +71,17 @@ std::unique_ptr<FolderSequence> listFolder(const std::string& path) {
     if (fs::is_directory(fs::path(path) / "velodyne", ec)) dir = (fs::path(path) / "velodyne").string();
     seq->kitti_layout = dir != path;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
-        if (!e.is_regular_file()) continue;
         std::string ext = e.path().extension().string();
         std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-        if (ext == ".pcd" || ext == ".ply" || ext == ".bin") seq->files.push_back(e.path().string());
+        if (ext != ".pcd" && ext != ".ply" && ext != ".bin") continue;
+        // A scan's name that leads nowhere (a symbolic link loop or a dangling link) is an
+        // error, not a scan left out in silence.
+        std::error_code status_ec;
+        const bool regular = e.is_regular_file(status_ec);
+        if (status_ec) throw Error(e.path().string(), "cannot be read: " + status_ec.message());
+        if (regular) seq->files.push_back(e.path().string());
     }
+    if (ec) throw Error(dir, "cannot list the folder: " + ec.message());
     std::sort(seq->files.begin(), seq->files.end());
     if (seq->files.empty()) throw Error(path, "contains no .pcd, .ply or .bin scans");
     // A simulated drive (`ndtslam simulate` writes scenario.json beside its scans) is in the

@@ -174,11 +174,12 @@ PointCloud mapCloud(const Result& result, double voxel) {
 MapStats writeOutputs(const std::string& dir, const Result& r, const OutputOptions& o) {
     if (!(o.map_voxel > 0.0)) throw Error("--map-voxel", "must be positive");
     std::error_code ec;
+    const bool created = !std::filesystem::exists(dir, ec);
     std::filesystem::create_directories(dir, ec);
     if (!std::filesystem::is_directory(dir, ec)) throw Error(dir, "cannot create output folder");
     const std::string staged = dir + "/.map.pcd.staged";
-    const MapStats map = writeMap(staged, r, o.map_voxel, o.map_max_voxels);
     try {
+        const MapStats map = writeMap(staged, r, o.map_voxel, o.map_max_voxels);
         std::vector<std::pair<std::string, std::string>> files = {
             {"odometry.tum", trajectoryText(r, r.odometry, false)},
             {"trajectory.tum", trajectoryText(r, r.optimized, false)},
@@ -188,13 +189,14 @@ MapStats writeOutputs(const std::string& dir, const Result& r, const OutputOptio
             {"run.json", runJson(r, o, map).dump(2) + "\n"}};
         if (r.options.traffic) files.push_back({"traffic.csv", trafficCsv(r)});
         io::writeFilesAtomically(dir, files);
+        std::filesystem::rename(staged, dir + "/map.pcd", ec);
+        if (ec) throw Error(dir + "/map.pcd", "cannot move into place");
+        return map;
     } catch (...) {
         std::filesystem::remove(staged, ec);
+        if (created) std::filesystem::remove_all(dir, ec);  // a folder of ours: nothing half-written stays
         throw;
     }
-    std::filesystem::rename(staged, dir + "/map.pcd", ec);
-    if (ec) throw Error(dir + "/map.pcd", "cannot move into place");
-    return map;
 }
 
 }  // namespace ndtslam::pipeline

@@ -5,6 +5,7 @@
 #include <future>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/interrupt.hpp"
 #include "ndtslam/pipeline/pipeline.hpp"
 
 namespace ndtslam::pipeline {
@@ -54,6 +55,7 @@ Result run(const Options& options, const io::ScanSequence& scans, const Hooks& h
     // begins once it has.
     std::future<Loaded> next;
     for (std::size_t i = first; i < last; ++i) {
+        throwIfStopRequested();
         Loaded cur = i == first ? load(scans, i) : next.get();
         if (pipeline.started() && i + 1 < last) next = ahead(i + 1);
         try {

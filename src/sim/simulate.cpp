@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/interrupt.hpp"
 #include "ndtslam/core/se3.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/sim/lidar.hpp"
@@ -96,6 +97,7 @@ ScanFiles writeScans(const Scenario& sc, const fs::path& tmp, bool with_scans,
     times << std::setprecision(12);
     ScanFiles f;
     for (int k = 0; k < N; ++k) {
+        throwIfStopRequested();
         if (with_scans) {
             const PointCloud scan = lidar.scan(k);
             char name[32];
