@@ -35,3 +35,8 @@ add_executable(bench_sim_scan sim_scan.cpp)
 target_link_libraries(bench_sim_scan PRIVATE ndtslam_sim TBB::tbb)
 ndtslam_target_options(bench_sim_scan)
 set_target_properties(bench_sim_scan PROPERTIES OUTPUT_NAME sim_scan)
+
+add_executable(bench_long_drive long_drive.cpp)
+target_link_libraries(bench_long_drive PRIVATE ndtslam_pipeline ndtslam_sim)
+ndtslam_target_options(bench_long_drive)
+set_target_properties(bench_long_drive PROPERTIES OUTPUT_NAME long_drive)
