@@ -3,7 +3,7 @@
 #    scripts/fuzz;
 #  - the normal build: each target linked with replay_main.cpp, and ctest replays the seed
 #    corpus and every crash found so far (fuzz/regressions/TARGET/).
-set(_fuzz_targets pointcloud trajectory config buildings cityjson kml pointcloud2 kitti tables manifest)
+set(_fuzz_targets pointcloud trajectory config buildings cityjson kml pointcloud2 kitti tables manifest results)
 if(RosbagStorage_FOUND)
   list(APPEND _fuzz_targets rosbag)
 endif()
@@ -21,6 +21,7 @@ set(_libs_buildings ndtslam_buildings)
 set(_libs_cityjson ndtslam_buildings)
 set(_libs_kml ndtslam_buildings)
 set(_libs_scenario ndtslam_sim)
+set(_libs_results ndtslam_eval ndtslam_uncertainty)
 foreach(t IN LISTS _fuzz_targets)
   set(_source fuzz_${t}.cpp)
   if(DEFINED _source_${t})

@@ -306,6 +306,24 @@ def scenario(cli):
                 write("scenario", "scenario%d.json" % i, f.read())
 
 
+def results(cli):
+    """summary.json of eval folders and run.json of runs, as the CLI writes them."""
+    seq = os.path.join(HERE, "..", "tests", "data", "kitti00", "seq")
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(11):
+            run, ev = os.path.join(tmp, "run%d" % i), os.path.join(tmp, "eval%d" % i)
+            mode = ["--mode", "paper"] if i % 2 else []
+            subprocess.run([cli, "run", seq, "--start", str(i), "--count", str(4 + i % 4), "--quiet", "--out", run]
+                           + mode, check=True, capture_output=True)
+            subprocess.run([cli, "eval", "--estimate", run + "/trajectory.tum", "--gt", seq + "/poses.txt",
+                            "--align", ["initial", "se3", "none"][i % 3], "--reliability", run + "/reliability.csv",
+                            "--quiet", "--out", ev], check=True, capture_output=True)
+            with open(ev + "/summary.json") as f:
+                write("results", "summary%d.json" % i, "\x00" + f.read())
+            with open(run + "/run.json") as f:
+                write("results", "run%d.json" % i, "\x01" + f.read())
+
+
 def rosbags():
     try:
         import rosbag  # noqa: F401
@@ -350,6 +368,7 @@ def main(cli):
     tables()
     manifest()
     scenario(cli)
+    results(cli)
     rosbags()
 
 

@@ -46,8 +46,8 @@ target_link_libraries(ndtslam_eval PUBLIC ndtslam_io ndtslam_core PRIVATE nlohma
 ndtslam_target_options(ndtslam_eval)
 
 ndtslam_library(uncertainty uncertainty/paper_model.cpp uncertainty/degeneracy.cpp uncertainty/verdict.cpp
-                 uncertainty/calibration.cpp uncertainty/coverage.cpp)
-target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt)
+                 uncertainty/calibration.cpp uncertainty/coverage.cpp uncertainty/run_settings.cpp)
+target_link_libraries(ndtslam_uncertainty PUBLIC ndtslam_ndt PRIVATE nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_uncertainty)
 
 ndtslam_library(odometry odometry/odometry.cpp odometry/preprocess.cpp odometry/odometry_config.cpp odometry/ground.cpp odometry/sensor.cpp odometry/vertical.cpp)

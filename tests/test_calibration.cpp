@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "ndtslam/core/error.hpp"
 #include "ndtslam/uncertainty/calibration.hpp"
 
 using namespace ndtslam::uncertainty;
@@ -71,4 +72,30 @@ TEST(Calibration, DriftNeedsAndTheTrafficGain) {
     CalibrationRun busy = proportional(std::exp(1.0), "busy", 2.0);
     EXPECT_NEAR(fitTrafficGain({calm, busy}, 0.0, 0.95), 0.5, 1e-9);
     EXPECT_DOUBLE_EQ(fitTrafficGain({calm}, 0.0, 0.95), 0.0);  // one group: nothing to fit
+}
+
+// What calibrate takes from run.json: the paper's constants (nested, or at the top level in
+// runs written before the nested layout), the graph radius's scale, none for a drift radius.
+TEST(Calibration, RunSettingsFromRunJson) {
+    CalibrationRun r;
+    applyRunSettings(R"({"config": {"odometry": {"paper": {"C_t": 2, "C_N": 0.5}}, "radius95_scale": 0.3}})",
+                                  "run.json", r);
+    EXPECT_EQ(r.run_ct, 2.0);
+    EXPECT_EQ(r.run_cn, 0.5);
+    EXPECT_EQ(r.run_scale, 0.3);
+    applyRunSettings(R"({"config": {"C_t": 3, "radius95_per_m": 0.008}})", "run.json", r);
+    EXPECT_EQ(r.run_ct, 3.0);
+    EXPECT_EQ(r.run_cn, 0.01);  // the paper's default
+    EXPECT_EQ(r.run_scale, 0.0);
+    applyRunSettings("{}", "run.json", r);
+    EXPECT_EQ(r.run_scale, 1.0);
+    for (const char* bad : {"[1, 2]", "{not json", R"({"config": {"odometry": {"paper": {"C_t": "x"}}}})",
+                            R"({"config": {"radius95_scale": -1}})", R"({"config": {"radius95_per_m": "fast"}})"}) {
+        try {
+            applyRunSettings(bad, "dir/run.json", r);
+            ADD_FAILURE() << bad;
+        } catch (const ndtslam::Error& e) {
+            EXPECT_EQ(e.where(), "dir/run.json") << bad;
+        }
+    }
 }

@@ -102,6 +102,11 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
     fs::create_directories(F("run_norel"));
     fs::create_directories(F("eval_ok"));
     writeFile(F("eval_ok/errors.csv"), "t,error_3d_m\n0,1\n");
+    fs::create_directories(F("run_badjson"));
+    writeFile(F("run_badjson/run.json"), R"({"config": {"odometry": {"paper": {"C_t": "x"}}}})");
+    writeFile(F("run_badjson/reliability.csv"), "t,U_t,U_N,U,reliability_m,radius95_m,distance_m\n0,1,1,1,1,1,1\n");
+    fs::create_directories(F("eval_list"));
+    writeFile(F("eval_list/summary.json"), "[1, 2]");
 
     const std::string reg = "register " + good + " " + good;
     const std::string ev = "eval --estimate " + F("gt.tum") + " --gt " + F("gt.tum") + " --out OUT";
@@ -183,6 +188,8 @@ TEST(Hostile, EveryCaseExitsTwoWithOneLineNamingTheProblemAndNoOutput) {
         {"calibrate --pair " + F("run_norel") + " --out OUT/m.yaml", "--pair"},
         {"calibrate --pair " + F("run_norel") + "," + F("eval_ok") + " --out OUT/m.yaml", "reliability.csv"},
         {"calibrate --pair " + F("run_norel") + "," + F("eval_ok") + " --target 1.5 --out OUT/m.yaml", "--target"},
+        {"calibrate --pair " + F("run_badjson") + "," + F("eval_ok") + " --out OUT/m.yaml", "'C_t' is not a number"},
+        {"eval --compare " + F("eval_list"), "eval_list/summary.json: not an eval summary"},
         {"demo --jobs 0 --out OUT", "--jobs"},
         {"info " + F("none"), "none"},
         {"info " + F("trunc.pcd"), "trunc.pcd"},

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "steps.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/io/files.hpp"
 #include "ndtslam/uncertainty/calibration.hpp"
@@ -23,29 +24,6 @@
 namespace ndtslam::app {
 
 namespace {
-
-// The run's configuration from its run.json (an empty object without one).
-nlohmann::json runConfig(const std::string& run) {
-    const std::string path = run + "/run.json";
-    std::ifstream f(path);
-    if (!f) return nlohmann::json::object();
-    nlohmann::json j;
-    try {
-        f >> j;
-    } catch (const std::exception&) {
-        throw Error(path, "is not valid JSON");
-    }
-    return j.value("config", nlohmann::json::object());
-}
-
-// The run's own radius95_scale, so that the fitted scale is one `run --config` can take as it
-// is (the run's radius95_m is the graph's radius times it); 0 for a drift-model radius.
-double runRadiusScale(const nlohmann::json& c, const std::string& run) {
-    if (c.value("radius95_per_m", 0.0) > 0.0) return 0.0;
-    const double s = c.value("radius95_scale", 1.0);
-    if (!(s > 0.0)) throw Error(run + "/run.json", "radius95_scale must be positive");
-    return s;
-}
 
 uncertainty::CalibrationRun join(const std::string& pair) {
     const std::vector<std::string> f = io::splitCsvLine(pair);
@@ -61,12 +39,8 @@ uncertainty::CalibrationRun join(const std::string& pair) {
     auto err = io::readCsvColumns(ev + "/errors.csv", {"t", "error_3d_m"}, {"rpe_rot_deg"});
     uncertainty::CalibrationRun j;
     j.name = run;
-    const nlohmann::json cfg = runConfig(run);
-    j.run_scale = runRadiusScale(cfg, run);
-    const nlohmann::json paper = cfg.contains("odometry") ? cfg["odometry"].value("paper", nlohmann::json::object())
-                                                          : cfg;  // runs written before the nested layout
-    j.run_ct = paper.value("C_t", 1.0);
-    j.run_cn = paper.value("C_N", 0.01);
+    const std::string run_json = run + "/run.json";
+    if (std::filesystem::exists(run_json)) uncertainty::applyRunSettings(readText(run_json), run_json, j);
     const bool has_rot = err.count("rpe_rot_deg") > 0;
     if (f.size() == 3) j.group = f[2];
     std::size_t k = 0;

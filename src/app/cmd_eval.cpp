@@ -44,44 +44,16 @@ std::string fmt(double v, int prec = 2) {
 
 // `--compare RUN...`: one table across finished eval folders (their summary.json).
 int runCompare(const std::vector<std::string>& runs) {
-    struct Col {
-        const char* title;
-        const char* key;
-        const char* field;
-    };
-    const std::vector<Col> cols = {
-        {"lateral", "lateral", "mean"},   {"longitudinal", "longitudinal", "mean"},
-        {"altitude", "altitude", "mean"}, {"2D paper", "paper_2d", "mean"},
-        {"2D eucl.", "horizontal", "mean"}, {"3D paper", "paper_3d", "mean"},
-        {"3D eucl.", "error_3d", "mean"}, {"reliability", "reliability", "mean"},
-        {"coverage", "coverage", nullptr}, {"ATE RMSE", "ate_rmse_m", nullptr}};
-    std::vector<nlohmann::json> js;
+    std::vector<std::pair<std::string, std::string>> summaries;
     for (const std::string& run : runs) {
         const std::string path = run + "/summary.json";
         std::ifstream f(path);
         if (!f) throw Error(path, "no summary.json (not an eval output folder?)");
-        try {
-            js.push_back(nlohmann::json::parse(f));
-        } catch (const std::exception&) {
-            throw Error(path, "not valid JSON");
-        }
+        std::stringstream text;
+        text << f.rdbuf();
+        summaries.emplace_back(run, text.str());
     }
-    std::cout << "| run | epochs |";
-    for (const Col& c : cols) std::cout << ' ' << c.title << " |";
-    std::cout << "\n|---|---:|";
-    for (std::size_t i = 0; i < cols.size(); ++i) std::cout << "---:|";
-    std::cout << '\n';
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-        const nlohmann::json& j = js[k];
-        std::cout << "| " << runs[k] << " | " << j.value("epochs", 0) << " |";
-        for (const Col& c : cols) {
-            const nlohmann::json* v = j.contains(c.key) ? &j[c.key] : nullptr;
-            if (v && c.field && v->is_object() && v->contains(c.field)) v = &(*v)[c.field];
-            if (v && v->is_number()) std::cout << ' ' << fmt(v->get<double>(), 3) << " |";
-            else std::cout << " n/a |";
-        }
-        std::cout << '\n';
-    }
+    std::cout << eval::compareTable(summaries);
     return 0;
 }
 

@@ -1,6 +1,12 @@
 // The numbers of eval's summary.json, shared by `ndtslam eval` and the Python module.
 #include <nlohmann/json.hpp>
 
+#include <iomanip>
+#include <iterator>
+#include <optional>
+#include <sstream>
+
+#include "ndtslam/core/error.hpp"
 #include "ndtslam/eval/metrics.hpp"
 
 namespace ndtslam::eval {
@@ -38,6 +44,51 @@ std::string metricsJson(const EvalResult& r) {
     j["kitti_t_err_pct"] = optionalJson(r.kitti_t_err_pct);
     j["kitti_r_err_deg_per_100m"] = optionalJson(r.kitti_r_err_deg_per_100m);
     return j.dump();
+}
+
+namespace {
+
+// j[key] (or j[key][field]) when it is a number.
+std::optional<double> numberAt(const ojson& j, const char* key, const char* field = nullptr) {
+    if (!j.contains(key)) return std::nullopt;
+    const ojson* v = &j.at(key);
+    if (field) v = v->is_object() && v->contains(field) ? &v->at(field) : nullptr;
+    if (!v || !v->is_number()) return std::nullopt;
+    return v->get<double>();
+}
+
+std::string cell(const std::optional<double>& v, int precision) {
+    if (!v) return "n/a";
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(precision) << *v;
+    return s.str();
+}
+
+}  // namespace
+
+std::string compareTable(const std::vector<std::pair<std::string, std::string>>& summaries) {
+    struct Column {
+        const char *title, *key, *field;
+    };
+    static const Column columns[] = {
+        {"lateral", "lateral", "mean"},     {"longitudinal", "longitudinal", "mean"}, {"altitude", "altitude", "mean"},
+        {"2D paper", "paper_2d", "mean"},   {"2D eucl.", "horizontal", "mean"},       {"3D paper", "paper_3d", "mean"},
+        {"3D eucl.", "error_3d", "mean"},   {"reliability", "reliability", "mean"},   {"coverage", "coverage", nullptr},
+        {"ATE RMSE", "ate_rmse_m", nullptr}};
+    std::ostringstream out;
+    out << "| run | epochs |";
+    for (const Column& c : columns) out << ' ' << c.title << " |";
+    out << "\n|---|---:|";
+    for (std::size_t i = 0; i < std::size(columns); ++i) out << "---:|";
+    out << '\n';
+    for (const auto& [folder, text] : summaries) {
+        const ojson j = ojson::parse(text, nullptr, false);
+        if (j.is_discarded() || !j.is_object()) throw Error(folder + "/summary.json", "not an eval summary (a JSON object)");
+        out << "| " << folder << " | " << cell(numberAt(j, "epochs"), 0) << " |";
+        for (const Column& c : columns) out << ' ' << cell(numberAt(j, c.key, c.field), 3) << " |";
+        out << '\n';
+    }
+    return out.str();
 }
 
 }  // namespace ndtslam::eval

@@ -2,6 +2,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ndtslam/io/trajectory_io.hpp"
@@ -88,6 +89,11 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
 // rmse and max (lateral, longitudinal, altitude, horizontal, error_3d, paper_2d, paper_3d), the
 // gradients and their std, ATE, RPE and KITTI's metric (null below 100 m).
 std::string metricsJson(const EvalResult& result);
+
+// The table `eval --compare` prints (markdown): a row per eval output folder, from its
+// summary.json's text, with the mean errors, coverage and ATE; n/a where a summary lacks a
+// number. Throws Error naming FOLDER/summary.json for text that is not a JSON object.
+std::string compareTable(const std::vector<std::pair<std::string, std::string>>& folders_and_summaries);
 
 // KITTI devkit odometry metric over 100..800 m segments (every 10th frame as first frame):
 // mean translational error (%) and rotational error (deg / 100 m). nullopt when the trajectory

@@ -24,6 +24,11 @@ struct CalibrationRun {
     double run_scale = 1.0;
 };
 
+// Sets run_ct, run_cn and run_scale from a run's run.json text (`path` names it in errors):
+// the paper's defaults for keys it lacks. Throws Error for text that is not a JSON object, a
+// value that is not a number, or a radius95_scale that is not positive.
+void applyRunSettings(const std::string& run_json, const std::string& path, CalibrationRun& run);
+
 // The q-quantile of v (linear between order statistics); v must not be empty.
 using ndtslam::quantile;
 
