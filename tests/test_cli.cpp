@@ -231,7 +231,6 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     const io::Trajectory t = io::readTum(out + "/trajectory.tum");
     ASSERT_EQ(t.size(), 8u);
     EXPECT_LT(t[0].T.translation().norm(), 1e-9);  // world = first scan's frame
-    EXPECT_GT(t[7].T.translation().x(), 4.0);       // ~0.8 m per scan forward
     std::ifstream f(out + "/run.json");
     const nlohmann::json j = nlohmann::json::parse(f);
     EXPECT_EQ(j["scans"].get<int>(), 8);
@@ -251,8 +250,8 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     EXPECT_EQ(names[18], "reliable");
     // A good run (the eval below checks it against ground truth) flags no match.
     EXPECT_EQ(j["unreliable_matches"].get<int>(), 0);
-    // Default mode's radius: the drift model, 0.00333 m per metre x exp(0.05 x the mean of the
-    // moving counts of the matched scans (all but the first) so far).
+    // Default mode's radius: the drift model, radius95_per_m per metre x exp(radius95_moving_gain
+    // x the mean of the moving counts of the matched scans (all but the first) so far).
     int rows = 0;
     double moving_sum = 0.0, distance = 0.0;
     while (std::getline(rel, row)) {
@@ -271,7 +270,13 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
         ++rows;
     }
     EXPECT_EQ(rows, 8);
-    EXPECT_GT(distance, 4.0);
+    // distance_m is the path the odometry drove: the sum of odometry.tum's steps.
+    const io::Trajectory odo = io::readTum(out + "/odometry.tum");
+    double path = 0.0;
+    for (std::size_t k = 1; k < odo.size(); ++k)
+        path += (odo[k].T.translation() - odo[k - 1].T.translation()).norm();
+    EXPECT_NEAR(distance, path, 1e-4);
+    EXPECT_GT(path, 4.0);  // ~0.8 m per scan: the odometry moved
     // The evaluation of it against KITTI ground truth runs from the same folder.
     const std::string seq = dataPath("kitti00/seq");
     const CommandResult e = runCommand("eval --estimate " + out + "/trajectory.tum --gt " + seq +
