@@ -3,7 +3,7 @@
 #    scripts/fuzz;
 #  - the normal build: each target linked with replay_main.cpp, and ctest replays the seed
 #    corpus and every crash found so far (fuzz/regressions/TARGET/).
-set(_fuzz_targets pointcloud trajectory config buildings cityjson kml pointcloud2 kitti tables manifest results)
+set(_fuzz_targets pointcloud trajectory config buildings cityjson kml shapefile pointcloud2 kitti tables manifest results)
 if(RosbagStorage_FOUND)
   list(APPEND _fuzz_targets rosbag)
 endif()
@@ -20,6 +20,7 @@ set(_libs_manifest ndtslam_pipeline)
 set(_libs_buildings ndtslam_buildings)
 set(_libs_cityjson ndtslam_buildings)
 set(_libs_kml ndtslam_buildings)
+set(_libs_shapefile ndtslam_buildings)
 set(_libs_scenario ndtslam_sim)
 set(_libs_results ndtslam_eval ndtslam_uncertainty)
 foreach(t IN LISTS _fuzz_targets)
@@ -47,3 +48,10 @@ foreach(t IN LISTS _fuzz_targets)
   endif()
   target_link_libraries(${_name} PRIVATE ndtslam_io ndtslam_core ${_libs_${t}})
 endforeach()
+
+# Writes the shapefile target's seeds from GeoJSON (fuzz/make_corpus.py runs it).
+if(NOT NDTSLAM_FUZZ)
+  add_executable(shapefile_seeds shapefile_seeds.cpp)
+  ndtslam_target_options(shapefile_seeds)
+  target_link_libraries(shapefile_seeds PRIVATE GDAL::GDAL)
+endif()

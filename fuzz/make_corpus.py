@@ -3,7 +3,7 @@
 varied inputs each, from fixed seeds, so that the corpora can be regenerated and reviewed.
 Hand-made seeds (files not named gen-*) are kept.
 
-usage: fuzz/make_corpus.py NDTSLAM_BINARY   (the CLI writes the scenario.json seeds)
+usage: fuzz/make_corpus.py NDTSLAM_BINARY   (the CLI writes the scenario.json seeds, the build's\n       fuzz/shapefile_seeds the Shapefiles)
 Needs python3-rosbag for the bag seeds (skipped with a message without it)."""
 import json
 import math
@@ -156,6 +156,19 @@ def buildings():
                 geom = {"type": "Polygon", "coordinates": [outer]}
             feats.append({"type": "Feature", "properties": props, "geometry": geom})
         write("buildings", "fc%d.geojson" % i, json.dumps({"type": "FeatureCollection", "features": feats}))
+
+
+def shapefiles(cli):
+    """The buildings seeds as Shapefiles, written by GDAL (the build's fuzz/shapefile_seeds), half
+    of them reprojected to UTM 50N so that the .prj varies."""
+    tool = os.path.join(os.path.dirname(os.path.abspath(cli)), "fuzz", "shapefile_seeds")
+    folder = os.path.join(HERE, "corpus", "buildings")
+    sources = sorted(f for f in os.listdir(folder) if f.endswith(".geojson"))
+    os.makedirs(os.path.join(HERE, "corpus", "shapefile"), exist_ok=True)
+    for i, name in enumerate(sources):
+        out = os.path.join(HERE, "corpus", "shapefile", "gen-" + name.replace(".geojson", ".shpz"))
+        cmd = [tool, os.path.join(folder, name), out] + (["32650"] if i % 2 else [])
+        subprocess.run(cmd, check=True)
 
 
 def cityjson():
@@ -361,6 +374,7 @@ def main(cli):
     trajectory()
     config(cli)
     buildings()
+    shapefiles(cli)
     cityjson()
     kml()
     pointcloud2()

@@ -1,6 +1,7 @@
 // End-to-end: the ndtslam binary as a user runs it.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ndtslam/core/point_cloud.hpp"
 #include "ndtslam/core/se3.hpp"
+#include "ndtslam/ndt/registration.hpp"
 #include "ndtslam/graph/slam.hpp"
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
@@ -33,12 +36,33 @@ TEST(Cli, RegisterPrintsOneJsonObjectCloseToGroundTruth) {
     const Eigen::Isometry3d gt = readMatrix4(dataPath("registration/small_gicp/T_target_source.txt"));
     EXPECT_LT(translationError(T, gt), 0.05);
     EXPECT_LT(rad2deg(rotationError(T, gt)), 0.2);
-    for (const char* key : {"converged", "iterations", "time_s", "score", "nvtl",
-                            "mean_residual_m", "matched_fraction", "hessian"})
-        EXPECT_TRUE(j.contains(key)) << key;
-    EXPECT_EQ(j["hessian"].size(), 6u);
-    // rpy_deg agrees with the transform: yaw of the ground truth is about -0.70 deg.
+    // The derived fields agree with the transform: translation_m is its last column, rpy_deg its
+    // roll, pitch, yaw (Z-Y-X), yaw of the ground truth about -0.70 deg.
+    for (int a = 0; a < 3; ++a) EXPECT_DOUBLE_EQ(j["translation_m"][a].get<double>(), T.translation()(a));
+    const Eigen::Matrix3d R = T.rotation();
+    EXPECT_NEAR(j["rpy_deg"][0].get<double>(), rad2deg(std::atan2(R(2, 1), R(2, 2))), 1e-9);
+    EXPECT_NEAR(j["rpy_deg"][1].get<double>(), rad2deg(-std::asin(R(2, 0))), 1e-9);
+    EXPECT_NEAR(j["rpy_deg"][2].get<double>(), rad2deg(std::atan2(R(1, 0), R(0, 0))), 1e-9);
     EXPECT_NEAR(j["rpy_deg"][2].get<double>(), -0.70, 0.1);
+    // The clouds matched are the files after the 0.1 m voxel grid.
+    EXPECT_EQ(j["source_points"].get<size_t>(), voxelDownsample(io::readPointCloud(s), 0.1).size());
+    EXPECT_EQ(j["target_points"].get<size_t>(), voxelDownsample(io::readPointCloud(t), 0.1).size());
+    // The Hessian of a converged match on a well-conditioned pair: 6x6, symmetric, positive definite.
+    ASSERT_EQ(j["hessian"].size(), 6u);
+    Eigen::Matrix<double, 6, 6> H;
+    for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b) H(a, b) = j["hessian"][a][b].get<double>();
+    EXPECT_LT((H - H.transpose()).norm(), 1e-9 * H.norm());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(H);
+    EXPECT_GT(eigen.eigenvalues()(0), 0.0);
+    EXPECT_GE(j["iterations"].get<int>(), 1);
+    EXPECT_LE(j["iterations"].get<int>(), ndt::NdtConfig{}.max_iterations);
+    for (const char* share : {"matched_fraction", "inlier_fraction"}) {
+        EXPECT_GT(j[share].get<double>(), 0.5) << share;  // the two clouds overlap mostly
+        EXPECT_LE(j[share].get<double>(), 1.0) << share;
+    }
+    EXPECT_EQ(j["verdict"], "reliable");
+    EXPECT_TRUE(j["reliable"].get<bool>());
     EXPECT_TRUE(j["converged"].get<bool>());
     EXPECT_GT(j["time_s"].get<double>(), 0.0);
 }
@@ -235,9 +259,18 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     const nlohmann::json j = nlohmann::json::parse(f);
     EXPECT_EQ(j["scans"].get<int>(), 8);
     EXPECT_EQ(j["config"]["mode"].get<std::string>(), "default");
-    for (const char* k : {"keyframes", "loops_accepted", "time_s", "scans_per_s", "stage_ms"})
-        EXPECT_TRUE(j.contains(k)) << k;
-    EXPECT_GT(io::readPointCloud(out + "/map.pcd").size(), 1000u);
+    {
+        std::ifstream lf(out + "/loops.csv");
+        std::string l;
+        std::getline(lf, l);
+        ASSERT_EQ(splitCsv(l)[5], "accepted") << l;
+        int accepted = 0;
+        while (std::getline(lf, l)) accepted += splitCsv(l)[5] == "1";
+        EXPECT_EQ(j["loops_accepted"].get<int>(), accepted);
+    }
+    EXPECT_NEAR(j["scans_per_s"].get<double>(), 8.0 / j["time_s"].get<double>(), 1e-6 * j["scans_per_s"].get<double>());
+    EXPECT_EQ(j["map_points"].get<size_t>(), io::readPointCloud(out + "/map.pcd").size());
+    EXPECT_GT(j["map_points"].get<size_t>(), 1000u);
     std::ifstream rel(out + "/reliability.csv");
     std::string header, row;
     std::getline(rel, header);

@@ -101,21 +101,28 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     ASSERT_EQ(s["scenarios"].size(), 6u);
     for (const auto& e : s["scenarios"]) {
         const std::string name = e["name"].get<std::string>();
-        for (const char* key : {"urbanization_deg", "class", "traffic_class", "mean_vehicles", "duration_s",
-                                "paper_mode", "default_mode"})
-            EXPECT_TRUE(e.contains(key)) << name << " " << key;
+        const std::string dir = d.file("demo/scenarios/" + name);
+        const auto fileJson = [&](const std::string& f) { return nlohmann::json::parse(readFile(dir + "/" + f)); };
+        const nlohmann::json scenario = fileJson("sim/scenario.json"), sky = fileJson("skyplot/summary.json");
+        // Each figure of the entry is the one its own step wrote: urbanization from the skyplot
+        // (eq 13-14), traffic from the drive's per-scan vehicle counts, errors from eval.
+        EXPECT_EQ(e["urbanization_deg"], sky["urbanization_deg"]) << name;
+        const auto& vehicles = scenario["vehicles_per_scan"];
+        ASSERT_EQ(vehicles.size(), 200u) << name;  // 20 s at 10 Hz
+        double sum = 0;
+        for (const auto& v : vehicles) sum += v.get<double>();
+        EXPECT_NEAR(e["mean_vehicles"].get<double>(), sum / 200.0, 1e-12) << name;
+        EXPECT_EQ(e["detected_vehicles"], fileJson("run-default/run.json")["traffic_mean_vehicles"]) << name;
+        EXPECT_NEAR(e["ms_per_scan"]["paper"].get<double>(),
+                    1000.0 / fileJson("run-paper/run.json")["scans_per_s"].get<double>(), 1e-9) << name;
+        EXPECT_EQ(e["paper_mode"], fileJson("eval-paper/summary.json")) << name;
+        EXPECT_EQ(e["default_mode"], fileJson("eval-default/summary.json")) << name;
         const std::string cls = name.find("sparse") != std::string::npos ? "sparse"
                                 : name.find("suburban") != std::string::npos ? "sub-urban" : "dense-urban";
         EXPECT_EQ(e["class"], cls) << name;
         const bool dense = name.size() > 6 && name.compare(name.size() - 6, 6, "-dense") == 0;
         EXPECT_EQ(e["traffic_class"], dense ? "dense" : "normal") << name;
         EXPECT_NEAR(e["duration_s"].get<double>(), 20.0, 1e-9);
-        for (const char* mode : {"paper_mode", "default_mode"}) {
-            for (const char* key : {"lateral", "longitudinal", "altitude", "paper_2d", "paper_3d", "error_3d",
-                                    "paper_gradient_3d", "coverage", "ate_rmse_m"}) {
-                EXPECT_TRUE(e[mode].contains(key)) << name << " " << mode << " " << key;
-            }
-        }
         // Errors against exact ground truth: our default mode stays within a few metres in 20 s.
         EXPECT_LT(e["default_mode"]["error_3d"]["mean"].get<double>(), 3.0) << name;
     }

@@ -33,8 +33,9 @@ print(f"{len(result.poses)} scans, {result.unreliable_matches} unreliable matche
 # Errors against the ground truth (KITTI poses into the LiDAR frame with calib.txt).
 truth = ndtslam.read_trajectory(os.path.join(seq, "poses.txt"), "kitti", calib=os.path.join(seq, "calib.txt"),
                                 times=os.path.join(seq, "times.txt"))
-errors = ndtslam.evaluate((result.times, result.poses), truth, align="se3")
-print(f"ATE {errors['ate_rmse_m']:.3f} m, mean 3D error {errors['error_3d']['mean']:.3f} m")
+errors = ndtslam.evaluate((result.times, result.poses), truth, align="se3", reliability=result.reliability)
+print(f"ATE {errors['ate_rmse_m']:.3f} m, mean 3D error {errors['error_3d']['mean']:.3f} m, "
+      f"95 % radius covers {100 * errors['coverage_95']:.0f} % of the epochs")
 
 fig, ax = plt.subplots(figsize=(6, 4))
 ax.plot(truth[1][: len(scans), 0, 3], truth[1][: len(scans), 1, 3], "k--", label="KITTI ground truth")

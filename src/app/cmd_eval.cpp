@@ -110,10 +110,6 @@ io::Trajectory load(const std::string& path, const std::string& format, const st
                             std::string(gnss ? ", gnss-csv)" : ")"));
 }
 
-nlohmann::ordered_json statsJson(const eval::Stats& s) {
-    return {{"mean", s.mean}, {"std", s.std}, {"rmse", s.rmse}, {"max", s.max}};
-}
-
 
 // KITTI poses given as --gt: lines of 12 numbers. Their calib.txt (poses into the LiDAR frame)
 // and times.txt are found beside them or in KITTI's layout unless given, so that a KITTI
@@ -243,20 +239,9 @@ ojson summaryJson(const EvalOptions& o, const eval::EvalConfig& cfg, const eval:
     if (!o.gt_calib.empty()) j["gt_calib"] = o.gt_calib;
     if (!o.gt_times.empty()) j["gt_times"] = o.gt_times;
     j["gt_attitude"] = cfg.gt_attitude;
-    const ojson metrics = ojson::parse(eval::metricsJson(r));
-    for (const auto& [key, value] : metrics.items()) j[key] = value;
-    j["reliability"] = rel ? statsJson(rel->radius) : ojson(nullptr);
-    j["coverage"] = rel ? ojson(rel->coverage) : ojson(nullptr);
-    if (rel) {
-        j["reliability_epochs"] = rel->epochs;
-        j["reliability_mean_over_m"] = rel->mean_over_m;
-        j["reliability_mean_under_m"] = rel->mean_under_m;
-    }
-    j["radius95"] = rel95 ? statsJson(rel95->radius) : ojson(nullptr);
-    j["coverage_95"] = rel95 ? ojson(rel95->coverage) : ojson(nullptr);
-    if (rel95) {
-        j["radius95_mean_over_m"] = rel95->mean_over_m;
-        j["radius95_mean_under_m"] = rel95->mean_under_m;
+    for (const std::string& text : {eval::metricsJson(r), eval::reliabilityJson(rel, rel95)}) {
+        const ojson part = ojson::parse(text);
+        for (const auto& [key, value] : part.items()) j[key] = value;
     }
     return j;
 }
@@ -276,11 +261,9 @@ int runEval(const EvalOptions& options) {
     const io::Trajectory gt = load(o.gt, o.gt_format, o.gt_calib, o.gt_times, "--gt-format", &o, &cfg.gt_attitude);
     for (auto& p : est) p.T = p.T * X;  // pose of the ground-truth body, as the GT reports it
     const eval::EvalResult r = eval::evaluate(est, gt, cfg);
-    std::optional<eval::ReliabilityStats> rel, rel95;
-    if (!rin.t.empty()) rel = eval::reliabilityStats(r.epochs, rin.t, rin.reliability, cfg.max_dt);
-    // Epochs without a radius (the first, the gauge) are left out in reliabilityStats.
-    if (std::any_of(rin.radius95.begin(), rin.radius95.end(), [](double x) { return x > 0.0; }))
-        rel95 = eval::reliabilityStats(r.epochs, rin.t, rin.radius95, cfg.max_dt);
+    const eval::BoundStats bounds = eval::boundStats(r.epochs, rin.t, rin.reliability, rin.radius95, cfg.max_dt);
+    const auto& rel = bounds.paper_bound;
+    const auto& rel95 = bounds.radius95;
     const TableText t = tableText(r, rel, rel95);
     std::ostringstream md;
     md << t.md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1) << " s, alignment "

@@ -1,6 +1,7 @@
-// The numbers of eval's summary.json, shared by `ndtslam eval` and the Python module.
+// The numbers of eval's summary.json and its compare table, shared by `ndtslam eval` and the Python module.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <iomanip>
 #include <iterator>
 #include <optional>
@@ -43,6 +44,37 @@ std::string metricsJson(const EvalResult& r) {
     j["rpe_rot_rmse_deg"] = r.rpe_rot_rmse_deg;
     j["kitti_t_err_pct"] = optionalJson(r.kitti_t_err_pct);
     j["kitti_r_err_deg_per_100m"] = optionalJson(r.kitti_r_err_deg_per_100m);
+    return j.dump();
+}
+
+BoundStats boundStats(const std::vector<EpochError>& epochs, const std::vector<double>& times,
+                      const std::vector<double>& paper_bound, const std::vector<double>& radius95,
+                      double max_dt) {
+    BoundStats b;
+    if (times.empty()) return b;
+    b.paper_bound = reliabilityStats(epochs, times, paper_bound, max_dt);
+    // Epochs without a radius (the first, the gauge) are left out in reliabilityStats.
+    if (std::any_of(radius95.begin(), radius95.end(), [](double x) { return x > 0.0; }))
+        b.radius95 = reliabilityStats(epochs, times, radius95, max_dt);
+    return b;
+}
+
+std::string reliabilityJson(const std::optional<ReliabilityStats>& rel,
+                            const std::optional<ReliabilityStats>& rel95) {
+    ojson j;
+    j["reliability"] = rel ? statsJson(rel->radius) : ojson(nullptr);
+    j["coverage"] = rel ? ojson(rel->coverage) : ojson(nullptr);
+    if (rel) {
+        j["reliability_epochs"] = rel->epochs;
+        j["reliability_mean_over_m"] = rel->mean_over_m;
+        j["reliability_mean_under_m"] = rel->mean_under_m;
+    }
+    j["radius95"] = rel95 ? statsJson(rel95->radius) : ojson(nullptr);
+    j["coverage_95"] = rel95 ? ojson(rel95->coverage) : ojson(nullptr);
+    if (rel95) {
+        j["radius95_mean_over_m"] = rel95->mean_over_m;
+        j["radius95_mean_under_m"] = rel95->mean_under_m;
+    }
     return j.dump();
 }
 

@@ -14,15 +14,18 @@ from common import DATA, SEQ, cli
 def test_evaluate_equals_the_clis_summary(tmp_path, align):
     cli("run", SEQ, "--quiet", "--out", str(tmp_path / "run"))
     cli("eval", "--estimate", str(tmp_path / "run" / "trajectory.tum"), "--gt", os.path.join(SEQ, "poses.txt"),
-        "--align", align, "--quiet", "--out", str(tmp_path / "eval"))
+        "--align", align, "--reliability", str(tmp_path / "run" / "reliability.csv"), "--quiet",
+        "--out", str(tmp_path / "eval"))
     printed = json.load(open(tmp_path / "eval" / "summary.json"))
     estimate = ndtslam.read_trajectory(str(tmp_path / "run" / "trajectory.tum"))
     truth = ndtslam.read_trajectory(os.path.join(SEQ, "poses.txt"), "kitti", calib=os.path.join(SEQ, "calib.txt"),
                                     times=os.path.join(SEQ, "times.txt"))
-    got = ndtslam.evaluate(estimate, truth, align=align)
-    # Every number the dict has is summary.json's (which adds the files and reliability).
+    table = np.genfromtxt(tmp_path / "run" / "reliability.csv", delimiter=",", names=True)
+    got = ndtslam.evaluate(estimate, truth, align=align, reliability={n: table[n] for n in table.dtype.names})
+    # Every number the dict has is summary.json's (which adds the files' names).
     numbers = set(got) - {"errors"}
-    assert {"lateral", "paper_3d", "gradient_3d_std", "ate_rmse_m", "kitti_t_err_pct"} <= numbers
+    assert {"lateral", "paper_3d", "gradient_3d_std", "ate_rmse_m", "kitti_t_err_pct", "coverage",
+            "radius95", "coverage_95", "radius95_mean_over_m"} <= numbers
     for key in numbers:
         assert got[key] == printed[key], key
     assert got["errors"].shape == (printed["epochs"], 7)
@@ -63,6 +66,22 @@ def test_evaluate_gives_the_hand_derived_components_of_a_shifted_estimate(tmp_pa
     printed = json.load(open(tmp_path / "eval" / "summary.json"))
     for key in expected:
         assert abs(got[key]["mean"] - printed[key]["mean"]) < 1e-9, key
+    # Bounds against that constant 3D error e = sqrt(5.25): C_p sqrt(U) of 3 m for t < 50 s (500
+    # of the 1001 epochs covered, 3 - e over) and 1 m after (e - 1 under); a 95 % radius of 2.5 m.
+    e = 5.25 ** 0.5
+    bounds = {"t": times, "reliability_m": np.where(times < 49.95, 3.0, 1.0), "radius95_m": np.full_like(times, 2.5)}
+    got = ndtslam.evaluate((times, shifted), (times, truth), align="none", reliability=bounds)
+    assert got["reliability_epochs"] == 1001
+    assert abs(got["coverage"] - 500 / 1001) < 1e-12
+    assert abs(got["reliability_mean_over_m"] - (3.0 - e)) < 1e-9
+    assert abs(got["reliability_mean_under_m"] - (e - 1.0)) < 1e-9
+    assert abs(got["reliability"]["mean"] - (500 * 3.0 + 501 * 1.0) / 1001) < 1e-9
+    assert got["coverage_95"] == 1.0 and abs(got["radius95_mean_over_m"] - (2.5 - e)) < 1e-9
+    assert ndtslam.evaluate((times, shifted), (times, truth), align="none")["coverage"] is None
+    for bad, message in [({"t": times}, "reliability_m"), ({"t": times, "reliability_m": times[:5]}, "one value"),
+                         ({"t": times[::-1], "reliability_m": times}, "sorted"), ([1, 2], "dict")]:
+        with pytest.raises(ValueError, match=message):
+            ndtslam.evaluate((times, shifted), (times, truth), reliability=bad)
 
 
 def test_the_notebook_example_runs_and_plots(tmp_path):

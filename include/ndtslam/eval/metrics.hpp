@@ -90,6 +90,21 @@ EvalResult evaluate(const io::Trajectory& estimate, const io::Trajectory& gt,
 // gradients and their std, ATE, RPE and KITTI's metric (null below 100 m).
 std::string metricsJson(const EvalResult& result);
 
+// Both bounds of a run against the true error, as `eval --reliability` measures them: the
+// paper's C_p sqrt(U) when `times` is not empty, the 95 % radius when any of it is > 0.
+struct BoundStats {
+    std::optional<ReliabilityStats> paper_bound, radius95;
+};
+BoundStats boundStats(const std::vector<EpochError>& epochs, const std::vector<double>& times,
+                      const std::vector<double>& paper_bound, const std::vector<double>& radius95,
+                      double max_dt);
+
+// summary.json's reliability numbers as a JSON object's text: for the paper's C_p sqrt(U)
+// ("reliability", "coverage", its epochs and mean over / under) and for the 95 % radius
+// ("radius95", "coverage_95", mean over / under); null where a bound is not given.
+std::string reliabilityJson(const std::optional<ReliabilityStats>& paper_bound,
+                            const std::optional<ReliabilityStats>& radius95);
+
 // The table `eval --compare` prints (markdown): a row per eval output folder, from its
 // summary.json's text, with the mean errors, coverage and ATE; n/a where a summary lacks a
 // number. Throws Error naming FOLDER/summary.json for text that is not a JSON object.
