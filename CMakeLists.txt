@@ -86,6 +86,12 @@ option(NDTSLAM_PYTHON "The ndtslam Python module (pybind11, numpy)" ${_python_de
 if(NDTSLAM_PYTHON)
   add_subdirectory(python)
 endif()
+# The ROS1 node (ros/): built when the ROS1 packages are there, not in sanitizer or fuzzing
+# builds (roscpp is not instrumented).
+option(NDTSLAM_ROS_NODE "ndtslam_node, the ROS1 node (roscpp, tf2_ros)" ${_python_default})
+if(NDTSLAM_ROS_NODE AND NDTSLAM_WITH_ROSBAG)
+  add_subdirectory(ros)
+endif()
 if(NDTSLAM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -20,6 +20,7 @@ function(ndtslam_test name)
 endfunction()
 
 ndtslam_test(test_core)
+ndtslam_test(test_scan_queue)
 ndtslam_test(test_io ndtslam_io)
 ndtslam_test(test_ndt ndtslam_ndt)
 ndtslam_test(test_verdict ndtslam_uncertainty)
@@ -102,4 +103,18 @@ if(TARGET ndtslam_python)
     set_tests_properties(Python.${area} PROPERTIES ENVIRONMENT
       "PYTHONPATH=${NDTSLAM_PYTHON_DIR};NDTSLAM_CLI=$<TARGET_FILE:ndtslam_cli>;NDTSLAM_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data")
   endforeach()
+endif()
+
+# The ROS1 node against its own rosmaster (tests/ros/); skipped, saying why, without the node.
+if(TARGET ndtslam_python)
+  if(TARGET ndtslam_node)
+    set(_node $<TARGET_FILE:ndtslam_node>)
+  else()
+    set(_node "")
+  endif()
+  add_test(NAME Ros.node COMMAND ${NDTSLAM_PYTHON_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/ros/test_node.py)
+  set_tests_properties(Ros.node PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${NDTSLAM_NODE_PYTHONPATH}:${CMAKE_CURRENT_SOURCE_DIR}/ros:${NDTSLAM_PYTHON_DIR};NDTSLAM_CLI=$<TARGET_FILE:ndtslam_cli>;NDTSLAM_NODE=${_node}"
+    SKIP_REGULAR_EXPRESSION "[0-9]+ skipped" RUN_SERIAL TRUE)
 endif()

@@ -90,7 +90,7 @@ TEST(Docs, EveryOutputColumnIsNamed) {
 // fenced blocks are exempt.
 TEST(Docs, LinesFitOneHundredColumns) {
     for (const char* page : {"README.md", "docs/cli.md", "docs/config.md", "docs/formats.md",
-                             "docs/method.md", "docs/development.md", "docs/benchmarks.md"}) {
+                             "docs/method.md", "docs/development.md", "docs/benchmarks.md", "docs/ros.md"}) {
         std::istringstream in(readFile(sourcePath(page)));
         ASSERT_TRUE(in.good()) << page;
         std::string line;

@@ -2,6 +2,7 @@
 // and the reliability.csv schema that every reader and writer shares.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -191,4 +192,47 @@ TEST(Pipeline, LiveScansGiveTheOfflineResult) {
     EXPECT_THROW(live.finish(), Error);
     pipeline::Pipeline empty(o);
     EXPECT_THROW(empty.finish(), Error);
+}
+
+// The live views a ROS node publishes between scans: every scan's pose and the keyframes at the
+// graph's poses (before a loop, the odometry's own), the correction map <- odometry frame
+// (identity without a loop), the drift model's radius on the path driven so far, and the map.
+TEST(Pipeline, LiveViewsBetweenScansAreTheOdometrysBeforeALoop) {
+    io::MemorySequence scans = kittiInMemory(15, 12);
+    pipeline::Options o;
+    pipeline::Pipeline live(o);
+    EXPECT_TRUE(live.trajectory().empty() && live.keyframes().empty() && live.map(0.4).empty());
+    EXPECT_EQ(live.radius95(), 0.0);
+    std::vector<odometry::OdometryStep> steps;
+    double driven = 0.0, moving = 0.0;
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+        steps.push_back(live.add(scans.time(i), scans.load(i)));
+        if (i > 0) driven += (steps[i].T_world_sensor.translation() - steps[i - 1].T_world_sensor.translation()).norm();
+        if (i > 0) moving += steps[i].moving_objects;  // the mean over the matched scans
+        const auto trajectory = live.trajectory();
+        ASSERT_EQ(trajectory.size(), i + 1);
+        EXPECT_DOUBLE_EQ(trajectory[i].t, scans.time(i));
+        EXPECT_LT(translationError(trajectory[i].pose, steps[i].T_world_sensor), 1e-9) << i;
+        EXPECT_LT(translationError(live.mapFromOdometry(), Eigen::Isometry3d::Identity()), 1e-9);
+        const graph::SlamConfig& c = o.slam;  // default mode: the drift model of docs/method.md
+        const double mean = i > 0 ? moving / double(i) : 0.0;
+        EXPECT_NEAR(live.radius95(),
+                    c.radius95_floor_m + c.radius95_per_m * driven * std::exp(c.radius95_moving_gain * mean), 1e-9)
+            << i;
+    }
+    EXPECT_EQ(live.loopsVerified(), 0u);
+    std::size_t keyframes = 0;
+    for (const auto& s : steps) {
+        if (!s.keyframe) continue;
+        ASSERT_LT(keyframes, live.keyframes().size());
+        EXPECT_DOUBLE_EQ(live.keyframes()[keyframes].t, s.t);
+        EXPECT_LT(translationError(live.keyframes()[keyframes].pose, s.T_world_sensor), 1e-9);
+        ++keyframes;
+    }
+    EXPECT_EQ(live.keyframes().size(), keyframes);
+    // The live map is map.pcd's points of the result when the final solve moves nothing.
+    const PointCloud map = live.map(0.4);
+    const pipeline::Result r = live.finish();
+    EXPECT_GT(map.size(), 1000u);
+    EXPECT_EQ(map.size(), pipeline::mapCloud(r, 0.4).size());
 }

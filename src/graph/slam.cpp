@@ -72,6 +72,7 @@ Slam::~Slam() = default;
 
 odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odometry::PreparedScan* prepared) {
     odometry::OdometryStep s = odo_.process(t, scan, prepared);
+    if (!odom_.empty()) odom_distance_ += (s.T_world_sensor.translation() - odom_.back().translation()).norm();
     odom_.push_back(s.T_world_sensor);
     scan_t_.push_back(t);
     if (odom_.size() > 1 && !s.skipped) moving_sum_ += s.moving_objects, ++moving_matched_;
@@ -146,6 +147,27 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
     }
     scan_kf_.push_back(int(kf_scan_.size()) - 1);
     return s;
+}
+
+Eigen::Isometry3d Slam::liveCorrection() const {
+    if (kf_scan_.empty()) return Eigen::Isometry3d::Identity();
+    const int k = int(kf_scan_.size()) - 1;
+    return graph_.pose(k) * odom_[kf_scan_.back()].inverse();
+}
+
+double Slam::liveRadius95() const {
+    if (!(config_.radius95_per_m > 0.0) || odom_.empty()) return 0.0;
+    return config_.radius95_floor_m +
+           config_.radius95_per_m * odom_distance_ * std::exp(config_.radius95_moving_gain * moving_mean_.back());
+}
+
+std::vector<Eigen::Isometry3d> Slam::livePoses() const {
+    std::vector<Eigen::Isometry3d> poses(odom_.size());
+    for (std::size_t i = 0; i < odom_.size(); ++i) {
+        const int k = scan_kf_[i];
+        poses[i] = graph_.pose(k) * odom_[kf_scan_[std::size_t(k)]].inverse() * odom_[i];
+    }
+    return poses;
 }
 
 void Slam::tryLoop(int k) {

@@ -222,16 +222,7 @@ private:
         return guarded(name(i), [&] {
             const auto msg = messages_[i].instantiate<sensor_msgs::PointCloud2>();
             if (!msg) throw Error(name(i), "is not a sensor_msgs/PointCloud2");
-            PointCloud2View v;
-            v.height = msg->height;
-            v.width = msg->width;
-            v.point_step = msg->point_step;
-            v.row_step = msg->row_step;
-            v.is_bigendian = msg->is_bigendian != 0;
-            for (const auto& f : msg->fields) v.fields.push_back({f.name, f.offset, f.datatype, f.count});
-            v.data = msg->data.data();
-            v.data_size = msg->data.size();
-            return decodePointCloud2(v, times_[i], name(i), info);
+            return decodePointCloud2(viewOf(*msg), times_[i], name(i), info);
         });
     }
 

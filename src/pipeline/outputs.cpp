@@ -12,6 +12,7 @@
 #include "ndtslam/io/point_cloud_io.hpp"
 #include "ndtslam/io/trajectory_io.hpp"
 #include "ndtslam/pipeline/pipeline.hpp"
+#include "map_points.hpp"
 
 namespace ndtslam::pipeline {
 
@@ -132,14 +133,14 @@ std::string trafficCsv(const Result& r) {
 
 namespace {
 
-// Adds the keyframe scans at their optimised poses to `acc`; false as soon as it holds more than
-// max_voxels voxels.
-bool addKeyframes(VoxelCentroids& acc, const Result& result, std::size_t max_voxels) {
-    const graph::Slam& slam = *result.slam;
+// Adds the keyframe scans at their optimised poses (in `world`) to `acc`; false as soon as it
+// holds more than max_voxels voxels.
+bool addKeyframes(VoxelCentroids& acc, const graph::Slam& slam, const Eigen::Isometry3d& world,
+                  std::size_t max_voxels) {
     const odometry::Odometry& odo = slam.odometry();
     for (std::size_t k = 0; k < odo.numKeyframes(); ++k) {
         if (!odo.hasKeyframeCloud(k)) continue;
-        acc.add(odo.keyframeCloud(k), result.world * slam.graph().pose(int(k)));
+        acc.add(odo.keyframeCloud(k), world * slam.graph().pose(int(k)));
         if (acc.size() > max_voxels) return false;
     }
     return true;
@@ -155,20 +156,24 @@ MapStats writeMap(const std::string& path, const Result& result, double voxel,
         bool overflow = false;
         for (unsigned part = 0; part < parts && !overflow; ++part) {
             VoxelCentroids acc(voxel, part, parts);
-            overflow = !addKeyframes(acc, result, parts < (1u << 20) ? max_voxels : SIZE_MAX);
+            overflow = !addKeyframes(acc, *result.slam, result.world, parts < (1u << 20) ? max_voxels : SIZE_MAX);
             if (!overflow) writer.append(acc.centroids());
         }
         if (!overflow) return {writer.finish(), parts};
     }
 }
 
-PointCloud mapCloud(const Result& result, double voxel) {
-    if (!result.slam) throw Error("map", "the result holds no keyframes");
+PointCloud keyframeMap(const graph::Slam& slam, const Eigen::Isometry3d& world, double voxel) {
     VoxelCentroids acc(voxel);
-    addKeyframes(acc, result, SIZE_MAX);
+    addKeyframes(acc, slam, world, SIZE_MAX);
     PointCloud map;
     map.points = acc.centroids();
     return map;
+}
+
+PointCloud mapCloud(const Result& result, double voxel) {
+    if (!result.slam) throw Error("map", "the result holds no keyframes");
+    return keyframeMap(*result.slam, result.world, voxel);
 }
 
 MapStats writeOutputs(const std::string& dir, const Result& r, const OutputOptions& o) {

@@ -6,6 +6,7 @@
 
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/urban/moving_filter.hpp"
+#include "map_points.hpp"
 
 namespace ndtslam::pipeline {
 
@@ -246,6 +247,41 @@ Result Pipeline::finish() {
                         " matches are not reliable (reliability.csv, column reliable)");
     r.slam = std::move(m.slam);
     return std::move(r);
+}
+
+std::vector<Pipeline::TimedPose> Pipeline::keyframes() const {
+    std::vector<TimedPose> kfs;
+    if (!impl_->slam) return kfs;
+    const graph::PoseGraph& g = impl_->slam->graph();
+    kfs.reserve(g.numNodes());
+    for (std::size_t k = 0; k < g.numNodes(); ++k) kfs.push_back({g.time(int(k)), g.pose(int(k))});
+    return kfs;
+}
+
+std::vector<Pipeline::TimedPose> Pipeline::trajectory() const {
+    std::vector<TimedPose> poses;
+    if (!impl_->slam) return poses;
+    const std::vector<Eigen::Isometry3d> T = impl_->slam->livePoses();
+    const std::vector<double>& t = impl_->slam->scanTimes();
+    for (std::size_t i = 0; i < T.size(); ++i) poses.push_back({t[i], T[i]});
+    return poses;
+}
+
+std::size_t Pipeline::loopsVerified() const {
+    if (!impl_->slam) return 0;
+    const auto& loops = impl_->slam->loops();
+    return std::size_t(std::count_if(loops.begin(), loops.end(), [](const graph::LoopRecord& l) { return l.verified; }));
+}
+
+Eigen::Isometry3d Pipeline::mapFromOdometry() const {
+    return impl_->slam ? impl_->slam->liveCorrection() : Eigen::Isometry3d::Identity();
+}
+
+double Pipeline::radius95() const { return impl_->slam ? impl_->slam->liveRadius95() : 0.0; }
+
+PointCloud Pipeline::map(double voxel) const {
+    if (!impl_->slam) return {};
+    return keyframeMap(*impl_->slam, Eigen::Isometry3d::Identity(), voxel);
 }
 
 }  // namespace ndtslam::pipeline

@@ -127,6 +127,15 @@ public:
     // Old keyframe scans into an anonymous file in `folder` (before the first scan).
     void setArchiveFolder(const std::string& folder) { odo_.setArchiveFolder(folder); }
     std::size_t numKeyframes() const { return kf_scan_.size(); }
+    // Live views between process() calls. The correction map <- odometry frame that the graph
+    // applies to the latest scan (its keyframe's optimised pose over its odometry pose), and
+    // the latest scan's 95 % radius from the drift model on the path driven so far (0 when the
+    // configuration has no drift model: the graph's radius needs finish()).
+    Eigen::Isometry3d liveCorrection() const;
+    double liveRadius95() const;
+    // Every scan's pose at the graph's keyframe poses now (what finish() computes, before it).
+    std::vector<Eigen::Isometry3d> livePoses() const;
+    const std::vector<double>& scanTimes() const { return scan_t_; }
     double graph_ms = 0.0, loop_ms = 0.0;
 
 private:
@@ -144,6 +153,7 @@ private:
     std::vector<double> distance_;
     std::vector<double> moving_mean_;  // per scan (the first and skipped scans are not matched)
     double moving_sum_ = 0.0;
+    double odom_distance_ = 0.0;  // path length of the odometry so far
     std::size_t moving_matched_ = 0;
     std::vector<LoopRecord> loops_;
     bool loops_pending_ = false;  // loop edges added since the last incremental optimisation

@@ -33,6 +33,22 @@ struct PointCloud2Info {
     std::string time_note;  // why a time field was ignored, if it was
 };
 
+// The view of a sensor_msgs::PointCloud2 (any type with its fields: a bag's or a subscriber's
+// message), without copying the data.
+template <class Msg>
+PointCloud2View viewOf(const Msg& msg) {
+    PointCloud2View v;
+    v.height = msg.height;
+    v.width = msg.width;
+    v.point_step = msg.point_step;
+    v.row_step = msg.row_step;
+    v.is_bigendian = msg.is_bigendian != 0;
+    for (const auto& f : msg.fields) v.fields.push_back({f.name, f.offset, f.datatype, f.count});
+    v.data = msg.data.data();
+    v.data_size = msg.data.size();
+    return v;
+}
+
 // x, y, z (any numeric type) are required; intensity from "intensity", "i" or "reflectivity";
 // per-point time from "time", "t", "timestamp", "time_stamp", "offset_time" or "ts", stored
 // as seconds relative to `stamp` (the header's time): float32 and small float64 values are

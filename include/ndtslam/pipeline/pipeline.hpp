@@ -132,6 +132,20 @@ class Pipeline {
     PreparedScan prepare(const PointCloud& scan) const;  // thread-safe
     Result finish();                                     // once, after the last scan
 
+    // Live views between add() calls, in the first scan's frame (what a ROS node publishes):
+    struct TimedPose {
+        double t = 0.0;
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    };
+    std::vector<TimedPose> keyframes() const;  // the graph's, at their poses after the last solve
+    std::size_t loopsVerified() const;        // loop edges added to the graph so far
+    Eigen::Isometry3d mapFromOdometry() const;  // graph::Slam::liveCorrection()
+    double radius95() const;                    // graph::Slam::liveRadius95()
+    // Every scan's time and pose at the keyframes' poses now (graph::Slam::livePoses()).
+    std::vector<TimedPose> trajectory() const;
+    // The keyframe scans at those poses as voxel centroids (map.pcd's points so far).
+    PointCloud map(double voxel) const;
+
   private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
