@@ -11,6 +11,7 @@
 
 #include "msg_convert.hpp"
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/navsatfix.hpp"
 #include "ndtslam/io/pointcloud2.hpp"
 
 namespace ndtslam::ros_node {
@@ -34,6 +35,14 @@ Node::Node(ros::NodeHandle nh, ros::NodeHandle pnh, NodeParams params)
     worker_ = std::thread([this] { work(); });
     // The queue of the subscriber itself stays small: the ScanQueue is where scans wait.
     cloud_sub_ = nh_.subscribe(params_.points_topic, 2, &Node::onCloud, this, ros::TransportHints().tcpNoDelay());
+    if (!params_.gnss_topic.empty()) fix_sub_ = nh_.subscribe(params_.gnss_topic, 100, &Node::onFix, this);
+}
+
+void Node::onFix(const sensor_msgs::NavSatFixConstPtr& msg) {
+    if (const auto fix = io::gnssFixOf(*msg, msg->header.stamp.toSec())) {
+        std::lock_guard<std::mutex> lock(fixes_mutex_);
+        fixes_.push_back(*fix);
+    }
 }
 
 Node::~Node() { shutdown(); }

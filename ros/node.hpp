@@ -5,6 +5,7 @@
 // are matched are dropped, oldest first, and counted.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
+#include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -16,6 +17,7 @@
 #include <mutex>
 #include <thread>
 
+#include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/pipeline/pipeline.hpp"
 #include "ndtslam_ros/SaveMap.h"
 #include "ndtslam_ros/SaveTrajectory.h"
@@ -38,6 +40,8 @@ class Node {
         std::chrono::steady_clock::time_point received;  // in the callback
     };
     void onCloud(const sensor_msgs::PointCloud2ConstPtr& msg);
+    void onFix(const sensor_msgs::NavSatFixConstPtr& msg);
+    std::string addGnssPriors();  // the fixes as priors; run.json's "gnss" ("" without)
     void work();
     void process(const Arrival& arrival);
     void publishStep(const odometry::OdometryStep& s, double dt, const ros::Time& stamp);
@@ -51,7 +55,7 @@ class Node {
 
     ros::NodeHandle nh_, pnh_;
     NodeParams params_;
-    ros::Subscriber cloud_sub_;
+    ros::Subscriber cloud_sub_, fix_sub_;
     ros::Publisher odom_pub_, path_pub_, map_pub_, diag_pub_;
     ros::ServiceServer save_map_srv_, save_traj_srv_;
     ros::WallTimer diag_timer_;
@@ -75,6 +79,8 @@ class Node {
     std::atomic<double> busy_s_{0.0};       // the worker's time on scans
     std::atomic<double> first_t_{-1e300};   // stamp of the first matched scan
     std::string last_verdict_ = "no scan yet";  // under pipeline_mutex_
+    std::mutex fixes_mutex_;
+    std::vector<io::GnssFix> fixes_;  // for the final solve
     bool shut_down_ = false;
 };
 

@@ -11,7 +11,12 @@ int main(int argc, char** argv) {
     ros::NodeHandle nh, pnh("~");
     try {
         ndtslam::ros_node::Node node(nh, pnh, ndtslam::ros_node::readNodeParams(pnh));
-        ros::spin();
+        // Two callback threads: a service building the map does not hold up the scans'
+        // callback, which only queues.
+        ros::AsyncSpinner spinner(2);
+        spinner.start();
+        ros::waitForShutdown();
+        spinner.stop();
         node.shutdown();
     } catch (const ndtslam::Error& e) {
         std::cerr << "ndtslam_node: " << e.what() << "\n";

@@ -19,7 +19,7 @@ namespace {
 
 const std::set<std::string>& nodeKeys() {
     static const std::set<std::string> keys = {
-        "points_topic", "map_frame", "odom_frame", "base_frame", "sensor_frame", "base_to_sensor", "tf_timeout_s", "queue_size", "map_voxel", "map_period_s", "map_max_points",
+        "points_topic", "gnss_topic", "map_frame", "odom_frame", "base_frame", "sensor_frame", "base_to_sensor", "tf_timeout_s", "queue_size", "map_voxel", "map_period_s", "map_max_points",
         "publish_tf", "output_dir", "config", "sensor"};
     return keys;
 }
@@ -116,6 +116,7 @@ NodeParams readNodeParams(const ros::NodeHandle& pnh) {
     XmlRpc::XmlRpcValue all;
     if (!ros::param::get(pnh.getNamespace(), all)) all = XmlRpc::XmlRpcValue();
     p.points_topic = param(all, "points_topic", p.points_topic);
+    p.gnss_topic = param(all, "gnss_topic", p.gnss_topic);
     p.map_frame = param(all, "map_frame", p.map_frame);
     p.odom_frame = param(all, "odom_frame", p.odom_frame);
     p.base_frame = param(all, "base_frame", p.base_frame);

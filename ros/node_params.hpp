@@ -13,6 +13,7 @@ namespace ndtslam::ros_node {
 
 struct NodeParams {
     std::string points_topic = "/velodyne_points";
+    std::string gnss_topic;  // NavSatFix priors for the final solve ("": none)
     std::string map_frame = "map", odom_frame = "odom", base_frame = "base_link";
     std::string sensor_frame;  // "": the clouds' frame_id
     // Pose of the sensor in the base frame; from TF base_frame -> sensor_frame unless given

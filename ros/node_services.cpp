@@ -1,7 +1,9 @@
 // The node's diagnostics, services and shutdown.
 #include <diagnostic_msgs/DiagnosticArray.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <iomanip>
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
@@ -119,6 +121,20 @@ bool Node::saveTrajectory(ndtslam_ros::SaveTrajectory::Request& req, ndtslam_ros
     return true;
 }
 
+std::string Node::addGnssPriors() {
+    fix_sub_.shutdown();
+    std::lock_guard<std::mutex> lock(fixes_mutex_);
+    if (fixes_.empty()) return "";
+    std::stable_sort(fixes_.begin(), fixes_.end(), [](const io::GnssFix& a, const io::GnssFix& b) { return a.t < b.t; });
+    io::Geodetic origin;
+    for (const pipeline::PositionPrior& p : pipeline::priorsFromFixes(fixes_, params_.options.slam.gnss, {}, &origin))
+        pipeline_.addPositionPrior(p);
+    std::ostringstream j;
+    j << std::setprecision(17) << "{\"topic\": \"" << params_.gnss_topic << "\", \"fixes\": " << fixes_.size()
+      << ", \"enu_origin\": [" << origin.lat << ", " << origin.lon << ", " << origin.h << "]}";
+    return j.str();
+}
+
 void Node::shutdown() {
     if (shut_down_) return;
     shut_down_ = true;
@@ -131,8 +147,10 @@ void Node::shutdown() {
         return;
     }
     try {
+        const std::string gnss_json = addGnssPriors();
         const pipeline::Result r = pipeline_.finish();
         pipeline::OutputOptions o;
+        o.gnss_json = gnss_json;
         // run.json as `ndtslam run` writes it: the configuration as used (the sensor preset applied).
         o.run_json_head = "{\"input\": \"ros:" + params_.points_topic +
                           "\", \"config\": " + pipeline::configToJson(r.options.slam) + "}";

@@ -146,13 +146,7 @@ nlohmann::ordered_json gnssPriors(const RunOptions& o, const graph::GnssConfig& 
     }
     const std::vector<io::GnssFix> fixes = io::readBagNavSatFix(o.input, o.gnss_topic);
     io::Geodetic used;
-    const io::Trajectory enu = io::gnssToEnu(fixes, origin, &used);
-    for (std::size_t k = 0; k < fixes.size(); ++k) {
-        const io::GnssFix& f = fixes[k];
-        Eigen::Vector3d sd(g.sigma_horizontal, g.sigma_horizontal, g.sigma_vertical);
-        if (f.sd_e && f.sd_n && f.sd_u) sd = Eigen::Vector3d(*f.sd_e, *f.sd_n, *f.sd_u);
-        p.priors.push_back({enu[k].t, enu[k].T.translation(), sd.cwiseProduct(sd).asDiagonal()});
-    }
+    p.priors = pipeline::priorsFromFixes(fixes, g, origin, &used);
     return {{"topic", o.gnss_topic},
             {"fixes", fixes.size()},
             {"enu_origin", {used.lat, used.lon, used.h}}};

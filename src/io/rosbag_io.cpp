@@ -17,6 +17,7 @@
 #include <set>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/io/navsatfix.hpp"
 #include "ndtslam/io/pointcloud2.hpp"
 #include "rosbag_guard.hpp"
 
@@ -278,22 +279,7 @@ std::vector<GnssFix> fixesFrom(rosbag::Bag& bag, const std::string& path, const 
     for (const rosbag::MessageInstance& m : v) {
         const auto f = m.instantiate<sensor_msgs::NavSatFix>();
         if (!f) throw Error(path, "message on '" + topic + "' is not a sensor_msgs/NavSatFix");
-        if (f->status.status < sensor_msgs::NavSatStatus::STATUS_FIX) continue;
-        if (!std::isfinite(f->latitude) || !std::isfinite(f->longitude) || !std::isfinite(f->altitude)) continue;
-        GnssFix g;
-        g.t = stampOr(f->header.stamp, m.getTime());
-        g.lat = f->latitude;
-        g.lon = f->longitude;
-        g.h = f->altitude;
-        if (f->position_covariance_type != sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN) {
-            const auto& c = f->position_covariance;
-            if (c[0] > 0 && c[4] > 0 && c[8] > 0) {
-                g.sd_e = std::sqrt(c[0]);
-                g.sd_n = std::sqrt(c[4]);
-                g.sd_u = std::sqrt(c[8]);
-            }
-        }
-        fixes.push_back(g);
+        if (const auto g = gnssFixOf(*f, stampOr(f->header.stamp, m.getTime()))) fixes.push_back(*g);
     }
     std::stable_sort(fixes.begin(), fixes.end(), [](const GnssFix& a, const GnssFix& b) { return a.t < b.t; });
     if (fixes.empty()) throw Error(path, "topic '" + topic + "' holds no valid fixes");

@@ -187,6 +187,25 @@ Pipeline::~Pipeline() = default;
 
 bool Pipeline::started() const { return impl_->slam != nullptr; }
 
+void Pipeline::addPositionPrior(const PositionPrior& p) {
+    if (impl_->finished) throw Error("pipeline", "addPositionPrior() after finish()");
+    if (impl_->slam) impl_->slam->addPositionPrior(p.t, p.position, p.covariance);
+    else impl_->r.options.priors.push_back(p);  // added to the graph with the first scan
+}
+
+std::vector<PositionPrior> priorsFromFixes(const std::vector<io::GnssFix>& fixes, const graph::GnssConfig& g,
+                                           const std::optional<io::Geodetic>& origin, io::Geodetic* used) {
+    const io::Trajectory enu = io::gnssToEnu(fixes, origin, used);
+    std::vector<PositionPrior> priors;
+    for (std::size_t k = 0; k < fixes.size(); ++k) {
+        const io::GnssFix& f = fixes[k];
+        Eigen::Vector3d sd(g.sigma_horizontal, g.sigma_horizontal, g.sigma_vertical);
+        if (f.sd_e && f.sd_n && f.sd_u) sd = Eigen::Vector3d(*f.sd_e, *f.sd_n, *f.sd_u);
+        priors.push_back({enu[k].t, enu[k].T.translation(), sd.cwiseProduct(sd).asDiagonal()});
+    }
+    return priors;
+}
+
 PointCloud Pipeline::localMap() const {
     return impl_->slam ? impl_->slam->odometry().localMap() : PointCloud{};
 }

@@ -42,6 +42,8 @@ def drive(tmp_path_factory):
     subprocess.run([CLI, "simulate", "--scenario", "exp5-suburban-normal", "--duration", "20", "--out", str(d / "sim"),
                     "--bag", str(d / "sim.bag"), "--quiet"], check=True)
     subprocess.run([CLI, "run", str(d / "sim.bag"), "--quiet", "--out", str(d / "run")], check=True)
+    subprocess.run([CLI, "run", str(d / "sim.bag"), "--gnss-topic", "/gnss/fix", "--quiet", "--out", str(d / "run-gnss")],
+                   check=True)
     return d
 
 
@@ -70,7 +72,8 @@ class NodeProcess:
 
     def __init__(self, name, log, **params):
         self.name = name
-        params.setdefault("base_to_sensor", "0,0,0,0,0,0")  # the bag has no TF: the sensor is the base
+        if params.pop("extrinsic_from_tf", False) is False:
+            params.setdefault("base_to_sensor", "0,0,0,0,0,0")  # the bag has no TF: the sensor is the base
         args = [NODE, "__name:=" + name] + ["_%s:=%s" % (k, v) for k, v in params.items()]
         self.log = open(log, "w")
         self.proc = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT)
@@ -105,8 +108,8 @@ def published_topics():
     return {name for name, _ in rospy.get_published_topics()}
 
 
-def play(bag, rate=1.0):
-    subprocess.run(["rosbag", "play", "-q", "-r", str(rate), "--topics", "/velodyne_points", "--", str(bag)],
+def play(bag, rate=1.0, topics=("/velodyne_points",)):
+    subprocess.run(["rosbag", "play", "-q", "-r", str(rate), "--topics", *topics, "--", str(bag)],
                    check=True, stdout=subprocess.DEVNULL)
 
 
@@ -149,10 +152,11 @@ def test_a_played_bag_gives_runs_trajectory_and_ground_truth(drive, master, tmp_
     path = Recorder(rospy, "/live/path", Path)
     tf = Recorder(rospy, "/tf", TFMessage)
     frames = dict(map_frame="map", odom_frame="odom", base_frame="base_link", points_topic="/velodyne_points")
+    frames["gnss_topic"] = "/gnss/fix"  # priors for the final solve, as run --gnss-topic
     with NodeProcess("live", tmp_path / "node.log", output_dir=tmp_path / "out", **frames) as node:
         status = node_status("live")
         diagnostics.wait_until(status, "the node's first diagnostics")
-        play(drive / "sim.bag")  # at the bag's own rate: no scan dropped
+        play(drive / "sim.bag", topics=("/velodyne_points", "/gnss/fix"))  # at the bag's rate: none dropped
         diagnostics.wait_until(lambda m: status(m) and status(m)["scans_processed"] == "200", "200 scans processed")
         final = status(diagnostics.all())
         assert final["scans_dropped"] == "0" and final["scans_rejected"] == "0", final
@@ -222,13 +226,18 @@ def test_a_played_bag_gives_runs_trajectory_and_ground_truth(drive, master, tmp_
         assert kitti.shape == (200, 12) and abs(kitti[-1, 3] - saved_tum[previous][0, 3]) < 1e-6
         assert not rospy.ServiceProxy("/live/save_trajectory", SaveTrajectory)(str(tmp_path / "t.x"), "csv").success
 
-        # At shutdown: `run`'s outputs, the same trajectory.
+        # At shutdown: `run --gnss-topic`'s outputs, the same trajectory in local ENU.
         assert node.stop() == 0
         for name in ("trajectory.tum", "odometry.tum", "reliability.csv", "run.json", "map.pcd", "loops.csv"):
             assert (tmp_path / "out" / name).exists(), name
         node_trajectory = read_tum(tmp_path / "out" / "trajectory.tum")
-        assert sorted(node_trajectory) == sorted(run_trajectory)
-        assert max(translation_mm(node_trajectory[t], run_trajectory[t]) for t in run_trajectory) < 1.0
+        gnss_trajectory = read_tum(drive / "run-gnss" / "trajectory.tum")
+        assert sorted(node_trajectory) == sorted(gnss_trajectory)
+        assert max(translation_mm(node_trajectory[t], gnss_trajectory[t]) for t in gnss_trajectory) < 1.0
+        assert max(translation_mm(node_trajectory[t], run_trajectory[t]) for t in run_trajectory) > 100.0  # ENU
+        node_run, gnss_run = (json.load(open(d / "run.json")) for d in (tmp_path / "out", drive / "run-gnss"))
+        assert node_run["gnss"]["fixes"] == gnss_run["gnss"]["fixes"] == 20
+        assert node_run["world_frame"] == gnss_run["world_frame"]
         for r in (diagnostics, odometry, path, tf):
             r.close()
 
@@ -284,7 +293,19 @@ def test_bad_clouds_get_one_line_each_and_the_node_goes_on(drive, master, tmp_pa
     # The run configuration: a YAML file (~config) and parameters of the same keys, which win.
     (tmp_path / "paper.yaml").write_text("mode: paper\nodometry:\n  keyframe_distance: 4.0\n")
     config = {"config": tmp_path / "paper.yaml", "odometry/keyframe_distance": 5.0, "output_dir": tmp_path / "out"}
-    with NodeProcess("bad", tmp_path / "node.log", **config) as node:
+    # The extrinsic from TF: the sensor 1.8 m above the base, turned 90 deg (a static transform).
+    import tf2_ros
+    from geometry_msgs.msg import TransformStamped
+    mount = TransformStamped()
+    mount.header.stamp = rospy.Time.now()
+    mount.header.frame_id, mount.child_frame_id = "base_link", good[0].header.frame_id
+    mount.transform.translation.z = 1.8
+    mount.transform.rotation.z = mount.transform.rotation.w = 0.5 ** 0.5
+    E = transform_matrix(mount.transform)
+    static_tf = tf2_ros.StaticTransformBroadcaster()
+    static_tf.sendTransform(mount)
+    odometry = Recorder(rospy, "/bad/odometry", Odometry)
+    with NodeProcess("bad", tmp_path / "node.log", extrinsic_from_tf=True, **config) as node:
         status = node_status("bad")
         diagnostics.wait_until(status, "the node's first diagnostics")
         publisher = rospy.Publisher("/velodyne_points", PointCloud2, queue_size=10)
@@ -298,6 +319,16 @@ def test_bad_clouds_get_one_line_each_and_the_node_goes_on(drive, master, tmp_pa
         assert node.proc.poll() is None  # still running
         assert node.stop() == 0
         import json
+        # Published: the base's pose, E (sensor's pose) E^-1 with the sensor's from odometry.tum.
+        sensor = read_tum(tmp_path / "out" / "odometry.tum")
+        for m in odometry.all():
+            expected = E @ sensor[round(m.header.stamp.to_sec(), 6)] @ np.linalg.inv(E)
+            assert np.abs(pose_matrix(m.pose.pose) - expected).max() < 1e-5
+        assert len(odometry.all()) == 2
+        second = odometry.all()[1]  # the car moved (3 cm): turned by the mount, x becomes -y
+        moved = sensor[round(second.header.stamp.to_sec(), 6)][:3, 3]
+        assert np.linalg.norm(moved) > 0.01 and np.linalg.norm(pose_matrix(second.pose.pose)[:3, 3] - moved) > 0.01
+        odometry.close()
         written = json.load(open(tmp_path / "out" / "run.json"))
         assert written["scans"] == 2
         assert written["config"]["mode"] == "paper" and written["config"]["odometry"]["voxel"] == 0.2
@@ -319,3 +350,21 @@ def test_a_bad_parameter_ends_the_node_with_one_line_naming_it(master, tmp_path)
         assert done.returncode == 2, done.stderr
         lines = [l for l in done.stderr.splitlines() if l.startswith("ndtslam_node:")]
         assert len(lines) == 1 and needle in lines[0], done.stderr
+
+
+def test_the_launch_file_starts_the_built_node_and_the_player():
+    if not shutil.which("roslaunch"):
+        pytest.skip("roslaunch is not installed (scripts/setup installs it)")
+    package = os.path.join(os.path.dirname(os.path.realpath(NODE)), "ros")
+    env = dict(os.environ, ROS_PACKAGE_PATH=package)
+
+    def command(node, *args):
+        done = subprocess.run(["roslaunch", "--args", node, "ndtslam", "ndtslam.launch", *args], env=env,
+                              capture_output=True, text=True, timeout=HANG_GUARD_S)
+        assert done.returncode == 0, done.stderr
+        return done.stdout
+
+    executables = [w for w in command("/ndtslam").split() if w.endswith("ndtslam_node")]
+    assert [os.path.realpath(w) for w in executables] == [os.path.realpath(NODE)]
+    assert "/usr/lib/rosbag/play --clock drive.bag" in command("/player", "bag:=drive.bag", "rviz:=false")
+    assert os.path.exists(os.path.join(package, "rviz", "ndtslam.rviz"))

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ndtslam/graph/slam.hpp"
+#include "ndtslam/io/gnss_io.hpp"
 #include "ndtslam/io/reliability_csv.hpp"
 #include "ndtslam/io/sequence.hpp"
 #include "ndtslam/odometry/sensor.hpp"
@@ -48,6 +49,12 @@ struct Options {
     // Scans [first, last) of the source.
     std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();
 };
+
+// GNSS fixes as position priors in local ENU about `origin` (default: the first fix), each with
+// its own standard deviations or else the configuration's; `used` gets the origin taken.
+std::vector<PositionPrior> priorsFromFixes(const std::vector<io::GnssFix>& fixes, const graph::GnssConfig& config,
+                                           const std::optional<io::Geodetic>& origin = std::nullopt,
+                                           io::Geodetic* used = nullptr);
 
 // Front-end callbacks; the library itself never prints.
 struct Hooks {
@@ -127,6 +134,9 @@ class Pipeline {
                                       const PreparedScan* prepared = nullptr,
                                       bool kitti_layout = false);
     bool started() const;  // the first scan is in: prepare() may be called
+    // A prior for the final solve (finish()), e.g. a GNSS fix that arrived live; the outputs are
+    // then in local ENU, as with Options::priors.
+    void addPositionPrior(const PositionPrior& prior);
     // The odometry's local map now (odometry::Odometry::localMap); empty before the first scan.
     PointCloud localMap() const;
     PreparedScan prepare(const PointCloud& scan) const;  // thread-safe
