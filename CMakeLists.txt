@@ -73,6 +73,10 @@ if(NDTSLAM_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(NDTSLAM_BUILD_CLI)
+  include(GNUInstallDirs)
+  include(cmake/ThreeJs.cmake)  # three.js for `ndtslam view`
+endif()
 add_subdirectory(src)
 
 # The Python module (python/): built when pybind11 and the system Python's headers are there,

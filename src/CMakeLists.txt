@@ -94,6 +94,15 @@ ndtslam_library(report report/report.cpp report/common.cpp report/scenarios.cpp 
                 report/versus.cpp report/realism.cpp report/calibration.cpp report/markdown.cpp)
 target_link_libraries(ndtslam_report PUBLIC ndtslam_eval ndtslam_io ndtslam_core nlohmann_json::nlohmann_json)
 ndtslam_target_options(ndtslam_report)
+# The 3D viewer (view.html): its page script compiled in, three.js found at run time.
+target_sources(ndtslam_report PRIVATE report/viewer.cpp report/viewer_data.cpp)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report/viewer_page.js NDTSLAM_VIEWER_PAGE_JS)
+configure_file(report/viewer_page_js.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_page_js.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/viewer_page.js)
+target_include_directories(ndtslam_report PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+if(NDTSLAM_HAVE_THREE)
+  target_compile_definitions(ndtslam_report PRIVATE NDTSLAM_THREE_BUILD_DIR="${NDTSLAM_THREE_DIR}")
+endif()
 
 set(NDTSLAM_LIBRARIES ${NDTSLAM_LIBRARIES} PARENT_SCOPE)
 
@@ -101,7 +110,7 @@ if(NDTSLAM_BUILD_CLI)
   add_executable(ndtslam_cli app/main.cpp app/commands.cpp app/cmd_register.cpp app/cmd_eval.cpp app/cmd_run.cpp
                  app/output.cpp app/progress.cpp app/cmd_skyplot.cpp
                  app/cmd_info.cpp app/cmd_simulate.cpp app/cmd_demo.cpp
-                 app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp app/batch_manifest.cpp app/batch_aggregate.cpp app/cmd_realism.cpp)
+                 app/cmd_calibrate.cpp app/steps.cpp app/cmd_batch.cpp app/batch_manifest.cpp app/batch_aggregate.cpp app/cmd_realism.cpp app/cmd_view.cpp)
   set_target_properties(ndtslam_cli PROPERTIES OUTPUT_NAME ndtslam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(ndtslam_cli PRIVATE ndtslam_pipeline ndtslam_report ndtslam_io ndtslam_ndt ndtslam_eval ndtslam_odometry
                         ndtslam_graph ndtslam_urban ndtslam_buildings ndtslam_sim yaml-cpp CLI11::CLI11

@@ -118,3 +118,12 @@ if(TARGET ndtslam_python)
     ENVIRONMENT "PYTHONPATH=${NDTSLAM_NODE_PYTHONPATH}:${CMAKE_CURRENT_SOURCE_DIR}/ros:${NDTSLAM_PYTHON_DIR};NDTSLAM_CLI=$<TARGET_FILE:ndtslam_cli>;NDTSLAM_NODE=${_node}"
     SKIP_REGULAR_EXPRESSION "[0-9]+ skipped" RUN_SERIAL TRUE)
 endif()
+
+# The 3D viewer in headless Chromium (tests/view/); skipped, saying why, without chromium.
+if(TARGET ndtslam_python)
+  add_test(NAME View.page COMMAND ${NDTSLAM_PYTHON_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/view/test_view.py)
+  set_tests_properties(View.page PROPERTIES
+    ENVIRONMENT "NDTSLAM_CLI=$<TARGET_FILE:ndtslam_cli>;NDTSLAM_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data"
+    SKIP_REGULAR_EXPRESSION "[0-9]+ skipped")
+endif()

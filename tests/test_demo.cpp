@@ -168,6 +168,12 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
         EXPECT_GE(count(html, "<svg"), 6u * 6u + 5u + 2u);  // per scenario 6 plots, KITTI 5, Figures 14-15
     }
     EXPECT_EQ(html.find("src=\"http"), std::string::npos);  // self-contained
+    // A 3D view per drive, linked from its section (the viewer's own test is View.page).
+    for (const char* view : {"scenarios/exp1-sparse-normal/view/view.html", "real/kitti00/view/view.html"}) {
+        EXPECT_NE(html.find(std::string("<a href='") + view + "'>3D view</a>"), std::string::npos) << view;
+        EXPECT_NE(readFile(d.file(std::string("demo/") + view)).find("<title>ndtslam view: loading</title>"),
+                  std::string::npos) << view;
+    }
     // The calibration study: fitted on seed 13's drives, held out on seed 14's, and the other way
     // round; per scenario the held-out coverage of the shipped radius is the drive's own `eval`
     // coverage (one drive a scenario in a quick run).
@@ -196,8 +202,8 @@ TEST(Demo, QuickRunWritesTheReportAndSummary) {
     // A second run reuses every step (cached by command line) and gives the same summary.
     const CommandResult again = runCommand("demo --quick --out " + d.file("demo"));
     ASSERT_EQ(again.exit_code, 0) << again.err;
-    // 40 + 12 drives x 3 + 2 fits + the realism check's 2.
-    EXPECT_EQ(count(again.err, "(cached)"), 80u) << again.err;
+    // 6 scenarios x 6 steps + KITTI's 4 + 7 views, 12 calibration drives x 3, 2 fits, realism's 2.
+    EXPECT_EQ(count(again.err, "(cached)"), 87u) << again.err;
     EXPECT_EQ(nlohmann::json::parse(readFile(d.file("demo/summary.json"))), s);
 
     // In headless Chromium, when it is installed: the page renders to a non-blank image.

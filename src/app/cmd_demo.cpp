@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "ndtslam/report/viewer.hpp"
 #include "ndtslam/core/error.hpp"
 #include "ndtslam/core/interrupt.hpp"
 #include "ndtslam/report/report.hpp"
@@ -73,6 +74,14 @@ std::vector<Step> sequenceSteps(const std::string& name, const std::string& dir,
         steps.push_back(
             evalStep(name + ": eval " + mode, dir + "/run-" + mode, gt, dir + "/eval-" + mode));
     }
+    // The 3D view of the default-mode run (left out, with the report saying nothing of it, in a
+    // build that could not fetch three.js).
+    if (!report::findThreeDir(selfPath()).empty())
+        steps.push_back({name + ": view",
+                         {"view", dir + "/run-default", "--eval", dir + "/eval-default", "--out",
+                          dir + "/view/view.html"},
+                         dir + "/view",
+                         "view.html"});
     return steps;
 }
 

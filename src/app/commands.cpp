@@ -14,7 +14,8 @@ std::vector<std::pair<std::string, Action>> addCommands(CLI::App& app) {
             {"run", addRunCommand(app)},           {"skyplot", addSkyplotCommand(app)},
             {"info", addInfoCommand(app)},         {"simulate", addSimulateCommand(app)},
             {"demo", addDemoCommand(app)},         {"calibrate", addCalibrateCommand(app)},
-            {"batch", addBatchCommand(app)},       {"realism", addRealismCommand(app)}};
+            {"batch", addBatchCommand(app)},       {"realism", addRealismCommand(app)},
+            {"view", addViewCommand(app)}};
 }
 
 int runChosen(const CLI::App& app, const std::vector<std::pair<std::string, Action>>& commands,

@@ -19,6 +19,7 @@ Action addDemoCommand(CLI::App& app);
 Action addCalibrateCommand(CLI::App& app);
 Action addBatchCommand(CLI::App& app);
 Action addRealismCommand(CLI::App& app);
+Action addViewCommand(CLI::App& app);
 
 // Every subcommand on `app` (with the version flag), each name with its action.
 std::vector<std::pair<std::string, Action>> addCommands(CLI::App& app);

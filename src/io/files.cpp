@@ -90,6 +90,7 @@ std::map<std::string, std::vector<double>> readCsvColumns(const std::string& pat
     if (!std::getline(f, line)) throw Error(path, "is empty");
     const auto cols = csvColumns(path, splitCsvLine(line), names, optional);
     std::map<std::string, std::vector<double>> out;
+    for (const auto& [name, at] : cols) out[name];  // a file of a header alone: empty columns
     for (std::size_t row = 2; std::getline(f, line); ++row) {
         if (line.empty() || line == "\r") continue;
         const std::vector<std::string> v = splitCsvLine(line);

@@ -100,7 +100,7 @@ PointCloud readPointCloud(const std::string& path, const ReadOptions& options, R
     else if (ext == ".ply") cloud = readPly(path, options.stamp, local);
     else cloud = readKittiBin(path, options.kitti_stride, local);
     local.dropped_nonfinite = dropNonFinite(cloud);
-    if (cloud.empty()) throw Error(path, "contains no finite points");
+    if (cloud.empty() && !options.allow_empty) throw Error(path, "contains no finite points");
     if (info) *info = local;
     return cloud;
 }

@@ -1,5 +1,6 @@
 // One section a drive: what it is, the paper-layout table beside the published numbers, and
 // the figures (trajectory, errors over time, bound against error, skyplot).
+#include <filesystem>
 #include <cmath>
 #include <tuple>
 
@@ -112,6 +113,18 @@ std::string figures(const Scenario& s, Plotter& plots) {
     return h;
 }
 
+// The drive's 3D view (default mode, coloured by its 3D error), when the demo wrote one; the
+// report sits two folders above the drive (scenarios/NAME, real/kitti00).
+std::string viewLink(const Scenario& s) {
+    const std::filesystem::path view = std::filesystem::path(s.dir) / "view" / "view.html";
+    std::error_code ec;
+    if (!std::filesystem::exists(view, ec)) return "";
+    const std::filesystem::path rel = view.lexically_relative(std::filesystem::path(s.dir).parent_path().parent_path());
+    return "<p><a href='" + esc(rel.generic_string()) +
+           "'>3D view</a> of the map and the default-mode trajectory, coloured by its 3D error, with the ground "
+           "truth, the loop closures and the 95 % radius (WebGL, opens from disk).</p>\n";
+}
+
 }  // namespace
 
 ScenarioResult scenarioSection(const Scenario& s, const Published& published, Plotter& plots) {
@@ -121,6 +134,7 @@ ScenarioResult scenarioSection(const Scenario& s, const Published& published, Pl
     r.entry = scenarioEntry(s, ep, ed);
     r.html = intro(s, r.entry) + paperTable(s.name.substr(0, s.name.find('-')), ep, ed, published) +
              figures(s, plots);
+    r.html += viewLink(s);
     if (s.simulated)
         r.html += "<div class='fig'><p>Mean skyplot along the route (Figure 3)</p>" +
                   stripSvgHeader(slurp(s.dir + "/skyplot/skyplot.svg")) + "</div>\n";

@@ -13,6 +13,9 @@ struct ReadOptions {
     int kitti_stride = 0;
     // The scan's time stamp (s), when known: absolute per-point times are taken relative to it.
     double stamp = std::numeric_limits<double>::quiet_NaN();
+    // A file whose points are all NaN gives an empty cloud instead of an Error (a map to show,
+    // not a scan to match).
+    bool allow_empty = false;
 };
 
 struct ReadInfo {

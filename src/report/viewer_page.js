@@ -1,0 +1,128 @@
+// The viewer's page script: a module given THREE and OrbitControls (loaded from the embedded
+// sources by the loader in the page) and the run's data (#data). It reports into #status and
+// the document title ("ndtslam view: ready" or "ndtslam view: error: ..."), which the tests read.
+export async function start(THREE, OrbitControls) {
+  const data = JSON.parse(document.getElementById('data').textContent);
+  const status = document.getElementById('status');
+  const say = (text) => { status.textContent = text; };
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0x101418);
+  const camera = new THREE.PerspectiveCamera(50, innerWidth / innerHeight, 0.5, 20000);
+  camera.up.set(0, 0, 1);  // the run's frame: z up
+  const renderer = new THREE.WebGLRenderer({antialias: false, preserveDrawingBuffer: true});
+  renderer.setSize(innerWidth, innerHeight);
+  renderer.setPixelRatio(1);
+  document.body.appendChild(renderer.domElement);
+  const controls = new OrbitControls(camera, renderer.domElement);
+
+  const poses = data.poses;  // [t, x, y, z, radius95, reliable, degenerate, error or null]
+  const origin = new THREE.Vector3(...data.origin);
+  const local = (x, y, z) => new THREE.Vector3(x - origin.x, y - origin.y, z - origin.z);
+  const ramp = (u) => new THREE.Color().setHSL(0.33 * (1 - Math.min(Math.max(u, 0), 1)), 1, 0.5);
+
+  if (data.map_b64.length > 0) {
+    const buffer = await (await fetch('data:application/octet-stream;base64,' + data.map_b64)).arrayBuffer();
+    const xyz = new Float32Array(buffer);  // relative to data.origin already
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(xyz, 3));
+    const colors = new Float32Array(xyz.length);
+    const [z0, z1] = data.map_z_range;
+    for (let i = 0; i < xyz.length; i += 3) {
+      const c = new THREE.Color().setHSL(0.66 * (1 - (xyz[i + 2] - z0) / Math.max(z1 - z0, 1e-6)), 0.7, 0.55);
+      colors[i] = c.r; colors[i + 1] = c.g; colors[i + 2] = c.b;
+    }
+    geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    scene.add(new THREE.Points(geometry, new THREE.PointsMaterial({size: 2, sizeAttenuation: false, vertexColors: true})));
+  }
+  const maxError = Math.max(1e-6, ...poses.map((p) => p[7] ?? 0));
+  const trackColor = (p) => p[7] !== null ? ramp(p[7] / maxError) : (p[5] ? new THREE.Color(0x00ff66) : new THREE.Color(0xff2020));
+  const line = (points, colors, material) => {
+    const g = new THREE.BufferGeometry().setFromPoints(points);
+    if (colors) g.setAttribute('color', new THREE.Float32BufferAttribute(colors.flatMap((c) => [c.r, c.g, c.b]), 3));
+    return new THREE.Line(g, material);
+  };
+  const track = poses.map((p) => local(p[1], p[2], p[3]));
+  scene.add(line(track, poses.map(trackColor), new THREE.LineBasicMaterial({vertexColors: true})));
+  const dots = new THREE.BufferGeometry().setFromPoints(track);  // lines are one pixel wide in WebGL
+  dots.setAttribute('color', new THREE.Float32BufferAttribute(poses.flatMap((p) => trackColor(p).toArray()), 3));
+  scene.add(new THREE.Points(dots, new THREE.PointsMaterial({size: 6, sizeAttenuation: false, vertexColors: true})));
+  if (data.truth.length > 0)
+    scene.add(line(data.truth.map((q) => local(...q)), null, new THREE.LineBasicMaterial({color: 0xffffff})));
+  if (data.loops.length > 0) {
+    const g = new THREE.BufferGeometry().setFromPoints(data.loops.flatMap(([a, b]) => [local(...a), local(...b)]));
+    scene.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({color: 0xff00ff})));
+  }
+  // The 95 % radius as a disc outline at every k-th pose; marked scans as larger points.
+  const every = Math.max(1, Math.ceil(poses.length / 200));
+  for (let i = 0; i < poses.length; i += every) {
+    const r = poses[i][4];
+    if (!(r > 0)) continue;
+    const ring = new THREE.EllipseCurve(0, 0, r, r).getPoints(48).map((q) => new THREE.Vector3(q.x, q.y, 0));
+    const circle = line(ring, null, new THREE.LineBasicMaterial({color: 0x33ccff, transparent: true, opacity: 0.6}));
+    circle.position.copy(track[i]);
+    scene.add(circle);
+  }
+  const marked = poses.map((p, i) => [p, i]).filter(([p]) => !p[5] || p[6]);
+  if (marked.length > 0) {
+    const g = new THREE.BufferGeometry().setFromPoints(marked.map(([, i]) => track[i]));
+    g.setAttribute('color', new THREE.Float32BufferAttribute(marked.flatMap(([p]) => p[5] ? [1, 0.6, 0] : [1, 0, 0]), 3));
+    scene.add(new THREE.Points(g, new THREE.PointsMaterial({size: 9, sizeAttenuation: false, vertexColors: true})));
+  }
+  // The start: an unlit marker of a colour nothing else has (the tests look for it).
+  const start = new THREE.Mesh(new THREE.SphereGeometry(1.0, 16, 8), new THREE.MeshBasicMaterial({color: 0xff00ff}));
+  start.position.copy(track[0]);
+  scene.add(start);
+
+  const box = new THREE.Box3().setFromPoints(track);
+  const center = box.getCenter(new THREE.Vector3());
+  const span = Math.max(box.getSize(new THREE.Vector3()).length(), 20);
+  const topView = () => { camera.position.set(center.x, center.y, center.z + 1.5 * span); controls.target.copy(center); };
+  const orbitView = () => { camera.position.set(center.x - span, center.y - span, center.z + span); controls.target.copy(center); };
+  let follow = -1;
+  const views = {top: topView, orbit: orbitView, follow: () => { follow = 0; }};
+  for (const [name, act] of Object.entries(views))
+    document.getElementById('view-' + name).onclick = () => { follow = -1; act(); controls.update(); };
+  // #camera=x,y,z,tx,ty,tz (in the run's frame): a known camera, for the tests.
+  const hash = new URLSearchParams(location.hash.slice(1));
+  if (hash.has('camera')) {
+    const v = hash.get('camera').split(',').map(Number);
+    camera.position.copy(local(v[0], v[1], v[2]));
+    controls.target.copy(local(v[3], v[4], v[5]));
+  } else if (hash.get('view') === 'top') topView(); else orbitView();
+  controls.update();
+
+  // A click on the trajectory: the nearest pose's time, error, radius and verdict.
+  const picker = new THREE.Raycaster();
+  picker.params.Points.threshold = 1.5;
+  const pickable = new THREE.Points(new THREE.BufferGeometry().setFromPoints(track), new THREE.PointsMaterial({visible: false}));
+  scene.add(pickable);
+  renderer.domElement.addEventListener('click', (e) => {
+    picker.setFromCamera(new THREE.Vector2(2 * e.clientX / innerWidth - 1, 1 - 2 * e.clientY / innerHeight), camera);
+    const hit = picker.intersectObject(pickable)[0];
+    if (!hit) return;
+    const p = poses[hit.index];
+    document.getElementById('info').textContent = `t ${p[0].toFixed(2)} s, 3D error ` +
+      (p[7] === null ? 'n/a' : p[7].toFixed(3) + ' m') + `, radius95 ${p[4].toFixed(2)} m, ` +
+      (p[5] ? 'reliable' : 'not reliable') + (p[6] ? ', degenerate' : '');
+  });
+  addEventListener('resize', () => {
+    camera.aspect = innerWidth / innerHeight;
+    camera.updateProjectionMatrix();
+    renderer.setSize(innerWidth, innerHeight);
+  });
+  renderer.setAnimationLoop(() => {
+    if (follow >= 0) {
+      const i = Math.min(Math.floor(follow), track.length - 1), j = Math.min(i + 10, track.length - 1);
+      const ahead = track[j].clone().sub(track[i]).setZ(0).normalize();
+      camera.position.copy(track[i]).addScaledVector(ahead, -25).add(new THREE.Vector3(0, 0, 12));
+      controls.target.copy(track[j]);
+      follow = i + 1 < track.length ? follow + 0.5 : -1;
+    }
+    controls.update();
+    renderer.render(scene, camera);
+  });
+  renderer.render(scene, camera);  // the first frame, before the page says it is ready
+  say(data.notes.join('\n'));
+  document.getElementById('timing').textContent = `ready ${Math.round(performance.now())} ms after the page opened`;
+  document.title = 'ndtslam view: ready';
+}

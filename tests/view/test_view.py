@@ -1,0 +1,130 @@
+"""`ndtslam view` in headless Chromium (Debian's chromium, software WebGL): the page loads
+without a JavaScript error, draws the map and the trajectory, and puts a known point where a
+pinhole camera computed here says it lands."""
+import math
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+CLI = os.environ["NDTSLAM_CLI"]
+SEQ = os.path.join(os.environ["NDTSLAM_TEST_DATA"], "kitti00", "seq")
+CHROMIUM = shutil.which("chromium")
+if not CHROMIUM:
+    pytest.skip("chromium is not installed (scripts/setup installs it)", allow_module_level=True)
+from matplotlib import image  # noqa: E402
+
+W, H, FOV_DEG = 800, 600, 50.0  # the page's camera: 50 deg vertical field of view
+
+
+def chromium(page, *args):
+    flags = [CHROMIUM, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+             "--window-size=%d,%d" % (W, H), "--virtual-time-budget=20000", *args, "file://" + page]
+    return subprocess.run(flags, capture_output=True, text=True, timeout=300)
+
+
+def page_state(html, fragment=""):
+    """The page's title and status line after it loaded (the page reports into both)."""
+    dom = chromium(str(html) + fragment, "--dump-dom").stdout
+    title = dom.split("<title>")[1].split("</title>")[0]
+    status = dom.split('<div id="status">')[1].split("</div>")[0]
+    return title, status
+
+
+def screenshot(html, fragment, path):
+    chromium(str(html) + fragment, "--screenshot=" + str(path))
+    return (image.imread(str(path))[:, :, :3] * 255).round().astype(int)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("view")
+    subprocess.run([CLI, "run", SEQ, "--quiet", "--out", str(d / "run")], check=True)
+    subprocess.run([CLI, "eval", "--estimate", str(d / "run" / "trajectory.tum"), "--gt", os.path.join(SEQ, "poses.txt"),
+                    "--reliability", str(d / "run" / "reliability.csv"), "--quiet", "--out", str(d / "eval")], check=True)
+    return d
+
+
+def view(run, name, *args):
+    out = run / name
+    done = subprocess.run([CLI, "view", str(run / "run"), "--out", str(out), *args], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def project(point, eye, target):
+    """Pixel of `point` for a camera at `eye` looking at `target`, z up (three.js lookAt)."""
+    eye, target, point = map(np.asarray, (eye, target, point))
+    back = (eye - target) / np.linalg.norm(eye - target)
+    right = np.cross([0, 0, 1], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    d = point - eye
+    xc, yc, zc = d @ right, d @ up, d @ back
+    f = 1.0 / math.tan(math.radians(FOV_DEG) / 2)
+    xn, yn = f * xc / (-zc) / (W / H), f * yc / (-zc)
+    return (xn + 1) / 2 * W, (1 - yn) / 2 * H
+
+
+def test_the_view_of_a_run_with_its_eval_loads_and_draws_the_map_and_trajectory(run, tmp_path):
+    html = view(run, "view.html", "--eval", str(run / "eval"))
+    title, status = page_state(html)
+    assert title == "ndtslam view: ready", status
+    empty = (np.abs(screenshot(html, "#view=top", tmp_path / "top.png") - [16, 20, 24]).sum(axis=2) > 30).mean()
+    assert empty > 0.2  # map points cover a fifth of an empty canvas at least
+
+    # Without an eval, reliable poses are drawn in pure #00ff66: the trajectory is on screen.
+    plain = view(run, "plain.html")
+    title, status = page_state(plain)
+    assert title == "ndtslam view: ready" and "no eval folder" in status
+    pixels = screenshot(plain, "#view=top", tmp_path / "plain.png")
+    track = (np.abs(pixels - [0, 255, 102]).sum(axis=2) < 40).sum()
+    assert track > 100, track
+    # NDTSLAM_VIEW_SHOT=PATH: the README's screenshot, the view as it opens.
+    if os.environ.get("NDTSLAM_VIEW_SHOT"):
+        screenshot(html, "", tmp_path / "shot.png")
+        shutil.copy(tmp_path / "shot.png", os.environ["NDTSLAM_VIEW_SHOT"])
+
+
+def test_a_known_camera_puts_the_start_where_a_pinhole_camera_says(run, tmp_path):
+    html = view(run, "view.html", "--eval", str(run / "eval"))
+    eye, target = (-40.0, -30.0, 50.0), (10.0, 5.0, 0.0)
+    pixels = screenshot(html, "#camera=%g,%g,%g,%g,%g,%g" % (*eye, *target), tmp_path / "camera.png")
+    magenta = np.argwhere((pixels[:, :, 0] > 200) & (pixels[:, :, 1] < 80) & (pixels[:, :, 2] > 200))
+    assert len(magenta) > 20
+    v, u = magenta.mean(axis=0)
+    eu, ev = project((0.0, 0.0, 0.0), eye, target)  # the run's frame is the first scan's: the start is 0
+    assert abs(u - eu) < 4 and abs(v - ev) < 4, ((u, v), (eu, ev))
+
+
+def test_hostile_runs_give_a_message_in_the_page_or_one_line(run, tmp_path):
+    # A map over the budget is decimated, and the page says so.
+    small = view(run, "small.html", "--max-points", "1000")
+    title, status = page_state(small)
+    assert title == "ndtslam view: ready" and "every" in status and "--max-points" in status
+    # An empty map (no finite point): the trajectory alone, said in the page.
+    empty = tmp_path / "empty"
+    shutil.copytree(run / "run", empty)
+    with open(empty / "map.pcd", "w") as f:
+        f.write("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\nnan nan nan\nnan nan nan\n")
+    out = tmp_path / "empty.html"
+    assert subprocess.run([CLI, "view", str(empty), "--out", str(out)]).returncode == 0
+    title, status = page_state(out)
+    assert title == "ndtslam view: ready" and "no finite points" in status
+    # NaN in the trajectory, a missing folder, no --out: one line, exit 2, nothing written.
+    broken = tmp_path / "broken"
+    shutil.copytree(run / "run", broken)
+    lines = open(broken / "trajectory.tum").read().splitlines()
+    lines[3] = " ".join(["nan" if i == 1 else w for i, w in enumerate(lines[3].split())])
+    open(broken / "trajectory.tum", "w").write("\n".join(lines) + "\n")
+    for args, needle in [([str(broken)], "trajectory.tum"), ([str(tmp_path / "nothing")], "nothing"),
+                         ([str(run / "run"), "--eval", str(tmp_path / "nothing")], "errors.csv")]:
+        target = tmp_path / "x.html"
+        done = subprocess.run([CLI, "view", *args, "--out", str(target)], capture_output=True, text=True)
+        assert done.returncode == 2 and needle in done.stderr and len(done.stderr.splitlines()) == 1, done.stderr
+        assert not target.exists()
+    done = subprocess.run([CLI, "view", str(run / "run")], capture_output=True, text=True)
+    assert done.returncode == 2 and "--out" in done.stderr
