@@ -50,6 +50,8 @@ def run(tmp_path_factory):
 def view(run, name, *args):
     out = run / name
     done = subprocess.run([CLI, "view", str(run / "run"), "--out", str(out), *args], capture_output=True, text=True)
+    if "three.js is not there" in done.stderr:
+        pytest.skip("the build could not fetch three.js (CMake said why)")
     assert done.returncode == 0, done.stderr
     return out
 
