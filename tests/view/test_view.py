@@ -16,6 +16,8 @@ if not CHROMIUM:
     pytest.skip("chromium is not installed (scripts/setup installs it)", allow_module_level=True)
 from matplotlib import image  # noqa: E402
 
+from devtools import DevTools  # noqa: E402
+
 W, H, FOV_DEG = 800, 600, 50.0  # the page's camera: 50 deg vertical field of view
 
 
@@ -99,6 +101,24 @@ def test_a_known_camera_puts_the_start_where_a_pinhole_camera_says(run, tmp_path
     v, u = magenta.mean(axis=0)
     eu, ev = project((0.0, 0.0, 0.0), eye, target)  # the run's frame is the first scan's: the start is 0
     assert abs(u - eu) < 4 and abs(v - ev) < 4, ((u, v), (eu, ev))
+
+
+def test_a_click_on_the_start_shows_its_time_error_radius_and_verdict(run):
+    html = view(run, "view.html", "--eval", str(run / "eval"))
+    eye, target = (-40.0, -30.0, 50.0), (10.0, 5.0, 0.0)
+    tools = DevTools()
+    try:
+        session = tools.open("file://%s#camera=%g,%g,%g,%g,%g,%g" % (html, *eye, *target), W, H)
+        assert tools.wait_until_ready(session) == "ndtslam view: ready"
+        u, v = project((0.0, 0.0, 0.0), eye, target)
+        tools.click(session, u, v)
+        info = tools.evaluate(session, "document.getElementById('info').textContent")
+        # The first pose: time 0, no error (the eval's alignment is there), the first scan's radius.
+        assert info.startswith("t 0.00 s, 3D error 0.000 m, radius95 ") and "reliable" in info, info
+        tools.click(session, 5, H - 5)  # far from the trajectory: the info stays
+        assert tools.evaluate(session, "document.getElementById('info').textContent") == info
+    finally:
+        tools.close()
 
 
 def test_hostile_runs_give_a_message_in_the_page_or_one_line(run, tmp_path):
