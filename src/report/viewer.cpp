@@ -82,16 +82,17 @@ const fail = (e) => { document.getElementById('status').textContent = 'error: ' 
                       document.title = 'ndtslam view: error: ' + e; };
 addEventListener('error', (e) => fail(e.message));
 addEventListener('unhandledrejection', (e) => fail(e.reason));
-const text = (id) => new TextDecoder().decode(Uint8Array.from(atob(document.getElementById(id).textContent),
-                                                              (c) => c.charCodeAt(0)));
+// The browser's own base64 decoder (a data: URL), far faster than atob and a loop.
+const text = async (id) =>
+  (await fetch('data:text/plain;base64,' + document.getElementById(id).textContent)).text();
 const url = (src) => URL.createObjectURL(new Blob([src], {type: 'text/javascript'}));
 try {
-  const core = url(text('three-core'));
-  const three = url(text('three-module').replaceAll("'./three.core.js'", JSON.stringify(core)));
-  const orbit = url(text('three-orbit').replaceAll("'three'", JSON.stringify(three)));
+  const core = url(await text('three-core'));
+  const three = url((await text('three-module')).replaceAll("'./three.core.js'", JSON.stringify(core)));
+  const orbit = url((await text('three-orbit')).replaceAll("'three'", JSON.stringify(three)));
   const THREE = await import(three);
   const {OrbitControls} = await import(orbit);
-  const {start} = await import(url(text('viewer-page')));
+  const {start} = await import(url(await text('viewer-page')));
   await start(THREE, OrbitControls);
 } catch (e) { fail(e && e.stack ? e.stack : e); }
 )js";

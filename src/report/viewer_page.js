@@ -25,13 +25,19 @@ export async function start(THREE, OrbitControls) {
     const xyz = new Float32Array(buffer);  // relative to data.origin already
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(xyz, 3));
-    const colors = new Float32Array(xyz.length);
+    // Height colours from a 256-entry table: one lookup a point, no object per point.
     const [z0, z1] = data.map_z_range;
-    for (let i = 0; i < xyz.length; i += 3) {
-      const c = new THREE.Color().setHSL(0.66 * (1 - (xyz[i + 2] - z0) / Math.max(z1 - z0, 1e-6)), 0.7, 0.55);
-      colors[i] = c.r; colors[i + 1] = c.g; colors[i + 2] = c.b;
+    const table = new Uint8Array(3 * 256), c = new THREE.Color();
+    for (let k = 0; k < 256; ++k) {
+      c.setHSL(0.66 * (1 - k / 255), 0.7, 0.55);
+      table[3 * k] = 255 * c.r; table[3 * k + 1] = 255 * c.g; table[3 * k + 2] = 255 * c.b;
     }
-    geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    const colors = new Uint8Array(xyz.length), scale = 255 / Math.max(z1 - z0, 1e-6);
+    for (let i = 0; i < xyz.length; i += 3) {
+      const k = 3 * Math.min(255, Math.max(0, Math.round((xyz[i + 2] - z0) * scale)));
+      colors[i] = table[k]; colors[i + 1] = table[k + 1]; colors[i + 2] = table[k + 2];
+    }
+    geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3, true));
     scene.add(new THREE.Points(geometry, new THREE.PointsMaterial({size: 2, sizeAttenuation: false, vertexColors: true})));
   }
   const maxError = Math.max(1e-6, ...poses.map((p) => p[7] ?? 0));
