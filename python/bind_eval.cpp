@@ -60,7 +60,7 @@ py::dict summary(const eval::EvalResult& r, const std::string& align, const eval
     j["alignment"] = align;
     const py::object loads = py::module_::import("json").attr("loads");
     j.attr("update")(loads(eval::metricsJson(r)));
-    j.attr("update")(loads(eval::reliabilityJson(b.paper_bound, b.radius95)));
+    j.attr("update")(loads(eval::reliabilityJson(b)));
     py::array_t<double> errors({py::ssize_t(r.epochs.size()), py::ssize_t(7)});
     auto w = errors.mutable_unchecked<2>();
     for (std::size_t i = 0; i < r.epochs.size(); ++i) {

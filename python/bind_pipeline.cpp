@@ -53,6 +53,7 @@ py::dict reliabilityColumns(const std::vector<io::ReliabilityRow>& rows) {
     column("reliable", [](const Row& r) { return r.reliable; });
     column("inlier_fraction", [](const Row& r) { return r.inlier_fraction; });
     column("median_residual_m", [](const Row& r) { return r.median_residual_m; });
+    column("keyframe", [](const Row& r) { return r.keyframe; });
     return d;
 }
 

@@ -2,7 +2,6 @@
 #include <diagnostic_msgs/DiagnosticArray.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
@@ -29,13 +28,6 @@ std::string text(T v) {
     std::ostringstream s;
     s << v;
     return s.str();
-}
-
-// The file's folder and name: written to a temporary name beside it, then renamed.
-std::pair<std::string, std::string> splitPath(const std::string& path) {
-    const std::filesystem::path p(path);
-    if (p.filename().empty()) throw Error(path, "names a folder, not a file");
-    return {p.has_parent_path() ? p.parent_path().string() : ".", p.filename().string()};
 }
 
 }  // namespace
@@ -110,8 +102,7 @@ bool Node::saveTrajectory(ndtslam_ros::SaveTrajectory::Request& req, ndtslam_ros
             const Eigen::Isometry3d T = toBase(p.pose);
             out << (format == "kitti" ? io::kittiLine(T) : io::tumLine(p.t, T));
         }
-        const auto [dir, name] = splitPath(req.destination);
-        io::writeFilesAtomically(dir, {{name, out.str()}});
+        io::writeFileAtomically(req.destination, out.str());
         res.success = true;
         res.message = req.destination + ": " + text(poses.size()) + " poses";
     } catch (const Error& e) {

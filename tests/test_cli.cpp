@@ -276,7 +276,8 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     std::getline(rel, header);
     EXPECT_EQ(header.rfind("t,U_delta,U_t,U_N,U,reliability_m,radius95_m", 0), 0u) << header;
     const std::vector<std::string> names = splitCsv(header);
-    ASSERT_EQ(names.size(), 21u) << header;
+    ASSERT_EQ(names.size(), 22u) << header;
+    EXPECT_EQ(names[21], "keyframe");
     EXPECT_EQ(names[15], "distance_m");
     EXPECT_EQ(names[16], "moving_objects");
     EXPECT_EQ(names[17], "moving_mean");
@@ -285,11 +286,13 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     EXPECT_EQ(j["unreliable_matches"].get<int>(), 0);
     // Default mode's radius: the drift model, radius95_per_m per metre x exp(radius95_moving_gain
     // x the mean of the moving counts of the matched scans (all but the first) so far).
-    int rows = 0;
+    int rows = 0, keyframes = 0;
     double moving_sum = 0.0, distance = 0.0;
     while (std::getline(rel, row)) {
         const std::vector<std::string> c = splitCsv(row);
-        ASSERT_EQ(c.size(), 21u) << row;
+        ASSERT_EQ(c.size(), 22u) << row;
+        if (rows == 0) EXPECT_EQ(c[21], "1") << "the first scan is the graph's first node";
+        keyframes += c[21] == "1";
         EXPECT_EQ(c[18], "1") << row;
         if (rows > 0) moving_sum += std::stod(c[16]);
         const double mean = rows > 0 ? moving_sum / rows : 0.0;
@@ -303,6 +306,7 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
         ++rows;
     }
     EXPECT_EQ(rows, 8);
+    EXPECT_EQ(keyframes, j["keyframes"].get<int>());
     // distance_m is the path the odometry drove: the sum of odometry.tum's steps.
     const io::Trajectory odo = io::readTum(out + "/odometry.tum");
     double path = 0.0;

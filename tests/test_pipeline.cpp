@@ -128,7 +128,8 @@ TEST(Pipeline, AnEmptySelectionIsAnError) {
 
 TEST(ReliabilityCsv, ColumnsAreTheFieldsInOrder) {
     const auto& c = io::reliabilityColumns();
-    ASSERT_EQ(c.size(), 21u);
+    ASSERT_EQ(c.size(), 22u);
+    EXPECT_EQ(c.back(), "keyframe");
     EXPECT_EQ(c.front(), "t");
     EXPECT_EQ(io::reliabilityColumn("reliability_m"), 6);  // gnuplot's `using` counts from 1
     EXPECT_EQ(io::reliabilityColumn("radius95_m"), 7);
@@ -232,7 +233,15 @@ TEST(Pipeline, LiveViewsBetweenScansAreTheOdometrysBeforeALoop) {
     EXPECT_EQ(live.keyframes().size(), keyframes);
     // The live map is map.pcd's points of the result when the final solve moves nothing.
     const PointCloud map = live.map(0.4);
+    const auto graph_keyframes = live.keyframes();
     const pipeline::Result r = live.finish();
     EXPECT_GT(map.size(), 1000u);
     EXPECT_EQ(map.size(), pipeline::mapCloud(r, 0.4).size());
+    // reliability.csv's keyframe column marks the graph's nodes (the viewer's keyframes).
+    std::vector<double> marked;
+    for (const io::ReliabilityRow& row : r.reliability)
+        if (row.keyframe) marked.push_back(row.t);
+    ASSERT_EQ(marked.size(), graph_keyframes.size());
+    EXPECT_EQ(r.stats.keyframes, marked.size());
+    for (std::size_t k = 0; k < marked.size(); ++k) EXPECT_DOUBLE_EQ(marked[k], graph_keyframes[k].t) << k;
 }

@@ -225,7 +225,7 @@ void writeCalibration(const CalibrateOptions& o, const std::string& yaml, const 
         if (folder(o.json) == folder(o.out))
             files.push_back({leaf(o.json), json_text});
         else
-            io::writeFilesAtomically(folder(o.json), {{leaf(o.json), json_text}});
+            io::writeFileAtomically(o.json, json_text);
     }
     io::writeFilesAtomically(folder(o.out), files);
 }

@@ -232,14 +232,13 @@ std::string errorsCsv(const eval::EvalResult& r) {
 using ojson = nlohmann::ordered_json;
 
 ojson summaryJson(const EvalOptions& o, const eval::EvalConfig& cfg, const eval::EvalResult& r,
-                  const std::optional<eval::ReliabilityStats>& rel,
-                  const std::optional<eval::ReliabilityStats>& rel95) {
+                  const eval::BoundStats& bounds) {
     ojson j = {{"epochs", r.epochs.size()}, {"duration_s", r.duration_s}, {"alignment", o.align},
                {"gt_format", o.gt_format}};
     if (!o.gt_calib.empty()) j["gt_calib"] = o.gt_calib;
     if (!o.gt_times.empty()) j["gt_times"] = o.gt_times;
     j["gt_attitude"] = cfg.gt_attitude;
-    for (const std::string& text : {eval::metricsJson(r), eval::reliabilityJson(rel, rel95)}) {
+    for (const std::string& text : {eval::metricsJson(r), eval::reliabilityJson(bounds)}) {
         const ojson part = ojson::parse(text);
         for (const auto& [key, value] : part.items()) j[key] = value;
     }
@@ -262,16 +261,14 @@ int runEval(const EvalOptions& options) {
     for (auto& p : est) p.T = p.T * X;  // pose of the ground-truth body, as the GT reports it
     const eval::EvalResult r = eval::evaluate(est, gt, cfg);
     const eval::BoundStats bounds = eval::boundStats(r.epochs, rin.t, rin.reliability, rin.radius95, cfg.max_dt);
-    const auto& rel = bounds.paper_bound;
-    const auto& rel95 = bounds.radius95;
-    const TableText t = tableText(r, rel, rel95);
+    const TableText t = tableText(r, bounds.paper_bound, bounds.radius95);
     std::ostringstream md;
     md << t.md << "\nEpochs: " << r.epochs.size() << ", duration " << fmt(r.duration_s, 1) << " s, alignment "
        << o.align << ", ATE RMSE " << fmt(r.ate_rmse_m, 3) << " m\n";
     io::writeFilesAtomically(o.out, {{"errors.csv", errorsCsv(r)},
                                      {"table.md", md.str()},
                                      {"table.csv", t.csv},
-                                     {"summary.json", summaryJson(o, cfg, r, rel, rel95).dump(2) + "\n"}});
+                                     {"summary.json", summaryJson(o, cfg, r, bounds).dump(2) + "\n"}});
     if (!o.quiet) std::cout << md.str();
     return 0;
 }

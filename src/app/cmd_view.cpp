@@ -26,8 +26,7 @@ int runView(const ViewOptions& o) {
     const report::ViewerData data =
         report::loadViewerData(o.run, o.eval.empty() ? std::nullopt : std::optional<std::string>(o.eval), o.max_points);
     const std::string html = report::viewerHtml(data, three, std::filesystem::path(o.run).filename().string());
-    const std::filesystem::path out(o.out);
-    io::writeFilesAtomically(out.has_parent_path() ? out.parent_path().string() : ".", {{out.filename().string(), html}});
+    io::writeFileAtomically(o.out, html);
     return 0;
 }
 

@@ -59,8 +59,8 @@ BoundStats boundStats(const std::vector<EpochError>& epochs, const std::vector<d
     return b;
 }
 
-std::string reliabilityJson(const std::optional<ReliabilityStats>& rel,
-                            const std::optional<ReliabilityStats>& rel95) {
+std::string reliabilityJson(const BoundStats& bounds) {
+    const std::optional<ReliabilityStats>&rel = bounds.paper_bound, &rel95 = bounds.radius95;
     ojson j;
     j["reliability"] = rel ? statsJson(rel->radius) : ojson(nullptr);
     j["coverage"] = rel ? ojson(rel->coverage) : ojson(nullptr);

@@ -149,10 +149,12 @@ odometry::OdometryStep Slam::process(double t, const PointCloud& scan, const odo
     return s;
 }
 
+Eigen::Isometry3d Slam::correction(int k) const {
+    return graph_.pose(k) * odom_[kf_scan_[std::size_t(k)]].inverse();
+}
+
 Eigen::Isometry3d Slam::liveCorrection() const {
-    if (kf_scan_.empty()) return Eigen::Isometry3d::Identity();
-    const int k = int(kf_scan_.size()) - 1;
-    return graph_.pose(k) * odom_[kf_scan_.back()].inverse();
+    return kf_scan_.empty() ? Eigen::Isometry3d::Identity() : correction(int(kf_scan_.size()) - 1);
 }
 
 double Slam::liveRadius95() const {
@@ -162,11 +164,10 @@ double Slam::liveRadius95() const {
 }
 
 std::vector<Eigen::Isometry3d> Slam::livePoses() const {
+    // Non-keyframes ride on their keyframe: same odometry offset, optimised keyframe pose.
+    // (odom_ stays in the odometry frame: only the offset is taken from it.)
     std::vector<Eigen::Isometry3d> poses(odom_.size());
-    for (std::size_t i = 0; i < odom_.size(); ++i) {
-        const int k = scan_kf_[i];
-        poses[i] = graph_.pose(k) * odom_[kf_scan_[std::size_t(k)]].inverse() * odom_[i];
-    }
+    for (std::size_t i = 0; i < odom_.size(); ++i) poses[i] = correction(scan_kf_[i]) * odom_[i];
     return poses;
 }
 
@@ -308,16 +309,11 @@ void Slam::finish() {
     // The drift model replaces the graph's radius: no marginal covariances needed then.
     const bool drift = config_.radius95_per_m > 0.0;
     const std::vector<Matrix6d> cov = drift ? std::vector<Matrix6d>{} : graph_.marginalCovariances();
-    optimized_.resize(odom_.size());
+    optimized_ = livePoses();
     radius95_.assign(odom_.size(), 0.0);
-    for (std::size_t i = 0; i < odom_.size(); ++i) {
-        const int k = scan_kf_[i];
-        const std::size_t ks = kf_scan_[std::size_t(k)];
-        // Non-keyframes ride on their keyframe: same odometry offset, optimised keyframe pose.
-        // (odom_ stays in the odometry frame: only the offset is taken from it.)
-        optimized_[i] = graph_.pose(k) * odom_[ks].inverse() * odom_[i];
-        if (!cov.empty()) radius95_[i] = config_.radius95_scale * graph::radius95(cov[std::size_t(k)].topLeftCorner<3, 3>());
-    }
+    if (!cov.empty())
+        for (std::size_t i = 0; i < odom_.size(); ++i)
+            radius95_[i] = config_.radius95_scale * graph::radius95(cov[std::size_t(scan_kf_[i])].topLeftCorner<3, 3>());
     distance_.assign(odom_.size(), 0.0);
     for (std::size_t i = 1; i < odom_.size(); ++i)
         distance_[i] = distance_[i - 1] + (optimized_[i].translation() - optimized_[i - 1].translation()).norm();

@@ -51,6 +51,12 @@ void writeFilesAtomically(const std::string& dir,
     }
 }
 
+void writeFileAtomically(const std::string& path, const std::string& content) {
+    const fs::path p(path);
+    if (p.filename().empty()) throw Error(path, "names a folder, not a file");
+    writeFilesAtomically(p.has_parent_path() ? p.parent_path().string() : ".", {{p.filename().string(), content}});
+}
+
 std::vector<std::string> splitCsvLine(const std::string& line) {
     std::vector<std::string> out;
     std::stringstream ss(line);

@@ -48,7 +48,8 @@ const std::vector<Column>& columns() {
                                           NDTSLAM_COLUMN(moving_mean, double),
                                           NDTSLAM_COLUMN(reliable, bool),
                                           NDTSLAM_COLUMN(inlier_fraction, double),
-                                          NDTSLAM_COLUMN(median_residual_m, double)};
+                                          NDTSLAM_COLUMN(median_residual_m, double),
+                                          NDTSLAM_COLUMN(keyframe, bool)};
     return c;
 }
 #undef NDTSLAM_COLUMN

@@ -109,6 +109,7 @@ io::ReliabilityRow reliabilityRow(const odometry::OdometryStep& s, const graph::
     row.reliable = s.verdict.reliable;
     row.inlier_fraction = s.registration.inlier_fraction;
     row.median_residual_m = s.registration.median_residual_m;
+    row.keyframe = s.keyframe;
     return row;
 }
 

@@ -1,4 +1,5 @@
 // view.html: the viewer page with three.js and the run's data embedded.
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -6,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
@@ -41,38 +43,66 @@ std::string slurp(const std::string& path) {
     return s.str();
 }
 
+// The colour ramp spans the 2nd to 98th percentile of the heights: a few high points (a crane,
+// a tree top) do not wash out the street.
+std::pair<float, float> heightRange(const std::vector<Eigen::Vector3f>& map, float origin_z) {
+    if (map.empty()) return {0.0f, 1.0f};
+    std::vector<float> heights;
+    heights.reserve(map.size());
+    for (const Eigen::Vector3f& q : map) heights.push_back(q.z() - origin_z);
+    const auto at = [&](double q) {
+        auto it = heights.begin() + std::ptrdiff_t(q * double(heights.size() - 1));
+        std::nth_element(heights.begin(), it, heights.end());
+        return *it;
+    };
+    return {at(0.02), at(0.98)};
+}
+
+// The map in square tiles of kTileM, each point as three uint16 within its tile's box: half
+// the bytes of float32 to embed, decode and upload, at under 4 mm across a tile. The page
+// gives each tile's Points object the box's offset and scale.
+constexpr double kTileM = 256.0;
+
+nlohmann::json mapTiles(const std::vector<Eigen::Vector3f>& map, const Eigen::Vector3d& origin, std::string& b64) {
+    std::map<std::pair<long, long>, std::vector<Eigen::Vector3d>> tiles;
+    for (const Eigen::Vector3f& q : map) {
+        const Eigen::Vector3d r = q.cast<double>() - origin;
+        tiles[{long(std::floor(r.x() / kTileM)), long(std::floor(r.y() / kTileM))}].push_back(r);
+    }
+    nlohmann::json out = nlohmann::json::array();
+    std::vector<std::uint16_t> packed;
+    packed.reserve(3 * map.size());
+    for (const auto& [key, points] : tiles) {
+        Eigen::AlignedBox3d box;
+        for (const Eigen::Vector3d& r : points) box.extend(r);
+        const Eigen::Vector3d scale = box.sizes().cwiseMax(1e-3);
+        for (const Eigen::Vector3d& r : points)
+            for (int c = 0; c < 3; ++c)
+                packed.push_back(std::uint16_t(std::lround((r[c] - box.min()[c]) / scale[c] * 65535.0)));
+        out.push_back({{"offset", {box.min().x(), box.min().y(), box.min().z()}},
+                       {"scale", {scale.x(), scale.y(), scale.z()}},
+                       {"points", points.size()}});
+    }
+    b64 = base64(reinterpret_cast<const unsigned char*>(packed.data()), packed.size() * sizeof(std::uint16_t));
+    return out;
+}
+
 nlohmann::json dataJson(const ViewerData& d, const std::string& title) {
     using nlohmann::json;
-    const Eigen::Vector3d origin = d.poses.front().position;  // float32 map relative to the start
+    const Eigen::Vector3d origin = d.poses.front().position;  // the page's frame: the start at 0
     json poses = json::array();
     for (const ViewerPose& p : d.poses)
         poses.push_back({p.t, p.position.x(), p.position.y(), p.position.z(), p.radius95_m, p.reliable, p.degenerate,
-                         p.error_3d_m ? json(*p.error_3d_m) : json(nullptr)});
+                         p.error_3d_m ? json(*p.error_3d_m) : json(nullptr), p.keyframe});
     json truth = json::array(), loops = json::array();
     for (const Eigen::Vector3d& g : d.truth) truth.push_back({g.x(), g.y(), g.z()});
     for (const auto& [a, b] : d.loops) loops.push_back({{a.x(), a.y(), a.z()}, {b.x(), b.y(), b.z()}});
-    std::vector<float> xyz, heights;
-    xyz.reserve(3 * d.map.size());
-    for (const Eigen::Vector3f& q : d.map) {
-        const Eigen::Vector3f r = q - origin.cast<float>();
-        xyz.insert(xyz.end(), {r.x(), r.y(), r.z()});
-        heights.push_back(r.z());
-    }
-    // The colour ramp spans the 2nd to 98th percentile of the heights: a few high points
-    // (a crane, a tree top) do not wash out the street.
-    float z0 = 0.0f, z1 = 1.0f;
-    if (!heights.empty()) {
-        const auto at = [&](double q) {
-            auto it = heights.begin() + std::ptrdiff_t(q * double(heights.size() - 1));
-            std::nth_element(heights.begin(), it, heights.end());
-            return *it;
-        };
-        z0 = at(0.02), z1 = at(0.98);
-    }
+    const auto [z0, z1] = heightRange(d.map, float(origin.z()));
+    std::string b64;
+    json tiles = mapTiles(d.map, origin, b64);
     return {{"title", title}, {"origin", {origin.x(), origin.y(), origin.z()}}, {"poses", poses}, {"truth", truth},
-            {"loops", loops}, {"notes", d.notes}, {"map_points", d.map.size()},
-            {"map_z_range", {z0, z1}},
-            {"map_b64", base64(reinterpret_cast<const unsigned char*>(xyz.data()), xyz.size() * sizeof(float))}};
+            {"loops", loops}, {"notes", d.notes}, {"map_points", d.map.size()}, {"map_z_range", {z0, z1}},
+            {"map_tiles", tiles}, {"map_b64", b64}};
 }
 
 // Loads the embedded sources as modules: three.module.js imports './three.core.js' and
@@ -92,16 +122,23 @@ try {
   const orbit = url((await text('three-orbit')).replaceAll("'three'", JSON.stringify(three)));
   const THREE = await import(three);
   const {OrbitControls} = await import(orbit);
+  performance.mark('three');
   const {start} = await import(url(await text('viewer-page')));
   await start(THREE, OrbitControls);
 } catch (e) { fail(e && e.stack ? e.stack : e); }
 )js";
+
+constexpr const char* kLegend =
+    "poses: 3D error, green 0 to red the largest (without an eval: green reliable, red not); "
+    "white ring: keyframe; big orange: degenerate; big red: not reliable; "
+    "magenta: loop closure; cyan: 95 % radius; white line: ground truth";
 
 constexpr const char* kStyle = R"css(
 body { margin: 0; overflow: hidden; background: #101418; font: 13px sans-serif; color: #dde; }
 #panel { position: absolute; top: 8px; left: 8px; background: rgba(0,0,0,0.6); padding: 6px 8px; }
 #panel button { margin-right: 4px; }
 #status, #info { white-space: pre-wrap; margin-top: 4px; }
+#legend { max-width: 360px; margin-top: 4px; color: #aab; }
 )css";
 
 }  // namespace
@@ -119,7 +156,8 @@ std::string viewerHtml(const ViewerData& d, const std::string& three_dir, const 
     h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ndtslam view: loading</title>\n<style>" << kStyle
       << "</style></head>\n<body>\n<div id=\"panel\"><b>" << safe_title
       << "</b><br><button id=\"view-orbit\">orbit</button><button id=\"view-top\">top view</button>"
-         "<button id=\"view-follow\">follow the car</button>\n<div id=\"status\">loading</div><div id=\"info\">"
+         "<button id=\"view-follow\">follow the car</button>\n<div id=\"legend\">" << kLegend
+      << "</div><div id=\"status\">loading</div><div id=\"info\">"
          "click a pose for its time, error, radius and verdict</div><div id=\"timing\"></div></div>\n"
       << blob("three-core", slurp(three_dir + "/three.core.js"))
       << blob("three-module", slurp(three_dir + "/three.module.js"))

@@ -28,21 +28,25 @@ long nearest(const std::vector<ViewerPose>& poses, double t) {
     return best;
 }
 
-std::vector<ViewerPose> posesOf(const std::string& run_dir) {
+std::vector<ViewerPose> posesOf(const std::string& run_dir, std::vector<std::string>& notes) {
     std::vector<ViewerPose> poses;
     for (const io::StampedPose& p : io::readTum(run_dir + "/trajectory.tum")) {
         if (!p.T.matrix().allFinite()) throw Error(run_dir + "/trajectory.tum", "has a pose that is not finite");
-        poses.push_back({p.t, p.T.translation(), 0.0, true, false, std::nullopt});
+        poses.push_back({p.t, p.T.translation(), 0.0, true, false, false, std::nullopt});
     }
     if (poses.empty()) throw Error(run_dir + "/trajectory.tum", "holds no pose");
     const std::string rel = run_dir + "/reliability.csv";
-    for (const io::ReliabilityRow& r : io::readReliabilityCsv(rel)) {
+    std::vector<std::string> missing;
+    for (const io::ReliabilityRow& r : io::readReliabilityCsv(rel, &missing)) {
         const long k = nearest(poses, r.t);
         if (k < 0) continue;
         poses[std::size_t(k)].radius95_m = std::isfinite(r.radius95_m) ? r.radius95_m : 0.0;
         poses[std::size_t(k)].reliable = r.reliable;
         poses[std::size_t(k)].degenerate = r.degenerate != 0;
+        poses[std::size_t(k)].keyframe = r.keyframe;
     }
+    if (std::find(missing.begin(), missing.end(), "keyframe") != missing.end())
+        notes.push_back("reliability.csv has no keyframe column: keyframes are not shown");
     return poses;
 }
 
@@ -58,17 +62,22 @@ void addLoops(const std::string& run_dir, ViewerData& d) {
     }
 }
 
+// 2nd, 3rd, 4th, 11th, 21st, ...
+std::string ordinal(std::size_t n) {
+    const std::size_t last = n % 10, tens = n % 100;
+    const char* suffix = tens >= 11 && tens <= 13 ? "th" : last == 1 ? "st" : last == 2 ? "nd" : last == 3 ? "rd" : "th";
+    return std::to_string(n) + suffix;
+}
+
 void addMap(const std::string& run_dir, std::size_t budget, ViewerData& d) {
     io::ReadOptions options;
     options.allow_empty = true;
     const PointCloud map = io::readPointCloud(run_dir + "/map.pcd", options);
-    d.map_points_in_file = map.size();
     if (map.empty()) return d.notes.push_back("map.pcd has no finite points: the trajectory alone is shown");
     const std::size_t stride = map.size() > budget ? (map.size() + budget - 1) / budget : 1;
-    for (std::size_t i = 0; i < map.size(); i += stride)
-        if (map.points[i].allFinite()) d.map.push_back(map.points[i]);
+    for (std::size_t i = 0; i < map.size(); i += stride) d.map.push_back(map.points[i]);  // finite: readPointCloud
     if (stride > 1)
-        d.notes.push_back("map: every " + std::to_string(stride) + "th of " + std::to_string(map.size()) +
+        d.notes.push_back("map: every " + ordinal(stride) + " of " + std::to_string(map.size()) +
                           " points (--max-points)");
 }
 
@@ -102,7 +111,7 @@ ViewerData loadViewerData(const std::string& run_dir, const std::optional<std::s
     std::error_code ec;
     if (!std::filesystem::is_directory(run_dir, ec)) throw Error(run_dir, "is not a run's output folder");
     ViewerData d;
-    d.poses = posesOf(run_dir);
+    d.poses = posesOf(run_dir, d.notes);
     addLoops(run_dir, d);
     addMap(run_dir, max_map_points, d);
     if (eval_dir) addEval(*eval_dir, d);

@@ -15,16 +15,13 @@ export async function start(THREE, OrbitControls) {
   document.body.appendChild(renderer.domElement);
   const controls = new OrbitControls(camera, renderer.domElement);
 
-  const poses = data.poses;  // [t, x, y, z, radius95, reliable, degenerate, error or null]
+  const poses = data.poses;  // [t, x, y, z, radius95, reliable, degenerate, error or null, keyframe]
   const origin = new THREE.Vector3(...data.origin);
   const local = (x, y, z) => new THREE.Vector3(x - origin.x, y - origin.y, z - origin.z);
   const ramp = (u) => new THREE.Color().setHSL(0.33 * (1 - Math.min(Math.max(u, 0), 1)), 1, 0.5);
 
   if (data.map_b64.length > 0) {
     const buffer = await (await fetch('data:application/octet-stream;base64,' + data.map_b64)).arrayBuffer();
-    const xyz = new Float32Array(buffer);  // relative to data.origin already
-    const geometry = new THREE.BufferGeometry();
-    geometry.setAttribute('position', new THREE.BufferAttribute(xyz, 3));
     // Height colours from a 256-entry table: one lookup a point, no object per point.
     const [z0, z1] = data.map_z_range;
     const table = new Uint8Array(3 * 256), c = new THREE.Color();
@@ -32,14 +29,27 @@ export async function start(THREE, OrbitControls) {
       c.setHSL(0.66 * (1 - k / 255), 0.7, 0.55);
       table[3 * k] = 255 * c.r; table[3 * k + 1] = 255 * c.g; table[3 * k + 2] = 255 * c.b;
     }
-    const colors = new Uint8Array(xyz.length), scale = 255 / Math.max(z1 - z0, 1e-6);
-    for (let i = 0; i < xyz.length; i += 3) {
-      const k = 3 * Math.min(255, Math.max(0, Math.round((xyz[i + 2] - z0) * scale)));
-      colors[i] = table[k]; colors[i + 1] = table[k + 1]; colors[i + 2] = table[k + 2];
+    const material = new THREE.PointsMaterial({size: 2, sizeAttenuation: false, vertexColors: true});
+    let first = 0;
+    for (const tile of data.map_tiles) {
+      // uint16 per axis within the tile's box: the Points object's offset and scale undo it.
+      const q = new Uint16Array(buffer, 2 * first, 3 * tile.points);
+      first += 3 * tile.points;
+      const colors = new Uint8Array(q.length), zs = tile.scale[2] / 65535, scale = 255 / Math.max(z1 - z0, 1e-6);
+      for (let i = 0; i < q.length; i += 3) {
+        const k = 3 * Math.min(255, Math.max(0, Math.round((tile.offset[2] + q[i + 2] * zs - z0) * scale)));
+        colors[i] = table[k]; colors[i + 1] = table[k + 1]; colors[i + 2] = table[k + 2];
+      }
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.BufferAttribute(q, 3, true));
+      geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3, true));
+      const points = new THREE.Points(geometry, material);
+      points.position.set(...tile.offset);
+      points.scale.set(...tile.scale);
+      scene.add(points);
     }
-    geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3, true));
-    scene.add(new THREE.Points(geometry, new THREE.PointsMaterial({size: 2, sizeAttenuation: false, vertexColors: true})));
   }
+  performance.mark('map');
   const maxError = Math.max(1e-6, ...poses.map((p) => p[7] ?? 0));
   const trackColor = (p) => p[7] !== null ? ramp(p[7] / maxError) : (p[5] ? new THREE.Color(0x00ff66) : new THREE.Color(0xff2020));
   const line = (points, colors, material) => {
@@ -67,6 +77,15 @@ export async function start(THREE, OrbitControls) {
     const circle = line(ring, null, new THREE.LineBasicMaterial({color: 0x33ccff, transparent: true, opacity: 0.6}));
     circle.position.copy(track[i]);
     scene.add(circle);
+  }
+  // Keyframes (the graph's nodes, whose scans make the map): a white ring around their dot,
+  // drawn first so that the dot of size 6 covers its middle.
+  const keyframes = track.filter((_, i) => poses[i][8]);
+  if (keyframes.length > 0) {
+    const kf = new THREE.Points(new THREE.BufferGeometry().setFromPoints(keyframes),
+                                new THREE.PointsMaterial({size: 9, sizeAttenuation: false, color: 0xffffff}));
+    kf.renderOrder = -1;
+    scene.add(kf);
   }
   const marked = poses.map((p, i) => [p, i]).filter(([p]) => !p[5] || p[6]);
   if (marked.length > 0) {
@@ -109,7 +128,7 @@ export async function start(THREE, OrbitControls) {
     const p = poses[hit.index];
     document.getElementById('info').textContent = `t ${p[0].toFixed(2)} s, 3D error ` +
       (p[7] === null ? 'n/a' : p[7].toFixed(3) + ' m') + `, radius95 ${p[4].toFixed(2)} m, ` +
-      (p[5] ? 'reliable' : 'not reliable') + (p[6] ? ', degenerate' : '');
+      (p[5] ? 'reliable' : 'not reliable') + (p[6] ? ', degenerate' : '') + (p[8] ? ', keyframe' : '');
   });
   addEventListener('resize', () => {
     camera.aspect = innerWidth / innerHeight;
@@ -127,8 +146,12 @@ export async function start(THREE, OrbitControls) {
     controls.update();
     renderer.render(scene, camera);
   });
+  window.ndtslamView = {camera, target: controls.target, following: () => follow};  // for the tests
   renderer.render(scene, camera);  // the first frame, before the page says it is ready
   say(data.notes.join('\n'));
-  document.getElementById('timing').textContent = `ready ${Math.round(performance.now())} ms after the page opened`;
+  const at = (name) => performance.getEntriesByName(name)[0].startTime, now = performance.now();
+  document.getElementById('timing').textContent = `ready ${Math.round(now)} ms after the page opened ` +
+    `(three.js ${Math.round(at('three'))}, map ${Math.round(at('map') - at('three'))}, ` +
+    `scene and first frame ${Math.round(now - at('map'))} ms)`;
   document.title = 'ndtslam view: ready';
 }

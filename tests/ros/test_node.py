@@ -2,6 +2,7 @@
 
 Starts its own rosmaster on a free port (ROS_MASTER_URI set for this process only) and stops
 everything it started by process id. Skips, saying why, where the ROS1 packages are missing."""
+import json
 import os
 import shutil
 import signal
@@ -197,7 +198,6 @@ def test_a_played_bag_gives_runs_trajectory_and_ground_truth(drive, master, tmp_
         assert translation_mm(map_odom @ odom_base, run_trajectory[previous]) < 1.0
 
         # The path: the keyframes (run.json's count), at `run`'s optimised poses.
-        import json
         run_json = json.load(open(drive / "run" / "run.json"))
         keyframes = path.last().poses
         assert len(keyframes) == run_json["keyframes"]
@@ -318,7 +318,6 @@ def test_bad_clouds_get_one_line_each_and_the_node_goes_on(drive, master, tmp_pa
         assert (final["scans_processed"], final["scans_rejected"], final["scans_dropped"]) == ("2", "4", "0"), final
         assert node.proc.poll() is None  # still running
         assert node.stop() == 0
-        import json
         # Published: the base's pose, E (sensor's pose) E^-1 with the sensor's from odometry.tum.
         sensor = read_tum(tmp_path / "out" / "odometry.tum")
         for m in odometry.all():

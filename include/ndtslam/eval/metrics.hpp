@@ -102,8 +102,7 @@ BoundStats boundStats(const std::vector<EpochError>& epochs, const std::vector<d
 // summary.json's reliability numbers as a JSON object's text: for the paper's C_p sqrt(U)
 // ("reliability", "coverage", its epochs and mean over / under) and for the 95 % radius
 // ("radius95", "coverage_95", mean over / under); null where a bound is not given.
-std::string reliabilityJson(const std::optional<ReliabilityStats>& paper_bound,
-                            const std::optional<ReliabilityStats>& radius95);
+std::string reliabilityJson(const BoundStats& bounds);
 
 // The table `eval --compare` prints (markdown): a row per eval output folder, from its
 // summary.json's text, with the mean errors, coverage and ATE; n/a where a summary lacks a

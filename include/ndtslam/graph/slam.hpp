@@ -140,6 +140,8 @@ public:
 
 private:
     void tryLoop(int k);
+    // map <- odometry frame at keyframe k: its optimised pose over its odometry pose.
+    Eigen::Isometry3d correction(int k) const;
     SlamConfig config_;
     odometry::Odometry odo_;
     PoseGraph graph_;

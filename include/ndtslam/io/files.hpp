@@ -11,6 +11,10 @@ namespace ndtslam::io {
 void writeFilesAtomically(const std::string& dir,
                           const std::vector<std::pair<std::string, std::string>>& files);
 
+// One file at `path` the same way (its folder created if needed); Error when `path` names a
+// folder.
+void writeFileAtomically(const std::string& path, const std::string& content);
+
 // The comma-separated fields of one CSV line (no quoting; empty fields kept, a trailing one
 // not).
 std::vector<std::string> splitCsvLine(const std::string& line);

@@ -21,6 +21,7 @@ struct ReliabilityRow {
     double moving_objects = 0.0, moving_mean = 0.0;
     bool reliable = true;
     double inlier_fraction = 0.0, median_residual_m = 0.0;
+    bool keyframe = false;  // a node of the pose graph (its scan is in the map)
 };
 
 // The header's columns in order (the names of ReliabilityRow's fields).

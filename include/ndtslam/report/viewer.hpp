@@ -1,8 +1,8 @@
 #pragma once
 // `ndtslam view`: one self-contained HTML file with a WebGL (three.js) view of a run: the map,
 // the optimised trajectory (coloured by the 3D error when an eval folder is given, with the
-// ground truth beside it), the loop closures, the 95 % radius as discs, and the scans whose
-// match is not reliable or degenerate marked.
+// ground truth beside it), the keyframes, the loop closures, the 95 % radius as discs, and the
+// scans whose match is not reliable or degenerate marked.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -14,13 +14,12 @@ struct ViewerPose {
     double t = 0.0;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();
     double radius95_m = 0.0;
-    bool reliable = true, degenerate = false;
+    bool reliable = true, degenerate = false, keyframe = false;
     std::optional<double> error_3d_m;  // with an eval folder
 };
 
 struct ViewerData {
     std::vector<Eigen::Vector3f> map;  // at most the budget, every k-th point of map.pcd
-    std::size_t map_points_in_file = 0;
     std::vector<ViewerPose> poses;
     std::vector<Eigen::Vector3d> truth;  // the ground truth in the run's frame (with eval)
     std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> loops;  // accepted loop edges
