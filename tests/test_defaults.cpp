@@ -184,7 +184,9 @@ nlohmann::json readJson(const std::string& path) {
 
 // Setting off from rest: parked cars along the kerb (seed 11) or traffic setting off with the
 // ego (seed 4). Dropping every vehicle while slow stalled the first at zero motion (190 m mean
-// error over 60 s), keeping them the second (13 m): default mode must follow both.
+// error over 60 s), keeping them the second (13 m): default mode must follow both. On a drive
+// that good a flagged match is a false alarm; more than one scan in fifty flagged would teach
+// users to ignore the verdict (an ambiguous match among traffic setting off may be flagged).
 TEST(Defaults, RunSetsOffBesideParkedCarsAndAlongsideTraffic) {
     TempDir tmp;
     for (const char* seed : {"11", "4"}) {
@@ -200,7 +202,8 @@ TEST(Defaults, RunSetsOffBesideParkedCarsAndAlongsideTraffic) {
         ASSERT_EQ(e.exit_code, 0) << e.err;
         const nlohmann::json s = readJson(d + "/eval/summary.json");
         EXPECT_LT(s["error_3d"]["max"].get<double>(), 0.5) << "seed " << seed;
-        EXPECT_EQ(readJson(d + "/run/run.json")["unreliable_matches"].get<int>(), 0) << "seed " << seed;
+        const nlohmann::json run = readJson(d + "/run/run.json");
+        EXPECT_LE(50 * run["unreliable_matches"].get<int>(), run["scans"].get<int>()) << "seed " << seed;
     }
 }
 

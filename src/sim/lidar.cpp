@@ -181,12 +181,18 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
     const double phi = kPi - 2.0 * kPi * tau;  // clockwise from -x through +x
     const double cp = std::cos(phi), sp = std::sin(phi);
     const Eigen::Vector3d o = T.translation();
+    // All lasers of a firing leave one origin in a vertical fan: one coherent stream for Embree.
+    thread_local std::vector<RTCRayHit> rays;
+    thread_local std::vector<Eigen::Vector3d> directions;
+    rays.assign(std::size_t(NL), RTCRayHit{});
+    directions.resize(std::size_t(NL));
     for (int i = 0; i < NL; ++i) {
         const std::size_t l = std::size_t(i);
         const double az = phi + lasers.ray_azimuth_offset[l];
         const Eigen::Vector3d ds(cos_ray[l] * std::cos(az), cos_ray[l] * std::sin(az), sin_ray[l]);
         const Eigen::Vector3d dw = T.linear() * ds;
-        RTCRayHit rh{};
+        directions[l] = dw;
+        RTCRayHit& rh = rays[l];
         rh.ray.org_x = float(o.x()), rh.ray.org_y = float(o.y()), rh.ray.org_z = float(o.z());
         rh.ray.dir_x = float(dw.x()), rh.ray.dir_y = float(dw.y()), rh.ray.dir_z = float(dw.z());
         rh.ray.tnear = float(L.min_range);
@@ -195,7 +201,12 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
         rh.ray.mask = ~0u;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(top, &ctx, &rh);
+    }
+    rtcIntersect1M(top, &ctx, rays.data(), unsigned(NL), sizeof(RTCRayHit));
+    for (int i = 0; i < NL; ++i) {
+        const std::size_t l = std::size_t(i);
+        const RTCRayHit& rh = rays[l];
+        const Eigen::Vector3d& dw = directions[l];
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
         const std::size_t idx = std::size_t(j) * std::size_t(NL) + l;
         const std::uint64_t h = hash64(sc.config.seed, std::uint64_t(k), idx);
@@ -251,6 +262,7 @@ PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
     tbb::parallel_for(tbb::blocked_range<int>(0, F, 32), [&](const tbb::blocked_range<int>& r) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         for (int j = r.begin(); j != r.end(); ++j) impl_->castFiring(top, ctx, k, j, t_mid, period, pts, inten);
     });
     rtcReleaseScene(top);
