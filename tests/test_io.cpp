@@ -237,6 +237,28 @@ TEST(IO, WriteToUnwritablePlaceFailsCleanly) {
     EXPECT_THROW(io::writePcd("/nonexistent-dir/x.pcd", c), Error);
 }
 
+// One file written atomically: its content in place, replacing an older one, and nothing
+// left beside it; its folder made when missing; a path that names a folder, or a folder that
+// cannot be made (in /proc), is an error.
+TEST(IO, AFileWrittenAtomicallyIsWholeAndAlone) {
+    TempDir d;
+    io::writeFileAtomically(d.file("a.txt"), "old");
+    io::writeFileAtomically(d.file("a.txt"), "new\n");
+    EXPECT_EQ(readFile(d.file("a.txt")), "new\n");
+    std::size_t entries = 0;
+    for (const auto& e : std::filesystem::directory_iterator(d.path)) entries += e.is_regular_file() ? 1 : 0;
+    EXPECT_EQ(entries, 1u);
+    try {
+        io::writeFileAtomically(d.path + "/", "x");
+        FAIL() << "a folder was taken for a file";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("names a folder"), std::string::npos) << e.what();
+    }
+    io::writeFileAtomically(d.file("sub/b.txt"), "b");
+    EXPECT_EQ(readFile(d.file("sub/b.txt")), "b");
+    EXPECT_THROW(io::writeFileAtomically("/proc/ndtslam-test/x.txt", "x"), Error);
+}
+
 TEST(IO, CsvColumnsAreFoundByNameAndEveryValueIsAFiniteNumber) {
     TempDir dir;
     auto write = [&](const std::string& name, const std::string& text) {

@@ -135,12 +135,16 @@ export async function start(THREE, OrbitControls) {
     camera.updateProjectionMatrix();
     renderer.setSize(innerWidth, innerHeight);
   });
+  // Following: 25 m behind and 12 m above the pose, looking 10 m ahead along the way to the
+  // pose 10 later; while the car stands (under 0.5 m to go), along the last heading.
+  const heading = new THREE.Vector3(1, 0, 0);
   renderer.setAnimationLoop(() => {
     if (follow >= 0) {
       const i = Math.min(Math.floor(follow), track.length - 1), j = Math.min(i + 10, track.length - 1);
-      const ahead = track[j].clone().sub(track[i]).setZ(0).normalize();
-      camera.position.copy(track[i]).addScaledVector(ahead, -25).add(new THREE.Vector3(0, 0, 12));
-      controls.target.copy(track[j]);
+      const ahead = track[j].clone().sub(track[i]).setZ(0);
+      if (ahead.length() > 0.5) heading.copy(ahead.normalize());
+      camera.position.copy(track[i]).addScaledVector(heading, -25).add(new THREE.Vector3(0, 0, 12));
+      controls.target.copy(track[i]).addScaledVector(heading, 10);
       follow = i + 1 < track.length ? follow + 0.5 : -1;
     }
     controls.update();

@@ -195,11 +195,13 @@ def test_follow_the_car_keeps_the_camera_behind_and_above_the_pose_it_follows(ru
             i = int(math.floor(s["i"] - 0.5))  # the pose the last frame drew (it then stepped half a pose)
             eye, target = np.array(s["eye"]), np.array(s["target"])
             car = track[i]
-            ahead = (target - car)[:2]
-            behind = (car - eye)[:2]
-            assert np.dot(ahead, behind) > 0, s  # the camera looks along the drive, from behind the car
+            way = (track[min(i + 10, len(track) - 1)] - car)[:2]
+            way /= np.linalg.norm(way)  # the test drive never stands still
+            ahead, behind = (target - car)[:2], (car - eye)[:2]
+            # The camera is behind the car and above it, looking ahead along the way it drives.
+            assert np.dot(ahead, way) > 0.99 * np.linalg.norm(ahead), s
+            assert np.dot(behind, way) > 0.99 * np.linalg.norm(behind), s
             assert 20 < np.linalg.norm(behind) < 30 and eye[2] - car[2] > 10, s
-            assert np.linalg.norm(target - track[min(i + 10, len(track) - 1)]) < 1e-3, s
         assert seen[0]["i"] < seen[1]["i"] < seen[2]["i"]
     finally:
         tools.close()
