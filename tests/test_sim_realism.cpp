@@ -117,6 +117,43 @@ TEST(SensorModel, GroundRoughnessIsFixedAndOfItsSize) {
     EXPECT_NEAR(std::sqrt(verge / n), 0.03, 0.01);
 }
 
+// Window panes on a wall: 0.9-2.3 m of each 3 m floor, the middle `window_share` of each 3 m
+// bay; none on roofs. Over a wall the glazed share is 1.4 / 3 x the share.
+TEST(SensorModel, WindowPanesCoverTheirShareOfAWall) {
+    sim::City city = sim::generateCity(sim::cityPreset(sim::Urbanization::Suburban), 1, 300.0);
+    city.config.window_share = 0.5;
+    const Eigen::Vector3d east(1, 0, 0), north(0, 1, 0), up(0, 0, 1);
+    const auto at = [&](double x, double y, double height) {
+        return Eigen::Vector3d(x, y, city.groundHeight(x, y) + height);
+    };
+    EXPECT_TRUE(city.onPane(at(10.0, 31.5, 4.5), east));    // bay middle, floor 2 at 1.5 m
+    EXPECT_FALSE(city.onPane(at(10.0, 30.2, 4.5), east));   // beside the pane (0.75 m either side)
+    EXPECT_FALSE(city.onPane(at(10.0, 31.5, 3.5), east));   // below the sill (0.5 m up the floor)
+    EXPECT_TRUE(city.onPane(at(31.5, 10.0, 7.5), north));   // a wall facing north: along x
+    EXPECT_FALSE(city.onPane(at(31.5, 10.0, 7.5), up));     // a roof
+    int glazed = 0, n = 0;
+    for (double along = 0.05; along < 30.0; along += 0.1)
+        for (double h = 0.05; h < 30.0; h += 0.1, ++n) glazed += city.onPane(at(12.0, along, h), -east);
+    EXPECT_NEAR(double(glazed) / n, 1.4 / 3.0 * 0.5, 0.01);
+    city.config.window_share = 0.0;
+    EXPECT_FALSE(city.onPane(at(10.0, 31.5, 4.5), east));
+}
+
+// Glass in a scan: with ribbon windows, beams on panes are lost half the time and otherwise
+// return from behind the facade, so a dense street gives fewer points than with solid walls,
+// and fewer than half of them are lost (not every return is on a pane).
+TEST(SensorModel, GlassLosesHalfTheBeamsOnItsPanes) {
+    sim::ScenarioConfig c = sim::scenarioPreset("exp3-dense-normal");
+    c.duration = 2.0;
+    const sim::Scenario glazed = sim::makeScenario(c);
+    sim::Scenario solid = sim::makeScenario(c);
+    solid.city.config.window_share = 0.0;
+    const std::size_t with = sim::LidarSimulator(glazed).scan(5).size();
+    const std::size_t without = sim::LidarSimulator(solid).scan(5).size();
+    EXPECT_LT(with, without);
+    EXPECT_GT(with, without / 2);
+}
+
 // The stall: on a smooth road the laser rings fall on the same ranges in every scan and
 // scan-to-scan NDT holds the car near zero motion. With the road's unevenness and the
 // sensor's effects, paper mode must follow a 60 s sparse drive to within 10 % of its length.
@@ -147,8 +184,9 @@ TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
 
 // The shape of KITTI's scans (tests/data, frames 0-30 of sequence 00 at 0.2 m voxels) against
 // the kitti-residential street at speed (scans 120-179): each shape statistic within the
-// tolerance `ndtslam realism` states. The degeneracy ratios (measured within ×2, at 1.4 and
-// 2.0) and the NDT step errors (5 times smaller than KITTI's) are printed, not asserted.
+// tolerance `ndtslam realism` states. The degeneracy ratios (measured within ×2, 1.3 and 1.6
+// apart) and the NDT step errors (2.4 times smaller than KITTI's at the median) are printed,
+// not asserted.
 TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
     TempDir d;
     const CommandResult s = runCommand("simulate --scenario kitti-residential --duration 18 --quiet --out '" +

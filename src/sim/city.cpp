@@ -61,6 +61,9 @@ std::string toString(Urbanization u) {
 // The three street types of the paper's Figure 4, from what such streets are like, not from
 // the errors they produce: open roads with low-rise houses and trees (sparse), mid-rise blocks
 // (sub-urban), and 60-200 m towers along narrow streets as in Tsim Sha Tsui (dense).
+// Window-to-wall ratios: about 23 % for houses (window_share 0.5), 31 % for mid-rise flats
+// (0.65), 47 % for commercial towers with ribbon glazing (1.0), as building-stock surveys
+// give them (residential 20-30 %, offices 40-60 %).
 CityConfig cityPreset(Urbanization level) {
     CityConfig c;
     c.level = level;
@@ -72,7 +75,7 @@ CityConfig cityPreset(Urbanization level) {
             c.empty_lot = 0.55, c.tree_spacing = 12, c.open_land_trees = 0.6;
             c.light_spacing = 40, c.hill_amplitude = 4, c.hill_wavelength = 600;
             c.parking_occupancy = 0.5, c.hedge_share = 0.5, c.facade_units = 0.1;
-            c.garden_shrubs = 1.0, c.gantries = 0.03;
+            c.garden_shrubs = 1.0, c.gantries = 0.03, c.window_share = 0.5;
             break;
         case Urbanization::Suburban:
             c.block = 70, c.carriageway = 14, c.sidewalk = 4;
@@ -82,7 +85,7 @@ CityConfig cityPreset(Urbanization level) {
             c.light_spacing = 30, c.hill_amplitude = 3, c.hill_wavelength = 500;
             c.parking_occupancy = 0.3, c.hedge_share = 0.2, c.facade_units = 0.3;
             c.garden_shrubs = 0.5, c.shop_signs = 0.2, c.railings = 0.3;
-            c.footbridges = 0.05, c.gantries = 0.05;
+            c.footbridges = 0.05, c.gantries = 0.05, c.window_share = 0.65;
             break;
         case Urbanization::Dense:
             c.block = 50, c.carriageway = 14, c.sidewalk = 3;
@@ -92,7 +95,7 @@ CityConfig cityPreset(Urbanization level) {
             c.light_spacing = 25, c.hill_amplitude = 2, c.hill_wavelength = 400;
             c.parking_occupancy = 0.0, c.hedge_share = 0.0, c.facade_units = 0.5;
             c.garden_shrubs = 0.0, c.shop_signs = 0.5, c.railings = 1.0;
-            c.footbridges = 0.15, c.gantries = 0.1;
+            c.footbridges = 0.15, c.gantries = 0.1, c.window_share = 1.0;
             break;
     }
     return c;
@@ -110,7 +113,7 @@ CityConfig residentialStreetPreset() {
     c.empty_lot = 0.15, c.tree_spacing = 12, c.open_land_trees = 0.5;
     c.light_spacing = 30, c.hill_amplitude = 2, c.hill_wavelength = 600;
     c.parking_occupancy = 0.7, c.hedge_share = 0.6, c.facade_units = 0.05;
-    c.garden_shrubs = 2.0, c.gantries = 0.0;
+    c.garden_shrubs = 2.0, c.gantries = 0.0, c.window_share = 0.5;
     return c;
 }
 
@@ -232,6 +235,16 @@ double City::groundRoughness(double x, double y) const {
         return 0.01 * valueNoise(x, y, 1.0, roughness_seed) +
                0.02 * valueNoise(x, y, 5.0, roughness_seed + 1);
     return 0.03 * valueNoise(x, y, 1.0, roughness_seed + 2);
+}
+
+bool City::onPane(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
+    if (config.window_share <= 0.0 || std::abs(n.z()) > 0.2 * n.norm()) return false;  // roofs
+    // The grid's walls face along x or y: the coordinate along the wall is the other one.
+    const double along = std::abs(n.x()) > std::abs(n.y()) ? p.y() : p.x();
+    const double bay = along - 3.0 * std::floor(along / 3.0);
+    const double height = p.z() - groundHeight(p.x(), p.y());
+    const double in_floor = height - 3.0 * std::floor(height / 3.0);
+    return height > 0.0 && in_floor >= 0.9 && in_floor < 2.3 && std::abs(bay - 1.5) < 1.5 * config.window_share;
 }
 
 Eigen::Vector3d City::groundNormal(double x, double y) const {

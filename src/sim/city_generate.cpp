@@ -197,7 +197,10 @@ void CityBuilder::building(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
     bd.top = city_.groundHeight(c.x(), c.y()) + height;
     bd.id = "b" + std::to_string(city_.buildings.size());
     bd.rings.push_back(ring);
+    const std::size_t first = city_.structures.triangles.size();
     city_.structures.addPrism(ring, zmin - 1.0, bd.top);
+    city_.building_faces.resize(first, 0);
+    city_.building_faces.resize(city_.structures.triangles.size(), 1);
     city_.buildings.push_back(std::move(bd));
     addFacadeUnits(city_, a, b, inward, height);
     addShopSigns(city_, a, b, inward, height);
@@ -338,6 +341,7 @@ City generateCity(const CityConfig& cfg, std::uint64_t seed, double route_length
     builder.stops(nodes);
     builder.blocks();
     builder.groundMesh();
+    city.building_faces.resize(city.structures.triangles.size(), 0);
     city.ground.reflectivity = 0.12f;
     city.structures.reflectivity = 0.35f;
     city.props.reflectivity = 0.5f;

@@ -114,6 +114,10 @@ struct LidarSimulator::Impl {
     void castFiring(RTCScene scene, RTCIntersectContext& ctx, int k, int j, double t_mid, double period,
                     std::vector<Eigen::Vector3f>& pts, std::vector<float>& inten) const;
     void mixPixels(int k, std::vector<Eigen::Vector3f>& pts, const std::vector<float>& inten) const;
+    // The range of a hit with what the meshes leave out: the ground's unevenness, and glass,
+    // through which a beam returns from the room behind or not at all (-1).
+    double surfaceRange(const RTCRayHit& rh, const Eigen::Vector3d& o, const Eigen::Vector3d& dw, double cosi,
+                        std::uint64_t h) const;
     ~Impl() {
         for (RTCScene p : prototypes) rtcReleaseScene(p);
         if (city) rtcReleaseScene(city);
@@ -213,12 +217,8 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
         const float refl = rh.hit.instID[0] == 0 ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
         const Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
         const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
-        double hit = double(rh.ray.tfar);
-        if (rh.hit.instID[0] == 0 && rh.hit.geomID == 0) {  // the ground, with its unevenness
-            const Eigen::Vector3d p = o + hit * dw;
-            hit -= std::clamp(sc.city.groundRoughness(p.x(), p.y()) / std::max(cosi, 0.02), -0.5, 0.5);
-        }
-        if (hashUniform(h) < L.dropout ||
+        const double hit = surfaceRange(rh, o, dw, cosi, h);
+        if (hit < 0.0 || hashUniform(h) < L.dropout ||
             hashUniform(hash64(h, 3)) >= detectionProbability(L, refl, cosi, hit))
             continue;
         // Gaussian range noise from two more hashes (Box-Muller).
@@ -230,6 +230,24 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
                        .cast<float>();
         inten[idx] = float(refl * (0.4 + 0.6 * cosi));
     }
+}
+
+double LidarSimulator::Impl::surfaceRange(const RTCRayHit& rh, const Eigen::Vector3d& o, const Eigen::Vector3d& dw,
+                                          double cosi, std::uint64_t h) const {
+    double hit = double(rh.ray.tfar);
+    if (rh.hit.instID[0] != 0) return hit;  // a vehicle
+    const Eigen::Vector3d p = o + hit * dw;
+    if (rh.hit.geomID == 0)  // the ground, with its unevenness
+        return hit - std::clamp(sc.city.groundRoughness(p.x(), p.y()) / std::max(cosi, 0.02), -0.5, 0.5);
+    const auto& faces = sc.city.building_faces;
+    if (rh.hit.geomID != 1 || rh.hit.primID >= faces.size() || !faces[rh.hit.primID]) return hit;
+    if (!sc.city.onPane(p, Eigen::Vector3d(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z))) return hit;
+    // Glass reflects a beam away from the sensor half the time; otherwise it returns from just
+    // behind the pane, 0.05-0.3 m in (blinds, curtains, the frame's reveal). Of three rules
+    // (every beam lost; returns 0.3-3 m in; 0.05-0.3 m in) this one gives the residential
+    // street KITTI's planar and scattered cell shares (docs/simulator.md).
+    if (hashUniform(hash64(h, 5)) < 0.5) return -1.0;
+    return hit + (0.05 + 0.25 * hashUniform(hash64(h, 6))) / std::max(cosi, 0.2);
 }
 
 // Mixed pixels along each laser's ring (sensor_model.hpp): the points keep their direction.

@@ -59,6 +59,10 @@ struct CityConfig {
     // sidewalk (3.5-10 m up), of block edges with pedestrian railings along the kerb, and of
     // street segments with a footbridge or an overhead sign gantry across the carriageway.
     double shop_signs = 0.0;
+    // Windows: the share of each 3 m facade bay glazed, on every 3 m floor from 0.9 to 2.3 m
+    // above it (a window-to-wall ratio of 0.47 x the share). A beam through a pane returns
+    // from the room behind it or not at all (the ray caster's glass).
+    double window_share = 0.0;
     double railings = 0.0;
     double footbridges = 0.0;
     double gantries = 0.0;
@@ -120,6 +124,10 @@ struct City {
     double groundRoughness(double x, double y) const;
     std::uint64_t roughness_seed = 0;
     Eigen::Vector3d groundNormal(double x, double y) const;
+    // Per triangle of `structures`: 1 for a building's walls and roof, 0 for what hangs on them.
+    std::vector<std::uint8_t> building_faces;
+    // Whether a point p on a building wall of normal n lies on a window pane (window_share).
+    bool onPane(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
     Eigen::AlignedBox2d bounds;
     Eigen::Vector4d hill_phase = Eigen::Vector4d::Zero();
     double ramp_x = 0.0;  // east coordinate of the ramp's middle (it runs north-south)
