@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/statistics.hpp"
 #include "ndtslam/report/viewer.hpp"
 #include "viewer_page_js.hpp"
 
@@ -47,15 +48,11 @@ std::string slurp(const std::string& path) {
 // a tree top) do not wash out the street.
 std::pair<float, float> heightRange(const std::vector<Eigen::Vector3f>& map, float origin_z) {
     if (map.empty()) return {0.0f, 1.0f};
-    std::vector<float> heights;
+    std::vector<double> heights;
     heights.reserve(map.size());
-    for (const Eigen::Vector3f& q : map) heights.push_back(q.z() - origin_z);
-    const auto at = [&](double q) {
-        auto it = heights.begin() + std::ptrdiff_t(q * double(heights.size() - 1));
-        std::nth_element(heights.begin(), it, heights.end());
-        return *it;
-    };
-    return {at(0.02), at(0.98)};
+    for (const Eigen::Vector3f& q : map) heights.push_back(double(q.z() - origin_z));
+    std::sort(heights.begin(), heights.end());
+    return {float(quantileOfSorted(heights, 0.02)), float(quantileOfSorted(heights, 0.98))};
 }
 
 // The map in square tiles of kTileM, each point as three uint16 within its tile's box: half

@@ -30,12 +30,13 @@ export async function start(THREE, OrbitControls) {
       table[3 * k] = 255 * c.r; table[3 * k + 1] = 255 * c.g; table[3 * k + 2] = 255 * c.b;
     }
     const material = new THREE.PointsMaterial({size: 2, sizeAttenuation: false, vertexColors: true});
+    const scale = 255 / Math.max(z1 - z0, 1e-6);
     let first = 0;
     for (const tile of data.map_tiles) {
       // uint16 per axis within the tile's box: the Points object's offset and scale undo it.
       const q = new Uint16Array(buffer, 2 * first, 3 * tile.points);
       first += 3 * tile.points;
-      const colors = new Uint8Array(q.length), zs = tile.scale[2] / 65535, scale = 255 / Math.max(z1 - z0, 1e-6);
+      const colors = new Uint8Array(q.length), zs = tile.scale[2] / 65535;
       for (let i = 0; i < q.length; i += 3) {
         const k = 3 * Math.min(255, Math.max(0, Math.round((tile.offset[2] + q[i + 2] * zs - z0) * scale)));
         colors[i] = table[k]; colors[i + 1] = table[k + 1]; colors[i + 2] = table[k + 2];
