@@ -35,6 +35,7 @@ ndtslam_test(test_urban ndtslam_buildings ndtslam_urban GDAL::GDAL ${GeographicL
 add_dependencies(test_urban ndtslam_cli)
 ndtslam_test(test_sim ndtslam_sim ndtslam_buildings ndtslam_urban ndtslam_odometry)
 ndtslam_test(test_sim_realism ndtslam_sim ndtslam_odometry)
+ndtslam_test(test_sim_street ndtslam_sim)
 target_link_libraries(test_sim_realism PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_sim_realism ndtslam_cli)
 ndtslam_test(test_cli ndtslam_io ndtslam_pipeline)

@@ -209,7 +209,8 @@ TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
     EXPECT_EQ(shape_rows, 10);
 }
 
-// Bad options: one line naming the option, exit code 2, nothing written.
+// Bad options: one line naming the option, exit code 2, nothing written; a camber asked for
+// is kept in scenario.json for the replay.
 TEST(SimRealism, BadSensorAndComparisonOptionsAreRejected) {
     TempDir d;
     const CommandResult offsets = runCommand("simulate --scenario kitti-residential --duration 0.3 "
@@ -217,8 +218,15 @@ TEST(SimRealism, BadSensorAndComparisonOptionsAreRejected) {
     EXPECT_EQ(offsets.exit_code, 2);
     EXPECT_NE(offsets.err.find("--laser-offsets"), std::string::npos) << offsets.err;
     EXPECT_FALSE(fs::exists(d.file("bad")));
-    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 0.3 --no-scans --quiet --out '" +
-                         d.file("sim") + "'").exit_code, 0);
+    const CommandResult camber = runCommand("simulate --scenario kitti-residential --duration 0.3 "
+                                            "--camber 12 --quiet --out '" + d.file("bad") + "'");
+    EXPECT_EQ(camber.exit_code, 2);
+    EXPECT_NE(camber.err.find("--camber"), std::string::npos) << camber.err;
+    EXPECT_FALSE(fs::exists(d.file("bad")));
+    // A replayed folder (no scans) is cast again with its camber.
+    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 0.3 --camber 2.5 --no-scans "
+                         "--quiet --out '" + d.file("sim") + "'").exit_code, 0);
+    EXPECT_NEAR(sim::readScenarioConfig(d.file("sim")).camber, 0.025, 1e-12);
     const CommandResult past = runCommand("realism '" + dataPath("kitti00/seq") + "' '" + d.file("sim") +
                                           "' --sim-from 3 --quiet --out '" + d.file("out") + "'");
     EXPECT_EQ(past.exit_code, 2);

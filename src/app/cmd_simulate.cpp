@@ -21,7 +21,7 @@ struct SimulateOptions {
     std::uint64_t seed = 1;
     double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
-    double mount_pitch = 0.0, elevation_bias = 0.0;
+    double mount_pitch = 0.0, elevation_bias = 0.0, camber_percent = 0.0;
     double laser_offsets = sim::LidarConfig{}.laser_offset_sd_deg;
 };
 
@@ -77,6 +77,8 @@ int runSimulate(const SimulateOptions& o) {
     if (!(o.laser_offsets >= 0.0 && o.laser_offsets <= 1.0))
         throw Error("--laser-offsets", "must be within 0-1 deg");
     c.lidar.laser_offset_sd_deg = o.laser_offsets;
+    if (!(o.camber_percent >= 0.0 && o.camber_percent <= 10.0)) throw Error("--camber", "must be 0-10 percent");
+    c.camber = o.camber_percent / 100.0;
     const sim::Scenario sc = sim::makeScenario(c);
     Progress progress(std::size_t(sc.scans()), o.quiet);
     sim::writeSimulation(sc, o.out, !o.no_scans, [&](int done, int) { progress.update(std::size_t(done)); });
@@ -114,6 +116,9 @@ Action addSimulateCommand(CLI::App& app) {
     sub->add_option("--laser-offsets", o->laser_offsets,
                     "deg (1 sigma): each laser's calibration residual in elevation and azimuth")
         ->capture_default_str();
+    sub->add_option("--camber", o->camber_percent,
+                    "percent: the carriageway's crossfall from the crown to the kerbs, the vehicles "
+                    "rolling with it (road design: 2.5; default 0, a flat carriageway)");
     sub->add_flag("--no-scans", o->no_scans,
                   "leave out velodyne/ (~1 MB a scan): `ndtslam run` ray casts the scans again");
     sub->add_option("--bag", o->bag,

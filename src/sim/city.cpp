@@ -76,6 +76,7 @@ CityConfig cityPreset(Urbanization level) {
             c.light_spacing = 40, c.hill_amplitude = 4, c.hill_wavelength = 600;
             c.parking_occupancy = 0.5, c.hedge_share = 0.5, c.facade_units = 0.1;
             c.garden_shrubs = 1.0, c.gantries = 0.03, c.window_share = 0.5;
+            c.garden_fences = 0.3, c.bicycles = 0.5;
             break;
         case Urbanization::Suburban:
             c.block = 70, c.carriageway = 14, c.sidewalk = 4;
@@ -86,6 +87,7 @@ CityConfig cityPreset(Urbanization level) {
             c.parking_occupancy = 0.3, c.hedge_share = 0.2, c.facade_units = 0.3;
             c.garden_shrubs = 0.5, c.shop_signs = 0.2, c.railings = 0.3;
             c.footbridges = 0.05, c.gantries = 0.05, c.window_share = 0.65;
+            c.garden_fences = 0.2, c.bicycles = 1.0;
             break;
         case Urbanization::Dense:
             c.block = 50, c.carriageway = 14, c.sidewalk = 3;
@@ -114,6 +116,7 @@ CityConfig residentialStreetPreset() {
     c.light_spacing = 30, c.hill_amplitude = 2, c.hill_wavelength = 600;
     c.parking_occupancy = 0.7, c.hedge_share = 0.6, c.facade_units = 0.05;
     c.garden_shrubs = 2.0, c.gantries = 0.0, c.window_share = 0.5;
+    c.garden_fences = 0.5, c.bicycles = 2.0;
     return c;
 }
 
@@ -140,6 +143,47 @@ void Mesh::addPrism(const std::vector<Eigen::Vector2d>& ring, double z0, double 
         triangles.emplace_back(base, base + i + 1, base + i);
         triangles.emplace_back(base + n, base + n + i, base + n + i + 1);
     }
+}
+
+void Mesh::addRod(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double thickness) {
+    const Eigen::Vector3d u = (b - a).normalized();
+    const Eigen::Vector3d v = (std::abs(u.z()) < 0.9 ? u.cross(Eigen::Vector3d::UnitZ())
+                                                      : u.cross(Eigen::Vector3d::UnitX())).normalized();
+    const Eigen::Vector3d w = u.cross(v), hv = 0.5 * thickness * v, hw = 0.5 * thickness * w;
+    const int base = int(vertices.size());
+    for (const Eigen::Vector3d& end : {a, b})
+        for (const Eigen::Vector3d& c : {Eigen::Vector3d(-hv - hw), Eigen::Vector3d(hv - hw),
+                                         Eigen::Vector3d(hv + hw), Eigen::Vector3d(-hv + hw)})
+            vertices.push_back((end + c).cast<float>());
+    for (int i = 0; i < 4; ++i) {  // four sides, then the two ends
+        const int j = (i + 1) % 4;
+        triangles.emplace_back(base + i, base + j, base + 4 + j);
+        triangles.emplace_back(base + i, base + 4 + j, base + 4 + i);
+    }
+    triangles.emplace_back(base, base + 2, base + 1);
+    triangles.emplace_back(base, base + 3, base + 2);
+    triangles.emplace_back(base + 4, base + 5, base + 6);
+    triangles.emplace_back(base + 4, base + 6, base + 7);
+}
+
+void Mesh::addBicycle(const Eigen::Vector3d& base, double heading) {
+    const Eigen::Vector3d f(std::cos(heading), std::sin(heading), 0.0), up = Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d side = up.cross(f);
+    const double r = 0.34;
+    const Eigen::Vector3d rear = base - 0.525 * f + r * up, front = base + 0.525 * f + r * up;
+    for (const Eigen::Vector3d& hub : {rear, front})
+        for (int k = 0; k < 12; ++k) {  // the rim in 12 pieces
+            const double t0 = 2.0 * kPi * k / 12, t1 = 2.0 * kPi * (k + 1) / 12;
+            addRod(hub + r * (std::cos(t0) * f + std::sin(t0) * up),
+                        hub + r * (std::cos(t1) * f + std::sin(t1) * up), 0.035);
+        }
+    const Eigen::Vector3d crank = base + 0.3 * up - 0.05 * f, seat = crank + 0.55 * up - 0.12 * f,
+                          head = front + 0.45 * up - 0.12 * f;
+    for (const auto& [a, b] : {std::pair{rear, crank}, {rear, seat}, {crank, seat}, {crank, head},
+                               {seat, head}, {head, front}})
+        addRod(a, b, 0.035);
+    addRod(head - 0.3 * side + 0.1 * up, head + 0.3 * side + 0.1 * up, 0.03);  // handlebar
+    addBox(seat + 0.06 * up, {0.26, 0.14, 0.06}, heading);                     // saddle
 }
 
 void Mesh::addCar(const Eigen::Vector3d& base, double yaw, double L, double W, double H) {
@@ -197,46 +241,6 @@ double Path::curvatureAt(double s) const {
     return curvature[std::size_t(std::lround(u))];
 }
 
-// The ramp: H/2 (1 + tanh((x - x0) / w)), whose 10-90 % rise spans 2 atanh(0.8) w = 2.197 w.
-static double rampWidth(const CityConfig& c) { return std::max(1.0, c.ramp_length / 2.197); }
-
-double City::groundHeight(double x, double y) const {
-    const double k = 2.0 * kPi / config.hill_wavelength, A = config.hill_amplitude;
-    return A * (0.6 * std::sin(k * x + hill_phase[0]) * std::sin(0.77 * k * y + hill_phase[1]) +
-                0.4 * std::sin(0.53 * k * (x + y) + hill_phase[2])) +
-           0.5 * config.ramp_height * (1.0 + std::tanh((x - ramp_x) / rampWidth(config)));
-}
-
-namespace {
-
-// Value noise: hashed lattice values (uniform in [-1, 1], sd 0.577) on a `cell` m grid,
-// blended smoothly in between; returns about unit standard deviation.
-double valueNoise(double x, double y, double cell, std::uint64_t seed) {
-    const double u = x / cell, v = y / cell;
-    const double fu = std::floor(u), fv = std::floor(v);
-    const auto at = [&](double i, double j) {
-        return 2.0 * hashUniform(hash64(seed, std::uint64_t(std::int64_t(i)), std::uint64_t(std::int64_t(j)))) - 1.0;
-    };
-    const auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
-    const double a = smooth(u - fu), b = smooth(v - fv);
-    const double top = at(fu, fv) * (1 - a) + at(fu + 1, fv) * a;
-    const double bottom = at(fu, fv + 1) * (1 - a) + at(fu + 1, fv + 1) * a;
-    return (top * (1 - b) + bottom * b) / 0.45;  // blending shrinks the lattice's sd to ~0.45
-}
-
-}  // namespace
-
-double City::groundRoughness(double x, double y) const {
-    const double hw = config.carriageway / 2.0 + config.sidewalk;
-    const double pitch = config.block + 2.0 * hw;
-    const auto toLine = [pitch](double c) { return std::abs(c - pitch * std::round(c / pitch)); };
-    const bool road = std::min(toLine(x), toLine(y)) < config.carriageway / 2.0;
-    if (road)
-        return 0.01 * valueNoise(x, y, 1.0, roughness_seed) +
-               0.02 * valueNoise(x, y, 5.0, roughness_seed + 1);
-    return 0.03 * valueNoise(x, y, 1.0, roughness_seed + 2);
-}
-
 bool City::onPane(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
     if (config.window_share <= 0.0 || std::abs(n.z()) > 0.2 * n.norm()) return false;  // roofs
     // The grid's walls face along x or y: the coordinate along the wall is the other one.
@@ -245,17 +249,6 @@ bool City::onPane(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
     const double height = p.z() - groundHeight(p.x(), p.y());
     const double in_floor = height - 3.0 * std::floor(height / 3.0);
     return height > 0.0 && in_floor >= 0.9 && in_floor < 2.3 && std::abs(bay - 1.5) < 1.5 * config.window_share;
-}
-
-Eigen::Vector3d City::groundNormal(double x, double y) const {
-    const double k = 2.0 * kPi / config.hill_wavelength, A = config.hill_amplitude;
-    const double th = std::tanh((x - ramp_x) / rampWidth(config));
-    const double dx = A * (0.6 * k * std::cos(k * x + hill_phase[0]) * std::sin(0.77 * k * y + hill_phase[1]) +
-                           0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2])) +
-                      0.5 * config.ramp_height * (1.0 - th * th) / rampWidth(config);
-    const double dy = A * (0.6 * 0.77 * k * std::sin(k * x + hill_phase[0]) * std::cos(0.77 * k * y + hill_phase[1]) +
-                           0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2]));
-    return Eigen::Vector3d(-dx, -dy, 1.0).normalized();
 }
 
 }  // namespace ndtslam::sim

@@ -232,8 +232,13 @@ void CityBuilder::lots(const Eigen::Vector2d& origin, const Eigen::Vector2d& alo
         const double height = cfg_.height_min * std::pow(cfg_.height_max / cfg_.height_min, u);
         // A hedge at the front of a lot with room for one; drawn apart from the city's stream.
         const Eigen::Vector2d front = origin + along * s;
-        if ((empty || setback > 2.0) && hashUniform(positionHash(front, 0x4ED6E)) < cfg_.hedge_share)
-            addHedge(city_, front + along * 0.5, front + along * (frontage - 0.5), inward, 0.3);
+        if (empty || setback > 2.0) {
+            const double u_front = hashUniform(positionHash(front, 0x4ED6E));
+            if (u_front < cfg_.hedge_share)
+                addHedge(city_, front + along * 0.5, front + along * (frontage - 0.5), inward, 0.3);
+            else if (u_front < cfg_.hedge_share + (1.0 - cfg_.hedge_share) * cfg_.garden_fences)
+                addGardenFence(city_, front + along * 0.5, front + along * (frontage - 0.5), inward, 0.2);
+        }
         addGardenShrubs(city_, front, along, inward, frontage, empty ? cap_ : setback);
         if (!empty && frontage - gap > 4.0) {
             building(origin + along * (s + gap / 2) + inward * setback,
@@ -281,6 +286,7 @@ void CityBuilder::streetside(const Eigen::Vector2d& origin, const Eigen::Vector2
     }
     addParkedCars(city_, origin, along, inward, len, cfg_.sidewalk - 1.2, poles);
     addRailing(city_, origin, along, inward, len, cfg_.sidewalk - 0.45);
+    addBicycles(city_, origin, along, inward, len);
     // One chance a street segment: from the blocks' south and west edges only.
     if (inward.x() > 0.5 || inward.y() > 0.5) addCrossing(city_, origin, along, inward, len, hw_);
     if (cfg_.tree_spacing <= 0.0) return;
@@ -307,21 +313,33 @@ void CityBuilder::blocks() {
         }
 }
 
-// A 4 m triangle grid following the hills (chord error below 2 mm).
+// A triangle grid about 4 m apart following the hills (chord error below 2 mm) with lines on
+// the camber's creases; each cell is split along the diagonal that follows the ground (in an
+// intersection, the crease between its two streets' cambers).
 void CityBuilder::groundMesh() {
-    const double ext = radius_ * pitch_ + 20.0, cell = 4.0;
-    const int n = int(std::ceil(2.0 * ext / cell));
+    const double ext = radius_ * pitch_ + 20.0;
+    const std::vector<double> lines = city_.groundMeshLines(ext, 4.0);
+    const int n = int(lines.size()) - 1;
     city_.bounds = Eigen::AlignedBox2d(Eigen::Vector2d(-ext, -ext), Eigen::Vector2d(ext, ext));
     for (int j = 0; j <= n; ++j)
         for (int i = 0; i <= n; ++i) {
-            const double x = -ext + i * cell, y = -ext + j * cell;
+            const double x = lines[std::size_t(i)], y = lines[std::size_t(j)];
             city_.ground.vertices.emplace_back(float(x), float(y), float(city_.groundHeight(x, y)));
         }
+    const auto z = [&](int v) { return double(city_.ground.vertices[std::size_t(v)].z()); };
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
             const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-            city_.ground.triangles.emplace_back(a, b, d);
-            city_.ground.triangles.emplace_back(a, d, c);
+            const double xm = 0.5 * (lines[std::size_t(i)] + lines[std::size_t(i) + 1]),
+                         ym = 0.5 * (lines[std::size_t(j)] + lines[std::size_t(j) + 1]);
+            const double mid = city_.groundHeight(xm, ym);
+            if (std::abs(0.5 * (z(a) + z(d)) - mid) <= std::abs(0.5 * (z(b) + z(c)) - mid)) {
+                city_.ground.triangles.emplace_back(a, b, d);
+                city_.ground.triangles.emplace_back(a, d, c);
+            } else {
+                city_.ground.triangles.emplace_back(a, b, c);
+                city_.ground.triangles.emplace_back(b, d, c);
+            }
         }
 }
 

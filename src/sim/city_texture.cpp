@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ndtslam/core/se3.hpp"
+
 namespace ndtslam::sim {
 
 std::uint64_t positionHash(const Eigen::Vector2d& p, std::uint64_t what) {
@@ -55,6 +57,41 @@ void addHedge(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
                                     std::abs(dir.y()) * 1.0 + std::abs(dir.x()) * 0.5, height / 2);
         city.props.addFoliage({p.x(), p.y(), z + height / 2}, radii, 0.4, 0.3,
                               hash64(std::uint64_t(s * 100.0), rng.integer(0, 1 << 30), 0x4ED6E));
+    }
+}
+
+void addGardenFence(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                    const Eigen::Vector2d& inward, double inset) {
+    Rng rng = localRng(a, 0xFE2CE);
+    const double length = (b - a).norm(), height = rng.uniform(0.8, 1.2);
+    if (length < 2.0) return;
+    const Eigen::Vector2d dir = (b - a) / length;
+    const double yaw = std::atan2(dir.y(), dir.x());
+    const Eigen::Vector2d line = a + inward * inset;
+    for (double s = 0.0; s <= length + 1e-6; s += length / std::ceil(length / 2.5)) {  // posts
+        const Eigen::Vector2d p = line + dir * s;
+        city.props.addBox({p.x(), p.y(), city.groundHeight(p.x(), p.y()) + height / 2}, {0.08, 0.08, height}, yaw);
+    }
+    const Eigen::Vector2d mid = line + dir * (length / 2) + inward * 0.05;  // rails behind the posts
+    const double zm = city.groundHeight(mid.x(), mid.y());
+    for (double h : {0.15, height - 0.15})
+        city.props.addBox({mid.x(), mid.y(), zm + h}, {length, 0.03, 0.06}, yaw);
+    for (double s = 0.1; s < length - 0.05; s += 0.16) {  // pickets 8 cm wide, half the frontage open
+        const Eigen::Vector2d p = line + dir * s - inward * 0.02;
+        city.props.addBox({p.x(), p.y(), city.groundHeight(p.x(), p.y()) + 0.05 + height / 2},
+                          {0.08, 0.02, height}, yaw);
+    }
+}
+
+void addBicycles(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                 const Eigen::Vector2d& inward, double length) {
+    if (city.config.bicycles <= 0.0) return;
+    Rng rng = localRng(origin + 3.0 * along, 0xB1C0);
+    for (double s = 3.0; s + 3.0 < length; s += 10.0) {  // 10 m stretches along the building side
+        if (!rng.chance(city.config.bicycles / 10.0)) continue;
+        const double heading = std::atan2(along.y(), along.x()) + (rng.chance(0.5) ? 0.0 : kPi);
+        const Eigen::Vector2d p = origin + along * (s + rng.uniform(0.0, 7.0)) - inward * rng.uniform(0.4, 0.7);
+        city.props.addBicycle({p.x(), p.y(), city.groundHeight(p.x(), p.y())}, heading);
     }
 }
 

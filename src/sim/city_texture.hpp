@@ -24,6 +24,16 @@ void addParkedCars(City& city, const Eigen::Vector2d& origin, const Eigen::Vecto
 void addHedge(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
               const Eigen::Vector2d& inward, double inset);
 
+// A picket fence (posts every 2.5 m or less, two rails, 8 cm pickets 16 cm apart, 0.8-1.2 m
+// high) along a lot's frontage from a to b, `inset` m inside the block edge.
+void addGardenFence(City& city, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                    const Eigen::Vector2d& inward, double inset);
+
+// Bicycles parked along the building side of one block edge's sidewalk, city.config.bicycles
+// per 100 m on average, parallel to the street.
+void addBicycles(City& city, const Eigen::Vector2d& origin, const Eigen::Vector2d& along,
+                 const Eigen::Vector2d& inward, double length);
+
 // Bushes in the front garden of a lot: `frontage` m along from `front`, `depth` m deep.
 void addGardenShrubs(City& city, const Eigen::Vector2d& front, const Eigen::Vector2d& along,
                      const Eigen::Vector2d& inward, double frontage, double depth);

@@ -346,8 +346,10 @@ Scenario makeScenario(const ScenarioConfig& cfg) {
     // runs of one level drive the same streets (as experiments 1 and 2 of the paper do).
     if (!cfg.street.empty() && cfg.street != "residential")
         throw Error("sim scenario", "unknown street '" + cfg.street + "' (expected residential)");
-    const CityConfig cc =
-        cfg.street == "residential" ? residentialStreetPreset() : cityPreset(cfg.urbanization);
+    if (!(cfg.camber >= 0.0 && cfg.camber <= 0.1))
+        throw Error("--camber", "must be 0-10 percent (road design gives 2.5)");
+    CityConfig cc = cfg.street == "residential" ? residentialStreetPreset() : cityPreset(cfg.urbanization);
+    cc.camber = cfg.camber;
     const double route = cfg.speed_max * cfg.duration * 1.2 + 400.0;
     sc.city = generateCity(cc, hash64(cfg.seed, std::uint64_t(cfg.urbanization) + 11), route);
     // The mount's yaw, then a tilt about the vehicle's lateral axis (+: tilted up towards the

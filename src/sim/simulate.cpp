@@ -64,7 +64,10 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
                  {"height_m", {cc.height_min, cc.height_max}}, {"setback_m", {cc.setback_min, cc.setback_max}},
                  {"empty_lot", cc.empty_lot}, {"tree_spacing_m", cc.tree_spacing},
                  {"hill_amplitude_m", cc.hill_amplitude}, {"hill_wavelength_m", cc.hill_wavelength},
-                 {"ramp_height_m", cc.ramp_height}, {"ramp_length_m", cc.ramp_length}, {"ramp_east_m", sc.city.ramp_x}};
+                 {"ramp_height_m", cc.ramp_height}, {"ramp_length_m", cc.ramp_length}, {"ramp_east_m", sc.city.ramp_x},
+                 {"camber", cc.camber}, {"potholes_per_km", cc.potholes_per_km},
+                 {"manhole_spacing_m", cc.manhole_spacing}, {"garden_fences", cc.garden_fences},
+                 {"bicycles_per_100m", cc.bicycles}};
     j["lidar"] = {{"preset", l.preset}, {"model", l.model}, {"lasers", l.lasers}, {"elevation_deg", {l.elevation_min_deg, l.elevation_max_deg}},
                   {"firings", l.firings}, {"rate_hz", l.rate_hz}, {"range_m", {l.min_range, l.max_range}},
                   {"elevations_deg", laserElevationsDeg(l)}, {"laser_offset_sd_deg", l.laser_offset_sd_deg},
@@ -230,6 +233,7 @@ ScenarioConfig readScenarioConfig(const std::string& dir) {
         c.lidar.elevation_bias_deg = j.at("lidar").value("elevation_bias_deg", 0.0);
         c.lidar.laser_offset_sd_deg =
             j.at("lidar").value("laser_offset_sd_deg", c.lidar.laser_offset_sd_deg);
+        c.camber = j.at("city").value("camber", 0.0);
         return c;
     } catch (const nlohmann::json::exception& e) {
         throw Error(path, std::string("not a valid scenario.json: ") + e.what());

@@ -54,8 +54,9 @@ def master(tmp_path_factory):
     os.environ["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % port
     os.environ["ROS_HOME"] = str(tmp_path_factory.mktemp("roshome"))
     os.environ["ROS_HOSTNAME"] = "127.0.0.1"  # the machine's name may not resolve (a chroot, a container)
-    proc = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    log_path = tmp_path_factory.mktemp("master") / "rosmaster.log"
+    log = open(log_path, "w")
+    proc = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=log, stderr=subprocess.STDOUT)
     try:
         wait_for(lambda: subprocess.run(["rostopic", "list"], capture_output=True).returncode == 0,
                  "the ROS master to start")
@@ -65,6 +66,14 @@ def master(tmp_path_factory):
         rospy.signal_shutdown("tests done")
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=HANG_GUARD_S)
+        log.close()
+        if proc.returncode not in (0, -signal.SIGINT):
+            print("rosmaster exited with %s; its log:\n%s" % (proc.returncode, tail(log_path)))
+
+
+def tail(path, lines=40):
+    with open(path, errors="replace") as f:
+        return "".join(f.readlines()[-lines:])
 
 
 class NodeProcess:
@@ -98,11 +107,14 @@ class NodeProcess:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, kind, value, trace):
         if self.proc.poll() is None:  # a failed test: the node must not outlive it
             self.proc.kill()
             self.proc.wait()
         self.log.close()
+        if kind is not None:  # pytest shows this with the failure: why the node did what it did
+            print("ndtslam_node %s exited with %s; the last lines of its log:\n%s"
+                  % (self.name, self.proc.returncode, tail(self.log.name)))
 
 
 def published_topics():
@@ -110,8 +122,10 @@ def published_topics():
 
 
 def play(bag, rate=1.0, topics=("/velodyne_points",)):
-    subprocess.run(["rosbag", "play", "-q", "-r", str(rate), "--topics", *topics, "--", str(bag)],
-                   check=True, stdout=subprocess.DEVNULL)
+    done = subprocess.run(["rosbag", "play", "-q", "-r", str(rate), "--topics", *topics, "--", str(bag)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, "rosbag play exited with %d:\n%s%s" % (done.returncode, done.stdout[-4000:],
+                                                                          done.stderr[-4000:])
 
 
 def diagnostics_value(msg, key):

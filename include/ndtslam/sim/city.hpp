@@ -66,6 +66,17 @@ struct CityConfig {
     double railings = 0.0;
     double footbridges = 0.0;
     double gantries = 0.0;
+    // The carriageway's surface: its camber (crossfall from the crown on each street's centre
+    // line down to the kerbs; road design guidelines give 2.5 % for asphalt, `simulate
+    // --camber`), potholes per km of lane, and a manhole cover every `manhole_spacing` m of
+    // street near its centre line, over the sewer.
+    double camber = 0.0;
+    double potholes_per_km = 10.0;
+    double manhole_spacing = 50.0;
+    // Front gardens: the share of lots with a front garden fenced along the street (where
+    // there is no hedge), and bicycles parked per 100 m of sidewalk.
+    double garden_fences = 0.0;
+    double bicycles = 0.0;
     double hill_amplitude = 3.0;    // m, ground height variation (slopes of a few percent)
     double hill_wavelength = 500.0; // m
     double ramp_height = 4.0;       // m: one ramp across the city (a smooth step in the ground)
@@ -86,6 +97,11 @@ struct Mesh {
     float reflectivity = 0.2f;
     void addBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw = 0.0);
     void addPrism(const std::vector<Eigen::Vector2d>& ring, double z0, double z1);
+    // A bar of square section `thickness` m from a to b (tubes, rims, pickets).
+    void addRod(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double thickness);
+    // A city bicycle standing at `base` (the ground under its middle), facing `heading`: 0.68 m
+    // wheels 1.05 m apart, a diamond frame, saddle and a 0.6 m handlebar.
+    void addBicycle(const Eigen::Vector3d& base, double heading);
     // A car standing on the ground at `base`, heading `yaw`: body and a narrower cabin set back.
     void addCar(const Eigen::Vector3d& base, double yaw, double length, double width, double height);
     // Foliage: leaves (equilateral triangles of circumradius `leaf`, random orientation) spread
@@ -117,11 +133,19 @@ struct City {
     Path route;
     std::vector<double> stop_s;              // arc lengths of traffic-light stops on the route
     std::vector<Eigen::Vector2d> parked_cars;  // centres of the parked cars (static props)
+    // The ground mesh's height at (x, y): hills, the ramp and the carriageway's camber.
     double groundHeight(double x, double y) const;
+    // The camber's share of it: camber x (half the carriageway - distance to the nearer centre
+    // line) on the carriageway, 0 beyond the kerbs.
+    double roadCamber(double x, double y) const;
     // The ground's small unevenness (m) at (x, y), fixed in the world: on the carriageway 1 cm
-    // at 1 m and 2 cm at 5 m wavelengths (a residential asphalt road), off it 3 cm at 1 m
-    // (paving, verges, gardens). The ray caster adds it to the smooth ground mesh.
+    // at 1 m and 2 cm at 5 m wavelengths (a residential asphalt road) with its potholes and
+    // manhole covers, off it 3 cm at 1 m (paving, verges, gardens). The ray caster adds it to
+    // the ground mesh.
     double groundRoughness(double x, double y) const;
+    // The ground mesh's grid lines on each axis out to +-ext: every `cell` m and along the
+    // camber's creases.
+    std::vector<double> groundMeshLines(double ext, double cell) const;
     std::uint64_t roughness_seed = 0;
     Eigen::Vector3d groundNormal(double x, double y) const;
     // Per triangle of `structures`: 1 for a building's walls and roof, 0 for what hangs on them.
