@@ -291,7 +291,9 @@ TEST(Cli, RunWritesTrajectoriesMapAndRunJson) {
     while (std::getline(rel, row)) {
         const std::vector<std::string> c = splitCsv(row);
         ASSERT_EQ(c.size(), 22u) << row;
-        if (rows == 0) EXPECT_EQ(c[21], "1") << "the first scan is the graph's first node";
+        if (rows == 0) {
+            EXPECT_EQ(c[21], "1") << "the first scan is the graph's first node";
+        }
         keyframes += c[21] == "1";
         EXPECT_EQ(c[18], "1") << row;
         if (rows > 0) moving_sum += std::stod(c[16]);

@@ -52,7 +52,7 @@ StreetPlace streetPlace(double x, double y, double pitch) {
 // A manhole cover (0.66 m across, the frame of a 600 mm opening) in each `spacing` m of a
 // street, near its centre line where the sewer runs; settled 0-2 cm below the asphalt.
 double manholeOffset(const StreetPlace& s, double spacing, std::uint64_t seed) {
-    if (spacing <= 0.0) return 0.0;
+    if (spacing <= 0.0 || std::abs(s.across) > 0.5 + 0.33) return 0.0;  // no cover this far out
     const double seg = std::floor(s.along / spacing);
     const std::uint64_t h = hash64(seed, s.axis * 0x10000 + s.line, std::uint64_t(std::int64_t(seg)));
     const double centre = (seg + 0.1 + 0.8 * hashUniform(h)) * spacing;
