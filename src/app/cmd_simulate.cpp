@@ -77,8 +77,7 @@ int runSimulate(const SimulateOptions& o) {
     if (!(o.laser_offsets >= 0.0 && o.laser_offsets <= 1.0))
         throw Error("--laser-offsets", "must be within 0-1 deg");
     c.lidar.laser_offset_sd_deg = o.laser_offsets;
-    if (!(o.camber_percent >= 0.0 && o.camber_percent <= 10.0)) throw Error("--camber", "must be 0-10 percent");
-    c.camber = o.camber_percent / 100.0;
+    c.camber = o.camber_percent / 100.0;  // makeScenario checks its range
     const sim::Scenario sc = sim::makeScenario(c);
     Progress progress(std::size_t(sc.scans()), o.quiet);
     sim::writeSimulation(sc, o.out, !o.no_scans, [&](int done, int) { progress.update(std::size_t(done)); });

@@ -175,7 +175,7 @@ void Mesh::addBicycle(const Eigen::Vector3d& base, double heading) {
         for (int k = 0; k < 12; ++k) {  // the rim in 12 pieces
             const double t0 = 2.0 * kPi * k / 12, t1 = 2.0 * kPi * (k + 1) / 12;
             addRod(hub + r * (std::cos(t0) * f + std::sin(t0) * up),
-                        hub + r * (std::cos(t1) * f + std::sin(t1) * up), 0.035);
+                   hub + r * (std::cos(t1) * f + std::sin(t1) * up), 0.035);
         }
     const Eigen::Vector3d crank = base + 0.3 * up - 0.05 * f, seat = crank + 0.55 * up - 0.12 * f,
                           head = front + 0.45 * up - 0.12 * f;

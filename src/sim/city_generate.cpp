@@ -234,10 +234,11 @@ void CityBuilder::lots(const Eigen::Vector2d& origin, const Eigen::Vector2d& alo
         const Eigen::Vector2d front = origin + along * s;
         if (empty || setback > 2.0) {
             const double u_front = hashUniform(positionHash(front, 0x4ED6E));
+            const Eigen::Vector2d a = front + along * 0.5, b = front + along * (frontage - 0.5);
             if (u_front < cfg_.hedge_share)
-                addHedge(city_, front + along * 0.5, front + along * (frontage - 0.5), inward, 0.3);
+                addHedge(city_, a, b, inward, 0.3);
             else if (u_front < cfg_.hedge_share + (1.0 - cfg_.hedge_share) * cfg_.garden_fences)
-                addGardenFence(city_, front + along * 0.5, front + along * (frontage - 0.5), inward, 0.2);
+                addGardenFence(city_, a, b, inward, 0.2);
         }
         addGardenShrubs(city_, front, along, inward, frontage, empty ? cap_ : setback);
         if (!empty && frontage - gap > 4.0) {

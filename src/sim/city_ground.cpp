@@ -34,18 +34,23 @@ double valueNoise(double x, double y, double cell, std::uint64_t seed) {
     return (top * (1 - b) + bottom * b) / 0.45;  // blending shrinks the lattice's sd to ~0.45
 }
 
-// A point of the carriageway in its street's frame: along the street, across it from the
-// centre line, and which street (axis 0 runs east-west, 1 north-south; line = grid index).
+// A point in the frame of the street whose centre line is nearest: along the street, across
+// it from the centre line, which street (axis 0 runs east-west, 1 north-south; line = grid
+// index), and whether it lies on the carriageway.
 struct StreetPlace {
     double along = 0.0, across = 0.0;
     std::uint64_t axis = 0, line = 0;
+    bool road = false;
+    std::uint64_t street() const { return axis * 0x10000 + line; }
 };
 
-StreetPlace streetPlace(double x, double y, double pitch) {
+StreetPlace streetPlace(double x, double y, const CityConfig& c) {
+    const double pitch = gridPitch(c);
     const double ox = offsetFromLine(x, pitch), oy = offsetFromLine(y, pitch);
     StreetPlace s;
     if (std::abs(oy) <= std::abs(ox)) s.along = x, s.across = oy, s.axis = 0, s.line = std::uint64_t(std::llround(y / pitch));
     else s.along = y, s.across = ox, s.axis = 1, s.line = std::uint64_t(std::llround(x / pitch));
+    s.road = std::abs(s.across) < c.carriageway / 2.0;
     return s;
 }
 
@@ -54,7 +59,7 @@ StreetPlace streetPlace(double x, double y, double pitch) {
 double manholeOffset(const StreetPlace& s, double spacing, std::uint64_t seed) {
     if (spacing <= 0.0 || std::abs(s.across) > 0.5 + 0.33) return 0.0;  // no cover this far out
     const double seg = std::floor(s.along / spacing);
-    const std::uint64_t h = hash64(seed, s.axis * 0x10000 + s.line, std::uint64_t(std::int64_t(seg)));
+    const std::uint64_t h = hash64(seed, s.street(), std::uint64_t(std::int64_t(seg)));
     const double centre = (seg + 0.1 + 0.8 * hashUniform(h)) * spacing;
     const double lateral = 0.5 * (2.0 * hashUniform(hash64(h, 1)) - 1.0);
     const double r2 = (s.along - centre) * (s.along - centre) + (s.across - lateral) * (s.across - lateral);
@@ -67,7 +72,7 @@ double potholeOffset(const StreetPlace& s, double per_km, std::uint64_t seed) {
     if (per_km <= 0.0) return 0.0;
     const double lane_w = 3.5, cell = 10.0;
     const double ia = std::floor(s.along / cell), ic = std::floor(s.across / lane_w);
-    const std::uint64_t h = hash64(seed ^ (s.axis * 0x10000 + s.line), std::uint64_t(std::int64_t(ia)),
+    const std::uint64_t h = hash64(seed ^ s.street(), std::uint64_t(std::int64_t(ia)),
                                    std::uint64_t(std::int64_t(ic)));
     if (hashUniform(h) >= per_km * cell / 1000.0) return 0.0;
     const double radius = 0.15 + 0.35 * hashUniform(hash64(h, 1));
@@ -81,9 +86,8 @@ double potholeOffset(const StreetPlace& s, double per_km, std::uint64_t seed) {
 }  // namespace
 
 double City::roadCamber(double x, double y) const {
-    const double pitch = gridPitch(config), half = config.carriageway / 2.0;
-    const double d = std::min(std::abs(offsetFromLine(x, pitch)), std::abs(offsetFromLine(y, pitch)));
-    return d < half ? config.camber * (half - d) : 0.0;
+    const StreetPlace s = streetPlace(x, y, config);
+    return s.road ? config.camber * (config.carriageway / 2.0 - std::abs(s.across)) : 0.0;
 }
 
 double City::groundHeight(double x, double y) const {
@@ -102,22 +106,15 @@ Eigen::Vector3d City::groundNormal(double x, double y) const {
                 0.5 * config.ramp_height * (1.0 - th * th) / rampWidth(config);
     double dy = A * (0.6 * 0.77 * k * std::sin(k * x + hill_phase[0]) * std::cos(0.77 * k * y + hill_phase[1]) +
                      0.4 * 0.53 * k * std::cos(0.53 * k * (x + y) + hill_phase[2]));
-    // The camber falls away from the nearer centre line (eq. of roadCamber).
-    const double pitch = gridPitch(config);
-    const double ox = offsetFromLine(x, pitch), oy = offsetFromLine(y, pitch);
-    if (std::min(std::abs(ox), std::abs(oy)) < config.carriageway / 2.0) {
-        if (std::abs(ox) <= std::abs(oy)) dx -= config.camber * (ox < 0 ? -1.0 : 1.0);
-        else dy -= config.camber * (oy < 0 ? -1.0 : 1.0);
-    }
+    // The camber falls away from the nearer centre line (roadCamber).
+    const StreetPlace s = streetPlace(x, y, config);
+    if (s.road) (s.axis == 0 ? dy : dx) -= config.camber * (s.across < 0 ? -1.0 : 1.0);
     return Eigen::Vector3d(-dx, -dy, 1.0).normalized();
 }
 
 double City::groundRoughness(double x, double y) const {
-    const double pitch = gridPitch(config);
-    const bool road = std::min(std::abs(offsetFromLine(x, pitch)), std::abs(offsetFromLine(y, pitch))) <
-                      config.carriageway / 2.0;
-    if (!road) return 0.03 * valueNoise(x, y, 1.0, roughness_seed + 2);
-    const StreetPlace s = streetPlace(x, y, pitch);
+    const StreetPlace s = streetPlace(x, y, config);
+    if (!s.road) return 0.03 * valueNoise(x, y, 1.0, roughness_seed + 2);
     return 0.01 * valueNoise(x, y, 1.0, roughness_seed) + 0.02 * valueNoise(x, y, 5.0, roughness_seed + 1) +
            manholeOffset(s, config.manhole_spacing, roughness_seed + 3) +
            potholeOffset(s, config.potholes_per_km, roughness_seed + 4);
