@@ -55,6 +55,16 @@ def report(name, paper, kiss):
     print("  shared std x y z %s; correlation x y z %s" % (
         np.round(np.sqrt(shared), 4), np.round([np.corrcoef(a[:, i], b[:, i])[0, 1] for i in range(3)], 2)))
     print("  paper NDT's own std x y z %s, |own| %.4f" % (np.round(own, 4), np.linalg.norm(own)))
+    print("  steps whose reference both matchers contradict: %s" % (contradicted(a, b) or "none"))
+
+
+def contradicted(a, b, beyond=0.03):
+    """Steps (0: scan 0 to 1) where the two matchers agree with each other to a third of how far
+    both are from the reference, and that is more than `beyond` m: evidence against the
+    reference there, not against either matcher."""
+    shared = np.linalg.norm((a + b) / 2, axis=1)
+    apart = np.linalg.norm(a - b, axis=1)
+    return [int(k) for k in np.where((shared > beyond) & (3 * apart < shared))[0]]
 
 
 def main(kiss_run, real, sim=None):

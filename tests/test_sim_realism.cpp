@@ -70,6 +70,25 @@ TEST(SensorModel, ReturnsFadeWithReflectivityIncidenceAndRange) {
     EXPECT_EQ(sim::detectionProbability(l, 0.5, 0.0, 10.0), 0.0);
 }
 
+// The cast decides each return with bounds on the incidence term; the decision is the
+// probability's, on draws spread over every regime (near, at the reach, far; grazing to head on).
+TEST(SensorModel, ReturnDecisionIsTheProbabilitys) {
+    const sim::LidarConfig l = sim::lidarPreset("hdl64e");
+    sim::Rng rng(7);
+    int agree = 0, detected = 0;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        const double refl = rng.uniform(0.0, 1.0), cosi = rng.uniform(0.0, 1.0);
+        const double range = rng.uniform(0.0, 160.0), u = rng.uniform(0.0, 1.0);
+        const bool expected = u < sim::detectionProbability(l, refl, cosi, range);
+        agree += sim::returnDetected(l, refl, cosi, range, u) == expected;
+        detected += expected;
+    }
+    EXPECT_EQ(agree, n);
+    EXPECT_GT(detected, n / 10);
+    EXPECT_LT(detected, n - n / 10);
+}
+
 // An edge between a wall at 10 m and one at 20 m: the beam whose footprint covers it reports a
 // range between the two, by the share of its footprint beyond the edge; far from edges nothing
 // changes. Divergence 2 mrad over a 4 mrad step: footprints cover a quarter step each side.
@@ -184,16 +203,17 @@ TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
 
 // The shape of KITTI's scans (tests/data, frames 0-30 of sequence 00 at 0.2 m voxels) against
 // the kitti-residential street at speed (scans 120-179): each shape statistic within the
-// tolerance `ndtslam realism` states. The degeneracy ratios (measured within ×2, 1.3 and 1.6
-// apart) and the NDT step errors (2.4 times smaller than KITTI's at the median) are printed,
-// not asserted.
+// tolerance `ndtslam realism` states, on the included frames from 13 on (before, the scans
+// contradict KITTI's reference). The degeneracy ratios (within ×2, 1.0 and 1.5 apart) and the
+// NDT step errors (0.50 and 0.70 of KITTI's at the median and the 90th percentile, and 0.47 on
+// 60 frames) are printed, not asserted.
 TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
     TempDir d;
     const CommandResult s = runCommand("simulate --scenario kitti-residential --duration 18 --quiet --out '" +
                                        d.file("sim") + "'");
     ASSERT_EQ(s.exit_code, 0) << s.err;
     const CommandResult r = runCommand("realism '" + dataPath("kitti00/seq") + "' '" + d.file("sim") +
-                                       "' --scans 60 --sim-from 120 --voxel 0.2 --quiet --out '" +
+                                       "' --scans 60 --real-from 13 --sim-from 120 --voxel 0.2 --quiet --out '" +
                                        d.file("out") + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(readFile(d.file("out/realism.json")));
@@ -231,5 +251,9 @@ TEST(SimRealism, BadSensorAndComparisonOptionsAreRejected) {
                                           "' --sim-from 3 --quiet --out '" + d.file("out") + "'");
     EXPECT_EQ(past.exit_code, 2);
     EXPECT_NE(past.err.find("--sim-from"), std::string::npos) << past.err;
+    const CommandResult real_past = runCommand("realism '" + dataPath("kitti00/seq") + "' '" + d.file("sim") +
+                                               "' --real-from 31 --quiet --out '" + d.file("out") + "'");
+    EXPECT_EQ(real_past.exit_code, 2);
+    EXPECT_NE(real_past.err.find("--real-from"), std::string::npos) << real_past.err;
     EXPECT_FALSE(fs::exists(d.file("out")));
 }

@@ -114,7 +114,8 @@ std::vector<Step> kittiSteps(const std::string& kitti, const std::string& dir) {
 }
 
 // The simulator against real scans: the kitti-residential street at speed (scans 120-179)
-// against the included KITTI 00 frames, with KITTI's sensor.
+// against the included KITTI 00 frames from frame 13, with KITTI's sensor. On frames 0-12
+// the scans contradict KITTI's reference (docs/simulator.md), which would be compared instead.
 std::vector<Step> realismSteps(const std::string& kitti, const std::string& dir) {
     return {{"realism: simulate",
              {"simulate", "--scenario", sim::kRealismScenario, "--seed", "1", "--duration", "18",
@@ -122,8 +123,8 @@ std::vector<Step> realismSteps(const std::string& kitti, const std::string& dir)
              dir + "/sim",
              "scenario.json"},
             {"realism: compare with KITTI 00",
-             {"realism", kitti, dir + "/sim", "--scans", "60", "--sim-from", "120", "--voxel",
-              "0.2", "--quiet", "--out", dir + "/compare"},
+             {"realism", kitti, dir + "/sim", "--scans", "60", "--real-from", "13", "--sim-from", "120",
+              "--voxel", "0.2", "--quiet", "--out", dir + "/compare"},
              dir + "/compare",
              "realism.json"}};
 }

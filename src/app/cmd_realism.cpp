@@ -20,7 +20,7 @@ namespace {
 
 struct RealismOptions {
     std::string real, simulated, out;
-    std::size_t scans = sim::RealismConfig{}.scans, sim_from = 0;
+    std::size_t scans = sim::RealismConfig{}.scans, real_from = 0, sim_from = 0;
     double voxel = sim::RealismConfig{}.voxel;
     bool quiet = false;
 };
@@ -40,7 +40,8 @@ std::string markdown(const std::vector<sim::RealismRow>& rows, const RealismOpti
                                     : std::string("n/a"))
            << " | " << r.toleranceText() << " | " << r.verdict() << " |\n";
     md << "\nreal: " << o.real << "; simulated: " << o.simulated << "; " << o.scans
-       << " scans of each (the simulated from scan " << o.sim_from << ")"
+       << " scans of each (the real from scan " << o.real_from << ", the simulated from scan "
+       << o.sim_from << ")"
        << (o.voxel > 0.0 ? ", both downsampled to " + number(o.voxel) + " m voxels" : std::string())
        << ".\n";
     int within = 0, checked = 0;
@@ -79,11 +80,14 @@ int runRealism(const RealismOptions& o) {
     const io::Trajectory real_gt = sim::folderGroundTruth(o.real),
                          sim_gt = sim::folderGroundTruth(o.simulated);
     const auto real = openScans(o.real), simulated = openScans(o.simulated);
+    if (o.real_from >= real->size())
+        throw Error("--real-from", "is past the sequence's last scan (" +
+                                       std::to_string(real->size()) + " scans)");
     if (o.sim_from >= simulated->size())
         throw Error("--sim-from", "is past the sequence's last scan (" +
                                       std::to_string(simulated->size()) + " scans)");
     const std::vector<sim::RealismRow> rows = sim::compareRealism(
-        sim::sequenceStats(*real, real_gt, c),
+        sim::sequenceStats(*real, real_gt, c, o.real_from),
         sim::sequenceStats(*simulated, sim_gt, c, o.sim_from), c);
     const std::string md = markdown(rows, o);
     if (!o.out.empty())
@@ -104,6 +108,9 @@ Action addRealismCommand(CLI::App& app) {
                     "real sequence folder with ground truth (KITTI layout, or with gt.tum)");
     sub->add_option("SIM", o->simulated, "simulated sequence folder (ndtslam simulate)");
     sub->add_option("--scans", o->scans, "the first this many scans of each")
+        ->capture_default_str();
+    sub->add_option("--real-from", o->real_from,
+                    "first real scan used (past a stretch where the reference is in doubt)")
         ->capture_default_str();
     sub->add_option("--sim-from", o->sim_from,
                     "first simulated scan used (a drive starts from rest; 120: at speed)")

@@ -29,7 +29,8 @@ std::string realismSection(const std::string& path, json& summary) {
     if (!rows.is_array()) throw Error(path, "is not a realism.json (an array of statistics)");
     int within = 0, checked = 0;
     std::string h =
-        "<h2>The simulator against real scans</h2>\n<p>KITTI 00 (the included frames, HDL-64E) "
+        "<h2>The simulator against real scans</h2>\n<p>KITTI 00 (the included frames from 13 on, "
+        "where the scans do not contradict the reference; HDL-64E) "
         "against the simulated <code>kitti-residential</code> street with the same sensor, both "
         "at 0.2 m voxels (<code>ndtslam realism</code>; docs/simulator.md says what each "
         "statistic is). The tolerances are set, not fitted to the simulator's "
@@ -53,8 +54,9 @@ std::string realismMarkdown(const json& realism) {
     std::string h = R"(
 ## The simulator against real scans
 
-KITTI 00 (the included frames) against the simulated `kitti-residential` street, both with the
-HDL-64E at 0.2 m voxels; tolerances fixed beforehand (docs/simulator.md).
+KITTI 00 (the included frames from 13 on, where the scans do not contradict the reference)
+against the simulated `kitti-residential` street, both with the HDL-64E at 0.2 m voxels;
+tolerances fixed beforehand (docs/simulator.md).
 
 | statistic (median) | KITTI | simulated | tolerance | within |
 |---|---:|---:|---:|---|

@@ -71,8 +71,10 @@ struct LidarSimulator::Impl {
     std::vector<RTCScene> prototypes;
     float reflectivity[3] = {0, 0, 0};  // ground, structures, props
     LaserTable lasers;
-    // Per laser, once: cosine and sine of its ray's elevation and of the elevation reported.
-    std::vector<double> cos_ray, sin_ray, cos_reported, sin_reported;
+    // Per laser, once: cosine and sine of its ray's elevation, of the elevation reported and
+    // of its ray's azimuth offset (a firing's azimuth then needs one sine and cosine, not one a
+    // laser).
+    std::vector<double> cos_ray, sin_ray, cos_reported, sin_reported, cos_offset, sin_offset;
 
     explicit Impl(const Scenario& s) : sc(s), lasers(laserTable(s.config.lidar, s.config.seed)) {
         for (std::size_t l = 0; l < lasers.ray_elevation.size(); ++l) {
@@ -80,6 +82,8 @@ struct LidarSimulator::Impl {
             sin_ray.push_back(std::sin(lasers.ray_elevation[l]));
             cos_reported.push_back(std::cos(lasers.reported_elevation[l]));
             sin_reported.push_back(std::sin(lasers.reported_elevation[l]));
+            cos_offset.push_back(std::cos(lasers.ray_azimuth_offset[l]));
+            sin_offset.push_back(std::sin(lasers.ray_azimuth_offset[l]));
         }
         device = rtcNewDevice(nullptr);
         if (!device) throw Error("embree", "cannot create a device");
@@ -107,11 +111,10 @@ struct LidarSimulator::Impl {
         }
         checkDevice(device, "vehicle scenes");
     }
-    // This sweep's scene: the city, plus every vehicle near the ego at its poses at the start
-    // and the end of the sweep (motion blur between them).
-    RTCScene sweepScene(double t_mid, double period) const;
-    // The returns of firing j of scan k (all lasers at one azimuth) into pts and inten.
-    void castFiring(RTCScene scene, RTCIntersectContext& ctx, int k, int j, double t_mid, double period,
+    RTCScene vehicleScene(double t_mid, double period) const;
+    // The returns of firing j of scan k (all lasers at one azimuth) into pts and inten, from
+    // the city and the sweep's vehicles (vehicleScene, may be nullptr).
+    void castFiring(RTCScene vehicles, RTCIntersectContext& ctx, int k, int j, double t_mid, double period,
                     std::vector<Eigen::Vector3f>& pts, std::vector<float>& inten) const;
     void mixPixels(int k, std::vector<Eigen::Vector3f>& pts, const std::vector<float>& inten) const;
     // The range of a hit with what the meshes leave out: the ground's unevenness, and glass,
@@ -143,38 +146,36 @@ double LidarSimulator::castStatic(const Eigen::Vector3d& o, const Eigen::Vector3
     return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? -1.0 : double(rh.ray.tfar);
 }
 
-RTCScene LidarSimulator::Impl::sweepScene(double t_mid, double period) const {
+// The vehicles near the sensor during one sweep, each moving from its pose at the sweep's start
+// to its pose at the end (motion blur); nullptr when there are none. The city is cast on its
+// own first: an instance of it in this scene would cost every ray a second traversal level.
+RTCScene LidarSimulator::Impl::vehicleScene(double t_mid, double period) const {
     const LidarConfig& L = sc.config.lidar;
-    RTCScene top = rtcNewScene(device);
-    rtcSetSceneBuildQuality(top, RTC_BUILD_QUALITY_LOW);
-    {
-        RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-        rtcSetGeometryInstancedScene(inst, city);
-        setTransform(inst, 0, Eigen::Isometry3d::Identity());
-        rtcCommitGeometry(inst);
-        rtcAttachGeometry(top, inst);  // instance id 0
-        rtcReleaseGeometry(inst);
-    }
+    RTCScene scene = nullptr;
     const Eigen::Vector3d ego = sc.lidarPose(t_mid).translation();
     for (std::size_t a = 0; a < sc.actors.size(); ++a) {
         if (!sc.actorExists(a, t_mid)) continue;
         const Eigen::Isometry3d T0 = sc.actorPose(a, t_mid - period / 2), T1 = sc.actorPose(a, t_mid + period / 2);
         if ((T0.translation() - ego).norm() > L.max_range + 15.0) continue;
+        if (!scene) {
+            scene = rtcNewScene(device);
+            rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_LOW);
+        }
         RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
         rtcSetGeometryInstancedScene(inst, prototypes[std::size_t(sc.actors[a].type)]);
         rtcSetGeometryTimeStepCount(inst, 2);
         setTransform(inst, 0, T0);
         setTransform(inst, 1, T1);
         rtcCommitGeometry(inst);
-        rtcAttachGeometry(top, inst);
+        rtcAttachGeometry(scene, inst);
         rtcReleaseGeometry(inst);
     }
-    rtcCommitScene(top);
+    if (scene) rtcCommitScene(scene);
     checkDevice(device, "scan scene");
-    return top;
+    return scene;
 }
 
-void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, int k, int j, double t_mid,
+void LidarSimulator::Impl::castFiring(RTCScene vehicles, RTCIntersectContext& ctx, int k, int j, double t_mid,
                                       double period, std::vector<Eigen::Vector3f>& pts,
                                       std::vector<float>& inten) const {
     const LidarConfig& L = sc.config.lidar;
@@ -192,8 +193,9 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
     directions.resize(std::size_t(NL));
     for (int i = 0; i < NL; ++i) {
         const std::size_t l = std::size_t(i);
-        const double az = phi + lasers.ray_azimuth_offset[l];
-        const Eigen::Vector3d ds(cos_ray[l] * std::cos(az), cos_ray[l] * std::sin(az), sin_ray[l]);
+        const double cos_az = cp * cos_offset[l] - sp * sin_offset[l];  // phi + the offset
+        const double sin_az = sp * cos_offset[l] + cp * sin_offset[l];
+        const Eigen::Vector3d ds(cos_ray[l] * cos_az, cos_ray[l] * sin_az, sin_ray[l]);
         const Eigen::Vector3d dw = T.linear() * ds;
         directions[l] = dw;
         RTCRayHit& rh = rays[l];
@@ -206,7 +208,10 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect1M(top, &ctx, rays.data(), unsigned(NL), sizeof(RTCRayHit));
+    // A vehicle's hit replaces the city's only nearer than it (tfar is the city's hit); a ray
+    // that hits no vehicle keeps the city's hit, instID[0] invalid.
+    rtcIntersect1M(city, &ctx, rays.data(), unsigned(NL), sizeof(RTCRayHit));
+    if (vehicles) rtcIntersect1M(vehicles, &ctx, rays.data(), unsigned(NL), sizeof(RTCRayHit));
     for (int i = 0; i < NL; ++i) {
         const std::size_t l = std::size_t(i);
         const RTCRayHit& rh = rays[l];
@@ -214,12 +219,12 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
         const std::size_t idx = std::size_t(j) * std::size_t(NL) + l;
         const std::uint64_t h = hash64(sc.config.seed, std::uint64_t(k), idx);
-        const float refl = rh.hit.instID[0] == 0 ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
+        const float refl = rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
         const Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
         const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
         const double hit = surfaceRange(rh, o, dw, cosi, h);
         if (hit < 0.0 || hashUniform(h) < L.dropout ||
-            hashUniform(hash64(h, 3)) >= detectionProbability(L, refl, cosi, hit))
+            !returnDetected(L, refl, cosi, hit, hashUniform(hash64(h, 3))))
             continue;
         // Gaussian range noise from two more hashes (Box-Muller).
         const double u1 = 1.0 - hashUniform(hash64(h, 1)), u2 = hashUniform(hash64(h, 2));
@@ -235,7 +240,7 @@ void LidarSimulator::Impl::castFiring(RTCScene top, RTCIntersectContext& ctx, in
 double LidarSimulator::Impl::surfaceRange(const RTCRayHit& rh, const Eigen::Vector3d& o, const Eigen::Vector3d& dw,
                                           double cosi, std::uint64_t h) const {
     double hit = double(rh.ray.tfar);
-    if (rh.hit.instID[0] != 0) return hit;  // a vehicle
+    if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) return hit;  // a vehicle
     const Eigen::Vector3d p = o + hit * dw;
     if (rh.hit.geomID == 0)  // the ground, with its unevenness
         return hit - std::clamp(sc.city.groundRoughness(p.x(), p.y()) / std::max(cosi, 0.02), -0.5, 0.5);
@@ -273,7 +278,7 @@ void LidarSimulator::Impl::mixPixels(int k, std::vector<Eigen::Vector3f>& pts,
 PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
     const LidarConfig& L = impl_->sc.config.lidar;
     const double period = 1.0 / L.rate_hz, t_mid = impl_->sc.scanTime(k);
-    RTCScene top = impl_->sweepScene(t_mid, period);
+    RTCScene vehicles = impl_->vehicleScene(t_mid, period);
     const int F = L.firings, NL = L.lasers;
     std::vector<Eigen::Vector3f> pts(std::size_t(F) * std::size_t(NL));
     std::vector<float> inten(pts.size(), -1.0f);  // < 0: no return
@@ -281,9 +286,9 @@ PointCloud LidarSimulator::scan(int k, std::vector<float>* times) const {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        for (int j = r.begin(); j != r.end(); ++j) impl_->castFiring(top, ctx, k, j, t_mid, period, pts, inten);
+        for (int j = r.begin(); j != r.end(); ++j) impl_->castFiring(vehicles, ctx, k, j, t_mid, period, pts, inten);
     });
-    rtcReleaseScene(top);
+    if (vehicles) rtcReleaseScene(vehicles);
     impl_->mixPixels(k, pts, inten);
 
     PointCloud cloud;

@@ -28,6 +28,10 @@ double rangeSigma(const LidarConfig& lidar, double range, double cos_incidence);
 // Probability that a surface of `reflectivity` at `range` and incidence cosine returns.
 double detectionProbability(const LidarConfig& lidar, double reflectivity, double cos_incidence,
                             double range);
+// Whether that return happens for a uniform draw u in [0, 1): u < detectionProbability(...),
+// with the incidence's power left out where bounds on it already decide (the cast's hot path).
+bool returnDetected(const LidarConfig& lidar, double reflectivity, double cos_incidence, double range,
+                    double u);
 
 // Mixed pixels along one laser's ring: ranges[j] (<= 0: no return) of consecutive firings.
 // Where two neighbouring returns differ by more than `edge` m, the beam whose footprint (of
