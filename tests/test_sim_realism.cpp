@@ -243,10 +243,17 @@ TEST(SimRealism, BadSensorAndComparisonOptionsAreRejected) {
     EXPECT_EQ(camber.exit_code, 2);
     EXPECT_NE(camber.err.find("--camber"), std::string::npos) << camber.err;
     EXPECT_FALSE(fs::exists(d.file("bad")));
-    // A replayed folder (no scans) is cast again with its camber.
-    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 0.3 --camber 2.5 --no-scans "
+    // A replayed folder (no scans) is cast again with its camber, the preset's 2.5 % unless
+    // asked for another, a flat road too.
+    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 0.3 --camber 1.5 --no-scans "
                          "--quiet --out '" + d.file("sim") + "'").exit_code, 0);
-    EXPECT_NEAR(sim::readScenarioConfig(d.file("sim")).camber, 0.025, 1e-12);
+    EXPECT_NEAR(sim::readScenarioConfig(d.file("sim")).camber, 0.015, 1e-12);
+    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 0.3 --camber 0 --no-scans "
+                         "--quiet --out '" + d.file("flat") + "'").exit_code, 0);
+    EXPECT_EQ(sim::readScenarioConfig(d.file("flat")).camber, 0.0);
+    ASSERT_EQ(runCommand("simulate --scenario kitti-residential --duration 0.3 --no-scans "
+                         "--quiet --out '" + d.file("preset") + "'").exit_code, 0);
+    EXPECT_NEAR(sim::readScenarioConfig(d.file("preset")).camber, 0.025, 1e-12);
     const CommandResult past = runCommand("realism '" + dataPath("kitti00/seq") + "' '" + d.file("sim") +
                                           "' --sim-from 3 --quiet --out '" + d.file("out") + "'");
     EXPECT_EQ(past.exit_code, 2);

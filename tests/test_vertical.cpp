@@ -41,10 +41,12 @@ TEST(Vertical, RoadNormalOfATiltedPlaneBesideAWall) {
 
 // On a simulated suburban drive over hills: each scan's road normal, moved into the world by
 // the true pose, is the ground's own normal there; the true trajectory stays on its road, and
-// a height drift of 1 cm a metre is seen as such.
+// a height drift of 1 cm a metre is seen as such. The carriageway is flat across: a cambered
+// one's plane spans both sides of the crown and so lies about a degree off the lane's.
 TEST(Vertical, TrueTrajectoryStaysOnTheRoadAndAHeightDriftDoesNot) {
     sim::ScenarioConfig cfg = sim::scenarioPreset("exp5-suburban-normal");
     cfg.duration = 8.0;
+    cfg.camber = 0.0;
     const sim::Scenario sc = sim::makeScenario(cfg);
     const sim::LidarSimulator lidar(sc);
     std::vector<Eigen::Isometry3d> truth, drifted;

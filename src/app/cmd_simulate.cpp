@@ -21,7 +21,7 @@ struct SimulateOptions {
     std::uint64_t seed = 1;
     double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
-    double mount_pitch = 0.0, elevation_bias = 0.0, camber_percent = 0.0;
+    double mount_pitch = 0.0, elevation_bias = 0.0, camber_percent = 100.0 * sim::ScenarioConfig{}.camber;
     double laser_offsets = sim::LidarConfig{}.laser_offset_sd_deg;
 };
 
@@ -117,7 +117,8 @@ Action addSimulateCommand(CLI::App& app) {
         ->capture_default_str();
     sub->add_option("--camber", o->camber_percent,
                     "percent: the carriageway's crossfall from the crown to the kerbs, the vehicles "
-                    "rolling with it (road design: 2.5; default 0, a flat carriageway)");
+                    "rolling with it (road design: 2.5; 0: a flat carriageway)")
+        ->capture_default_str();
     sub->add_flag("--no-scans", o->no_scans,
                   "leave out velodyne/ (~1 MB a scan): `ndtslam run` ray casts the scans again");
     sub->add_option("--bag", o->bag,

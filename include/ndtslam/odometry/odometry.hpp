@@ -35,7 +35,9 @@ struct OdometryConfig {
     double min_range = 1.0, max_range = 100.0;
     Eigen::Vector3d ego_box_half = Eigen::Vector3d(2.5, 1.2, 2.0);  // removed around the sensor
     bool remove_ego = true;
-    double voxel = 0.4;  // scan downsampling (m), 0 = off
+    // Scan downsampling (m), 0 = off. Finer than map_voxel: with both at 0.4 m default mode
+    // held still setting off on a cambered street among traffic (docs/method.md).
+    double voxel = 0.35;
     // KITTI's HDL-64E scans carry a known vertical-angle bias: each point is rotated upwards
     // by this angle about the horizontal axis normal to its azimuth (0.22 deg is the value
     // KITTI users apply; 0 = off).

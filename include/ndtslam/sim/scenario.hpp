@@ -89,8 +89,9 @@ struct ScenarioConfig {
     // Origin of the local ENU frame (Tsim Sha Tsui, Hong Kong) and 1 Hz RTK/INS noise (m).
     double origin_lat = 22.2988, origin_lon = 114.1722, origin_h = 10.0;
     double gnss_sd_horizontal = 0.02, gnss_sd_vertical = 0.03;
-    // The carriageway's crossfall (0.025 = 2.5 %; CityConfig::camber): 0 unless asked for.
-    double camber = 0.0;
+    // The carriageway's crossfall (CityConfig::camber): 2.5 %, what road design asks of an
+    // asphalt carriageway so that rain runs off to the kerbs.
+    double camber = 0.025;
     LidarConfig lidar;
 };
 
