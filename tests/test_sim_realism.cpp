@@ -204,9 +204,9 @@ TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
 // The shape of KITTI's scans (tests/data, frames 0-30 of sequence 00 at 0.2 m voxels) against
 // the kitti-residential street at speed (scans 120-179): each shape statistic within the
 // tolerance `ndtslam realism` states, on the included frames from 13 on (before, the scans
-// contradict KITTI's reference). The degeneracy ratios (within ×2, 1.0 and 1.5 apart) and the
-// NDT step errors (0.50 and 0.70 of KITTI's at the median and the 90th percentile, and 0.47 on
-// 60 frames) are printed, not asserted.
+// contradict KITTI's reference). The degeneracy ratios (within ×2, 1.2 and 1.0 apart) and the
+// NDT step errors (0.54 and 0.59 of KITTI's at the median and the 90th percentile; 0.51 and 0.39
+// on 60 frames) are printed, not asserted.
 TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
     TempDir d;
     const CommandResult s = runCommand("simulate --scenario kitti-residential --duration 18 --quiet --out '" +

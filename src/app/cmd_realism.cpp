@@ -69,6 +69,13 @@ nlohmann::ordered_json toJson(const std::vector<sim::RealismRow>& rows) {
     return j;
 }
 
+// The first scan an option asks for must be in the sequence.
+void requireScan(const char* option, std::size_t first, const io::ScanSequence& scans) {
+    if (first >= scans.size())
+        throw Error(option, "is past the sequence's last scan (" + std::to_string(scans.size()) +
+                                " scans)");
+}
+
 int runRealism(const RealismOptions& o) {
     if (o.real.empty() || o.simulated.empty())
         throw Error("REAL SIM", "two sequence folders are required");
@@ -80,12 +87,8 @@ int runRealism(const RealismOptions& o) {
     const io::Trajectory real_gt = sim::folderGroundTruth(o.real),
                          sim_gt = sim::folderGroundTruth(o.simulated);
     const auto real = openScans(o.real), simulated = openScans(o.simulated);
-    if (o.real_from >= real->size())
-        throw Error("--real-from", "is past the sequence's last scan (" +
-                                       std::to_string(real->size()) + " scans)");
-    if (o.sim_from >= simulated->size())
-        throw Error("--sim-from", "is past the sequence's last scan (" +
-                                      std::to_string(simulated->size()) + " scans)");
+    requireScan("--real-from", o.real_from, *real);
+    requireScan("--sim-from", o.sim_from, *simulated);
     const std::vector<sim::RealismRow> rows = sim::compareRealism(
         sim::sequenceStats(*real, real_gt, c, o.real_from),
         sim::sequenceStats(*simulated, sim_gt, c, o.sim_from), c);

@@ -21,7 +21,8 @@ struct SimulateOptions {
     std::uint64_t seed = 1;
     double duration = NAN;  // NAN: the preset's
     bool no_distortion = false, no_scans = false, quiet = false, list = false;
-    double mount_pitch = 0.0, elevation_bias = 0.0, camber_percent = 100.0 * sim::ScenarioConfig{}.camber;
+    double mount_pitch = 0.0, elevation_bias = 0.0;
+    double camber_percent = 100.0 * sim::ScenarioConfig{}.camber;
     double laser_offsets = sim::LidarConfig{}.laser_offset_sd_deg;
 };
 

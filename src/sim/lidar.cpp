@@ -219,7 +219,8 @@ void LidarSimulator::Impl::castFiring(RTCScene vehicles, RTCIntersectContext& ct
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
         const std::size_t idx = std::size_t(j) * std::size_t(NL) + l;
         const std::uint64_t h = hash64(sc.config.seed, std::uint64_t(k), idx);
-        const float refl = rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
+        const bool city_hit = rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID;
+        const float refl = city_hit ? reflectivity[std::min(2u, rh.hit.geomID)] : 0.6f;
         const Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
         const double cosi = n.norm() > 0 ? std::abs(n.normalized().dot(dw)) : 1.0;
         const double hit = surfaceRange(rh, o, dw, cosi, h);

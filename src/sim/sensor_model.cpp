@@ -73,14 +73,21 @@ double rangeSigma(const LidarConfig& L, double range, double cos_incidence) {
     return L.range_noise + L.footprint_noise * L.beam_divergence * range * tan_incidence;
 }
 
+namespace {
+// (range / reach)^2 for a target of `reflectivity` > 0 head on, whose reach is max_range
+// x sqrt(reflectivity / reference_reflectivity); at incidence c it is this over c^b.
+double rangeOverNormalReachSquared(const LidarConfig& L, double reflectivity, double range) {
+    return range * range * L.reference_reflectivity / (L.max_range * L.max_range * reflectivity);
+}
+}  // namespace
+
 double detectionProbability(const LidarConfig& L, double reflectivity, double cos_incidence,
                             double range) {
     const double c = std::clamp(cos_incidence, 0.0, 1.0);
-    const double reach_squared = L.max_range * L.max_range * std::max(0.0, reflectivity) *
-                                 std::pow(c, L.backscatter_exponent) / L.reference_reflectivity;
-    if (!(reach_squared > 0.0)) return 0.0;
+    const double incidence_term = std::pow(c, L.backscatter_exponent);
+    if (!(reflectivity > 0.0) || !(incidence_term > 0.0)) return 0.0;
     // A soft limit: half the returns at `reach`, 94 % at 0.5 reach, 6 % at 2 reach.
-    const double q = range * range / reach_squared;  // (range / reach)^2
+    const double q = rangeOverNormalReachSquared(L, reflectivity, range) / incidence_term;
     return 1.0 / (1.0 + q * q);
 }
 
@@ -89,9 +96,9 @@ bool returnDetected(const LidarConfig& L, double reflectivity, double cos_incide
     const double c = std::clamp(cos_incidence, 0.0, 1.0), b = L.backscatter_exponent;
     if (!(reflectivity > 0.0) || !(c > 0.0) || b > 1.0 || b < 0.0)
         return u < detectionProbability(L, reflectivity, cos_incidence, range);
-    // u < 1 / (1 + q^2) with q = a / c^b, a = range^2 ref / (max_range^2 reflectivity):
-    // u a^2 < (1 - u) c^2b, where c^2 <= c^2b <= 1 for b in [0, 1].
-    const double a = range * range * L.reference_reflectivity / (L.max_range * L.max_range * reflectivity);
+    // u < 1 / (1 + q^2) with q = a / c^b: u a^2 < (1 - u) c^2b, where c^2 <= c^2b <= 1 for
+    // b in [0, 1].
+    const double a = rangeOverNormalReachSquared(L, reflectivity, range);
     const double lhs = u * a * a, rest = 1.0 - u;
     if (lhs < rest * c * c) return true;
     if (lhs >= rest) return false;
