@@ -74,7 +74,7 @@ endif()
 
 # The simulator: Embree stays private to the ray caster.
 if(NDTSLAM_WITH_SIM)
-  ndtslam_library(sim sim/city.cpp sim/city_ground.cpp sim/city_generate.cpp sim/city_texture.cpp sim/scenario.cpp sim/lidar.cpp sim/sensor_model.cpp sim/simulate.cpp
+  ndtslam_library(sim sim/city.cpp sim/city_ground.cpp sim/city_generate.cpp sim/city_texture.cpp sim/scenario.cpp sim/lidar.cpp sim/sensor_model.cpp sim/ride.cpp sim/simulate.cpp
                   sim/realism.cpp)
   target_link_libraries(ndtslam_sim PUBLIC ndtslam_urban ndtslam_io ndtslam_core ndtslam_eval ndtslam_odometry
                         PRIVATE embree TBB::tbb $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>

@@ -208,12 +208,13 @@ TEST(Defaults, RunSetsOffBesideParkedCarsAndAlongsideTraffic) {
 }
 
 // A common elevation error of the lasers (a calibration error, as KITTI's 0.22 deg) shows in
-// run.json, read from the road seen from successive keyframes; corrected, it is gone.
+// run.json, read from the road seen from successive keyframes; corrected, it is gone. On a
+// rigid body: the simulated ride biases the reading (docs/method.md).
 TEST(Defaults, RunReportsTheLasersCommonElevationError) {
     TempDir tmp;
     const std::string sim = tmp.file("sim");
     ASSERT_EQ(runCommand("simulate --scenario exp5-suburban-normal --duration 12 --elevation-bias -0.3 "
-                         "--laser-offsets 0 --quiet --out '" + sim + "'")
+                         "--laser-offsets 0 --ride 0 --quiet --out '" + sim + "'")
                   .exit_code,
               0);
     auto elevation = [&](const std::string& flags, const std::string& name) {

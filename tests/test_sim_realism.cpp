@@ -204,9 +204,10 @@ TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
 // The shape of KITTI's scans (tests/data, frames 0-30 of sequence 00 at 0.2 m voxels) against
 // the kitti-residential street at speed (scans 120-179): each shape statistic within the
 // tolerance `ndtslam realism` states, on the included frames from 13 on (before, the scans
-// contradict KITTI's reference). The degeneracy ratios (within ×2, 1.2 and 1.0 apart) and the
-// NDT step errors (0.54 and 0.59 of KITTI's at the median and the 90th percentile; 0.51 and 0.39
-// on 60 frames) are printed, not asserted.
+// contradict KITTI's reference). The degeneracy ratios (within ×2), the NDT step errors (0.59
+// and 0.74 of KITTI's at the median and the 90th percentile; 0.56 and 0.50 on 60 frames) and
+// the reference's noise and rates (KITTI's 17 steps here ride calmly: a roll rate median of
+// 0.36 deg/s) are printed, not asserted.
 TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
     TempDir d;
     const CommandResult s = runCommand("simulate --scenario kitti-residential --duration 18 --quiet --out '" +
@@ -222,7 +223,9 @@ TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
         const std::string name = row["statistic"];
         std::printf("%-40s real %.3f simulated %.3f\n", name.c_str(),
                     row["real"]["median"].get<double>(), row["simulated"]["median"].get<double>());
-        if (name.rfind("NDT", 0) == 0 || name.rfind("degeneracy", 0) == 0 || name == "step length m") continue;
+        if (name.rfind("NDT", 0) == 0 || name.rfind("degeneracy", 0) == 0 ||
+            name.rfind("reference", 0) == 0 || name == "step length m")
+            continue;
         ++shape_rows;
         EXPECT_TRUE(row["within"].get<bool>()) << name;
     }

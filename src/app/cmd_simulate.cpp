@@ -24,6 +24,7 @@ struct SimulateOptions {
     double mount_pitch = 0.0, elevation_bias = 0.0;
     double camber_percent = 100.0 * sim::ScenarioConfig{}.camber;
     double laser_offsets = sim::LidarConfig{}.laser_offset_sd_deg;
+    double ride = sim::RideConfig{}.scale;
 };
 
 // The drive as a ROS1 bag, as a recorder on the car would write it: /velodyne_points
@@ -79,6 +80,7 @@ int runSimulate(const SimulateOptions& o) {
         throw Error("--laser-offsets", "must be within 0-1 deg");
     c.lidar.laser_offset_sd_deg = o.laser_offsets;
     c.camber = o.camber_percent / 100.0;  // makeScenario checks its range
+    c.ride.scale = o.ride;                 // and Ride this one's
     const sim::Scenario sc = sim::makeScenario(c);
     Progress progress(std::size_t(sc.scans()), o.quiet);
     sim::writeSimulation(sc, o.out, !o.no_scans, [&](int done, int) { progress.update(std::size_t(done)); });
@@ -119,6 +121,10 @@ Action addSimulateCommand(CLI::App& app) {
     sub->add_option("--camber", o->camber_percent,
                     "percent: the carriageway's crossfall from the crown to the kerbs, the vehicles "
                     "rolling with it (road design: 2.5; 0: a flat carriageway)")
+        ->capture_default_str();
+    sub->add_option("--ride", o->ride,
+                    "the ego body's roll and pitch on its suspension, as a share of the ride "
+                    "measured in KITTI 00 (0: a rigid body on the road)")
         ->capture_default_str();
     sub->add_flag("--no-scans", o->no_scans,
                   "leave out velodyne/ (~1 MB a scan): `ndtslam run` ray casts the scans again");

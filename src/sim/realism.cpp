@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/sim/city.hpp"
 #include "ndtslam/eval/metrics.hpp"
 #include "ndtslam/ndt/registration.hpp"
 #include "ndtslam/odometry/odometry.hpp"
@@ -14,6 +15,8 @@ namespace ndtslam::sim {
 namespace fs = std::filesystem;
 
 namespace {
+
+constexpr double kPi = 3.14159265358979323846;
 
 void addShape(const PointCloud& raw, const RealismConfig& c, SequenceStats& s) {
     const eval::ScanShape shape = eval::scanShape(raw, c.shape);
@@ -30,20 +33,41 @@ void addShape(const PointCloud& raw, const RealismConfig& c, SequenceStats& s) {
     s.ratio_r.push_back(d.ratio_r);
 }
 
-// The step's true length and the paper's scan-to-scan NDT error of `cur` onto `prev`, from zero
+// The step's true motion and the paper's scan-to-scan NDT error of `cur` onto `prev`, from zero
 // motion and from the previous true step; the previous scan's NDT map is built once for both.
 void addStepErrors(const PointCloud& cur, const PointCloud& prev, const Eigen::Isometry3d& truth,
                    const std::optional<Eigen::Isometry3d>& prev_step,
                    const odometry::OdometryConfig& paper, SequenceStats& s) {
     const ndt::Levels levels = ndt::makeLevels(prev, paper.ndt, paper.resolutions);
-    auto error = [&](const Eigen::Isometry3d& guess) {
-        return (ndt::alignLevels(levels, cur, guess).T_target_source.translation() -
-                truth.translation())
-            .norm();
+    auto estimate = [&](const Eigen::Isometry3d& guess) {
+        return ndt::alignLevels(levels, cur, guess).T_target_source.translation();
     };
+    const Eigen::Vector3d from_zero = estimate(Eigen::Isometry3d::Identity());
     s.step_length.push_back(truth.translation().norm());
-    s.step_error_zero.push_back(error(Eigen::Isometry3d::Identity()));
-    if (prev_step) s.step_error_true_guess.push_back(error(*prev_step));
+    s.true_step.push_back(truth.translation());
+    s.ndt_step.push_back(from_zero);
+    s.error_zero.push_back(from_zero - truth.translation());
+    s.step_error_zero.push_back(s.error_zero.back().norm());
+    if (prev_step) s.step_error_true_guess.push_back((estimate(*prev_step) - truth.translation()).norm());
+}
+
+void addRates(const Eigen::Isometry3d& step, double seconds, SequenceStats& s) {
+    if (!(seconds > 0.0)) return;
+    const Eigen::AngleAxisd a(step.linear());
+    const Eigen::Vector3d deg_per_s = a.axis() * a.angle() * (180.0 / kPi) / seconds;
+    s.roll_rate.push_back(std::abs(deg_per_s.x()));
+    s.pitch_rate.push_back(std::abs(deg_per_s.y()));
+}
+
+// What is left of each value once a least-squares cubic in the step index is removed.
+Eigen::VectorXd cubicResidual(const Eigen::VectorXd& v) {
+    const Eigen::Index n = v.size();
+    Eigen::MatrixXd basis(n, 4);
+    for (Eigen::Index k = 0; k < n; ++k) {
+        const double t = n > 1 ? 2.0 * double(k) / double(n - 1) - 1.0 : 0.0;
+        basis.row(k) << 1.0, t, t * t, t * t * t;
+    }
+    return v - basis * basis.colPivHouseholderQr().solve(v);
 }
 
 }  // namespace
@@ -68,13 +92,30 @@ SequenceStats sequenceStats(const io::ScanSequence& scans, const io::Trajectory&
         const std::optional<Eigen::Isometry3d> pose = eval::interpolate(gt, scans.time(i), 0.5);
         std::optional<Eigen::Isometry3d> step;  // the true motion from the previous scan
         if (pose && prev_pose) step = prev_pose->inverse() * *pose;
-        if (step && cur.size() >= 10 && prev.size() >= 10)
+        if (step && cur.size() >= 10 && prev.size() >= 10) {
             addStepErrors(cur, prev, *step, prev_step, paper, s);
+            addRates(*step, scans.time(i) - scans.time(i - 1), s);
+        }
         if (step) prev_step = step;
         prev_pose = pose;
         prev = std::move(cur);
     }
     return s;
+}
+
+Eigen::Vector3d referenceStepNoise(const SequenceStats& s) {
+    const Eigen::Index n = Eigen::Index(s.true_step.size());
+    if (n < 8) return Eigen::Vector3d::Constant(std::nan(""));
+    Eigen::Vector3d noise;
+    for (int axis = 0; axis < 3; ++axis) {
+        Eigen::VectorXd ref(n), ndt(n);
+        for (Eigen::Index k = 0; k < n; ++k)
+            ref(k) = s.true_step[std::size_t(k)](axis), ndt(k) = s.ndt_step[std::size_t(k)](axis);
+        const Eigen::VectorXd r = cubicResidual(ref), e = cubicResidual(ndt);
+        const double shared = r.dot(e) / double(n);
+        noise(axis) = std::sqrt(std::max(0.0, r.squaredNorm() / double(n) - shared));
+    }
+    return noise;
 }
 
 io::Trajectory folderGroundTruth(const std::string& folder) {
@@ -106,6 +147,30 @@ bool withinOne(double real, double simulated, const RealismTolerance& t) {
         return std::abs(simulated - real) <= t.value + slack;
     if (real <= 0.0 || simulated <= 0.0) return real == simulated;
     return std::max(simulated / real, real / simulated) <= t.value + slack;
+}
+
+// The simulated step errors as a reference with the real one's own noise would see them: each
+// error plus Gaussian noise of the variance the real reference has beyond the simulated one's,
+// 20 deterministic draws per step; the errors as they are when there is none (or too few steps
+// to tell).
+std::vector<double> throughNoisierReference(const std::vector<Eigen::Vector3d>& errors,
+                                            const Eigen::Vector3d& real_noise,
+                                            const Eigen::Vector3d& simulated_noise) {
+    std::vector<double> out;
+    Eigen::Vector3d extra = Eigen::Vector3d::Zero();
+    if (real_noise.allFinite() && simulated_noise.allFinite())
+        extra = (real_noise.cwiseAbs2() - simulated_noise.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+    if (extra.isZero()) {
+        for (const Eigen::Vector3d& e : errors) out.push_back(e.norm());
+        return out;
+    }
+    Rng rng(0x6e6f697365);
+    for (int draw = 0; draw < 20; ++draw)
+        for (const Eigen::Vector3d& e : errors)
+            out.push_back((e + Eigen::Vector3d(rng.normal(0.0, extra.x()), rng.normal(0.0, extra.y()),
+                                               rng.normal(0.0, extra.z())))
+                              .norm());
+    return out;
 }
 
 }  // namespace
@@ -157,6 +222,13 @@ std::vector<RealismRow> compareRealism(const SequenceStats& r, const SequenceSta
                        m.step_error_zero, factor(2.0, true)));
     rows.push_back(row("NDT step error m, from the true step", r.step_error_true_guess,
                        m.step_error_true_guess, factor(2.0, true)));
+    const Eigen::Vector3d noise_r = referenceStepNoise(r), noise_m = referenceStepNoise(m);
+    rows.push_back(row("reference's own step noise m", {noise_r.norm()}, {noise_m.norm()}, {}));
+    rows.push_back(row("NDT step error m, from zero motion, reference as noisy as the real",
+                       r.step_error_zero, throughNoisierReference(m.error_zero, noise_r, noise_m),
+                       factor(2.0, true)));
+    rows.push_back(row("reference roll rate deg/s", r.roll_rate, m.roll_rate, factor(2.0, true)));
+    rows.push_back(row("reference pitch rate deg/s", r.pitch_rate, m.pitch_rate, factor(2.0, true)));
     return rows;
 }
 

@@ -77,30 +77,51 @@ ScenarioConfig scenarioPreset(const std::string& name) {
 }
 
 // ---------------------------------------------------------------- poses
+// The knot segment [knot_t[i], knot_t[i + 1]) holding t, for t inside the knots.
+static std::size_t knotSegment(const std::vector<double>& knot_t, double t) {
+    return std::size_t(std::upper_bound(knot_t.begin(), knot_t.end(), t) - knot_t.begin()) - 1;
+}
+
 double Scenario::egoS(double t) const {
     if (t <= knot_t.front()) return knot_s.front();
     if (t >= knot_t.back()) return knot_s.back();
-    const std::size_t i = std::size_t(std::upper_bound(knot_t.begin(), knot_t.end(), t) - knot_t.begin()) - 1;
+    const std::size_t i = knotSegment(knot_t, t);
     const double f = (t - knot_t[i]) / std::max(1e-12, knot_t[i + 1] - knot_t[i]);
     return knot_s[i] + f * (knot_s[i + 1] - knot_s[i]);
 }
 
+double Scenario::egoSpeed(double t) const {
+    if (t <= knot_t.front() || t >= knot_t.back()) return 0.0;
+    const std::size_t i = knotSegment(knot_t, t);
+    return (knot_s[i + 1] - knot_s[i]) / std::max(1e-12, knot_t[i + 1] - knot_t[i]);
+}
 
+// A vehicle rests on its four wheels (a passenger car's 2.7 m wheelbase and 1.6 m track): its
+// pitch and roll come from the road's heights under them, so that crossing another street's
+// camber tilts it over a wheelbase's travel, not at once.
 Eigen::Isometry3d Scenario::poseOnRoute(double s, double lateral, bool reversed) const {
+    constexpr double kHalfWheelbase = 1.35, kHalfTrack = 0.8;
     double h = 0.0;
     const Eigen::Vector2d p = city.route.at(s, lateral, &h);
     const double yaw = reversed ? h + kPi : h;
-    const Eigen::Vector3d n = city.groundNormal(p.x(), p.y());
     const Eigen::Vector2d f(std::cos(yaw), std::sin(yaw)), l(-f.y(), f.x());
-    const double slope_f = -(n.x() * f.x() + n.y() * f.y()) / n.z();
-    const double slope_l = -(n.x() * l.x() + n.y() * l.y()) / n.z();
-    return poseFromXYZRPY(p.x(), p.y(), city.groundHeight(p.x(), p.y()), std::atan(slope_l),
+    auto height = [&](double ahead, double left) {
+        const Eigen::Vector2d q = p + ahead * f + left * l;
+        return city.groundHeight(q.x(), q.y());
+    };
+    const double fl = height(kHalfWheelbase, kHalfTrack), fr = height(kHalfWheelbase, -kHalfTrack);
+    const double rl = height(-kHalfWheelbase, kHalfTrack), rr = height(-kHalfWheelbase, -kHalfTrack);
+    const double slope_f = (fl + fr - rl - rr) / (4.0 * kHalfWheelbase);
+    const double slope_l = (fl + rl - fr - rr) / (4.0 * kHalfTrack);
+    return poseFromXYZRPY(p.x(), p.y(), (fl + fr + rl + rr) / 4.0, std::atan(slope_l),
                           -std::atan(slope_f), yaw);
 }
 
 static constexpr double kEgoLateral = 1.75;  // left lane centre (Hong Kong drives on the left)
 
-Eigen::Isometry3d Scenario::egoPose(double t) const { return poseOnRoute(egoS(t), kEgoLateral, false); }
+Eigen::Isometry3d Scenario::egoPose(double t) const {
+    return poseOnRoute(egoS(t), kEgoLateral, false) * ride.pose(t, egoSpeed(t));
+}
 
 static double laneAt(const Actor& a, double t) {
     if (t <= a.t_change) return a.lateral;
@@ -358,6 +379,7 @@ Scenario makeScenario(const ScenarioConfig& cfg) {
                          poseFromXYZRPY(0, 0, 0, 0, 0, deg2rad(cfg.lidar.mount_yaw_deg));
     Rng rng(hash64(cfg.seed, std::uint64_t(cfg.urbanization) + 11, cfg.dense_traffic ? 2 : 1));
     driveProfile(sc, rng);
+    sc.ride = Ride(cfg.ride, sc.knot_t.back(), cfg.seed);
     placePlatoon(sc, rng);
     TrafficBudget budget(sc);
     addOncoming(sc, rng, budget);

@@ -68,6 +68,10 @@ nlohmann::ordered_json configJson(const Scenario& sc) {
                  {"camber", cc.camber}, {"potholes_per_km", cc.potholes_per_km},
                  {"manhole_spacing_m", cc.manhole_spacing}, {"garden_fences", cc.garden_fences},
                  {"bicycles_per_100m", cc.bicycles}};
+    j["ride"] = {{"scale", c.ride.scale}, {"roll_rate_deg_s", c.ride.roll_rate_deg},
+                 {"pitch_rate_deg_s", c.ride.pitch_rate_deg},
+                 {"full_speed_m_s", c.ride.full_speed}, {"frequency_hz", c.ride.frequency_hz},
+                 {"damping", c.ride.damping}};
     j["lidar"] = {{"preset", l.preset}, {"model", l.model}, {"lasers", l.lasers}, {"elevation_deg", {l.elevation_min_deg, l.elevation_max_deg}},
                   {"firings", l.firings}, {"rate_hz", l.rate_hz}, {"range_m", {l.min_range, l.max_range}},
                   {"elevations_deg", laserElevationsDeg(l)}, {"laser_offset_sd_deg", l.laser_offset_sd_deg},
@@ -234,6 +238,7 @@ ScenarioConfig readScenarioConfig(const std::string& dir) {
         c.lidar.laser_offset_sd_deg =
             j.at("lidar").value("laser_offset_sd_deg", c.lidar.laser_offset_sd_deg);
         c.camber = j.at("city").value("camber", 0.0);
+        c.ride.scale = j.contains("ride") ? j.at("ride").at("scale").get<double>() : 0.0;
         return c;
     } catch (const nlohmann::json::exception& e) {
         throw Error(path, std::string("not a valid scenario.json: ") + e.what());

@@ -4,6 +4,7 @@
 // scan's planes constrain each direction (the plane Hessian's smallest / largest eigenvalue
 // per block, the degeneracy ratios), and the error of the paper's scan-to-scan NDT on each
 // step against the ground truth, from zero motion and from the true previous step.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,19 @@ struct SequenceStats {
     // translation error in m against the ground truth's relative motion.
     std::vector<double> step_error_zero, step_error_true_guess;
     std::vector<double> step_length;  // the true motion per step (m)
+    // Per step, in the earlier scan's frame (m): the reference's motion, NDT's estimate of it
+    // from zero motion, and that estimate's error.
+    std::vector<Eigen::Vector3d> true_step, ndt_step, error_zero;
+    // The reference's roll and pitch rate over each step (|deg/s|, the sensor's x and y axes):
+    // the body's ride on its suspension.
+    std::vector<double> roll_rate, pitch_rate;
 };
+
+// The reference's own step noise per axis (m, 1 sigma): the part of its steps' variation that
+// NDT's estimates do not share, once a cubic trend over the window (the drive's speed and
+// turns) is removed from both; NDT's and the reference's errors are taken as independent.
+// Near zero for an exact reference (a simulation's); NaN below 8 steps.
+Eigen::Vector3d referenceStepNoise(const SequenceStats& stats);
 
 // Statistics of scans [first, first + config.scans) of `scans`; `gt` holds the sensor poses
 // (interpolated at the scan times; a scan outside it has no step error).
@@ -48,8 +61,12 @@ io::Trajectory folderGroundTruth(const std::string& folder);
 // How close a simulated statistic must come to the real one. The tolerances are set, not
 // fitted to the simulator's results: shares within 0.10 of the real share, counts and
 // ratios within a factor (1.5 for points per scan, 2 for degeneracy ratios and for the median
-// and 90th percentile of the NDT step errors). Informational rows (the step length, which is
-// the drive's and not the sensor's) have no tolerance.
+// and 90th percentile of the NDT step errors and of the reference's roll and pitch rates). A
+// real reference has errors of its own, which the simulated one lacks, so the NDT step errors
+// are compared a second time with the simulated errors seen through a reference as noisy as
+// the real one (referenceStepNoise; Gaussian, 20 draws per step). Informational rows (the
+// step length, which is the drive's and not the sensor's, and the noise estimates) have no
+// tolerance.
 struct RealismTolerance {
     enum class Kind { None, Absolute, Factor } kind = Kind::None;
     double value = 0.0;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ndtslam/sim/city.hpp"
+#include "ndtslam/sim/ride.hpp"
 
 namespace ndtslam::sim {
 
@@ -92,6 +93,7 @@ struct ScenarioConfig {
     // The carriageway's crossfall (CityConfig::camber): 2.5 %, what road design asks of an
     // asphalt carriageway so that rain runs off to the kerbs.
     double camber = 0.025;
+    RideConfig ride;  // the ego body's roll and pitch on its suspension
     LidarConfig lidar;
 };
 
@@ -118,12 +120,15 @@ struct Scenario {
     City city;
     std::vector<double> knot_t, knot_s;  // ego arc length over time (piecewise linear)
     std::vector<Actor> actors;
+    Ride ride;
     Eigen::Isometry3d T_vehicle_lidar = Eigen::Isometry3d::Identity();
 
     double egoS(double t) const;
+    double egoSpeed(double t) const;  // m/s along the route
     // Pose of a vehicle frame (x forward, z up, origin on the ground) at arc length s and
     // lateral offset (left of the route), following the ground's slope.
     Eigen::Isometry3d poseOnRoute(double s, double lateral, bool reversed) const;
+    // The ego's body: on the road (poseOnRoute), riding on its suspension (ride).
     Eigen::Isometry3d egoPose(double t) const;
     Eigen::Isometry3d lidarPose(double t) const { return egoPose(t) * T_vehicle_lidar; }
     Eigen::Isometry3d actorPose(std::size_t k, double t) const;
