@@ -204,10 +204,11 @@ TEST(SimRealism, PaperModeFollowsASixtySecondSparseDrive) {
 // The shape of KITTI's scans (tests/data, frames 0-30 of sequence 00 at 0.2 m voxels) against
 // the kitti-residential street at speed (scans 120-179): each shape statistic within the
 // tolerance `ndtslam realism` states, on the included frames from 13 on (before, the scans
-// contradict KITTI's reference). The degeneracy ratios (within ×2), the NDT step errors (0.59
-// and 0.74 of KITTI's at the median and the 90th percentile; 0.56 and 0.50 on 60 frames) and
-// the reference's noise and rates (KITTI's 17 steps here ride calmly: a roll rate median of
-// 0.36 deg/s) are printed, not asserted.
+// contradict KITTI's reference), and the paper NDT's step errors within ×2 of KITTI's at the
+// median and the 90th percentile (0.59 and 0.74 of KITTI's from zero motion; on 60 frames 0.56
+// and 0.50 against the exact reference, 0.82 and 0.89 through one as noisy as KITTI's). The
+// degeneracy ratios and the reference's noise and rates (KITTI's 17 steps here ride calmly: a
+// roll rate median of 0.36 deg/s) are printed, not asserted.
 TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
     TempDir d;
     const CommandResult s = runCommand("simulate --scenario kitti-residential --duration 18 --quiet --out '" +
@@ -218,18 +219,24 @@ TEST(SimRealism, KittiResidentialScansAreShapedLikeKittis) {
                                        d.file("out") + "'");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(readFile(d.file("out/realism.json")));
-    int shape_rows = 0;
+    int shape_rows = 0, step_rows = 0;
     for (const auto& row : j) {
         const std::string name = row["statistic"];
         std::printf("%-40s real %.3f simulated %.3f\n", name.c_str(),
                     row["real"]["median"].get<double>(), row["simulated"]["median"].get<double>());
-        if (name.rfind("NDT", 0) == 0 || name.rfind("degeneracy", 0) == 0 ||
-            name.rfind("reference", 0) == 0 || name == "step length m")
+        if (name.rfind("NDT", 0) == 0) {
+            EXPECT_TRUE(row["within"].get<bool>()) << name;
+            ++step_rows;
+            continue;
+        }
+        if (name.rfind("degeneracy", 0) == 0 || name.rfind("reference", 0) == 0 ||
+            name == "step length m")
             continue;
         ++shape_rows;
         EXPECT_TRUE(row["within"].get<bool>()) << name;
     }
     EXPECT_EQ(shape_rows, 10);
+    EXPECT_EQ(step_rows, 3);
 }
 
 // Bad options: one line naming the option, exit code 2, nothing written; a camber asked for
