@@ -39,7 +39,8 @@ void addStepErrors(const PointCloud& cur, const PointCloud& prev, const Eigen::I
                    const std::optional<Eigen::Isometry3d>& prev_step,
                    const odometry::OdometryConfig& paper, SequenceStats& s) {
     const ndt::Levels levels = ndt::makeLevels(prev, paper.ndt, paper.resolutions);
-    auto estimate = [&](const Eigen::Isometry3d& guess) {
+    // Returns a copy: the alignment's result is a temporary.
+    auto estimate = [&](const Eigen::Isometry3d& guess) -> Eigen::Vector3d {
         return ndt::alignLevels(levels, cur, guess).T_target_source.translation();
     };
     const Eigen::Vector3d from_zero = estimate(Eigen::Isometry3d::Identity());
