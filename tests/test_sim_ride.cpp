@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
 #include "ndtslam/sim/realism.hpp"
 #include "ndtslam/sim/ride.hpp"
 #include "ndtslam/sim/scenario.hpp"
@@ -16,8 +17,6 @@
 using namespace ndtslam;
 
 namespace {
-
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 // Roll and pitch of R = Ry(pitch) Rx(roll), the ride's order.
 Eigen::Vector2d rollPitch(const Eigen::Isometry3d& T) {
@@ -79,7 +78,7 @@ TEST(Ride, RatesAreKittisAtSpeed) {
     std::vector<double> roll, vertical;
     for (int k = 0; k < 10000; ++k) {
         const Eigen::Isometry3d a = pose(0.1 * k), b = pose(0.1 * (k + 1));
-        roll.push_back((rollPitch(b).x() - rollPitch(a).x()) / 0.1 * kDeg);
+        roll.push_back(rad2deg(rollPitch(b).x() - rollPitch(a).x()) / 0.1);
         vertical.push_back((a.inverse() * b).translation().z());
     }
     const double wobble = detrendedRms(vertical, 86);
@@ -134,8 +133,8 @@ TEST(Ride, EgoRidesOnTheRoad) {
         EXPECT_NEAR(a.translation().z(), b.translation().z(), 0.005) << t;
         largest_tilt = std::max(largest_tilt, Eigen::AngleAxisd(b.linear().transpose() * a.linear()).angle());
     }
-    EXPECT_GT(largest_tilt * kDeg, 0.1);
-    EXPECT_LT(largest_tilt * kDeg, 3.0);
+    EXPECT_GT(rad2deg(largest_tilt), 0.1);
+    EXPECT_LT(rad2deg(largest_tilt), 3.0);
 }
 
 // Steps whose reference carries white noise of 8, 2 and 5 mm (x, y, z) and a matcher with its
@@ -175,9 +174,8 @@ TEST(RealismReferenceNoise, SimulatedErrorsSeenThroughTheRealReference) {
         const Eigen::Vector3d truth(0.9, 0.01 * std::sin(0.1 * k), 0.0);
         const Eigen::Vector3d noise(rng.normal(0, 0.005), rng.normal(0, 0.005), rng.normal(0, 0.005));
         real.true_step.push_back(truth + noise), real.ndt_step.push_back(truth);
-        real.error_zero.push_back(-noise), real.step_error_zero.push_back(noise.norm());
+        real.step_error_zero.push_back(noise.norm());
         simulated.true_step.push_back(truth), simulated.ndt_step.push_back(truth);
-        simulated.error_zero.push_back(Eigen::Vector3d::Zero());
         simulated.step_error_zero.push_back(0.0);
     }
     for (const sim::RealismRow& row : sim::compareRealism(real, simulated, sim::RealismConfig{})) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
 #include "ndtslam/sim/city.hpp"
 #include "ndtslam/eval/metrics.hpp"
 #include "ndtslam/ndt/registration.hpp"
@@ -15,8 +16,6 @@ namespace ndtslam::sim {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 void addShape(const PointCloud& raw, const RealismConfig& c, SequenceStats& s) {
     const eval::ScanShape shape = eval::scanShape(raw, c.shape);
@@ -47,15 +46,14 @@ void addStepErrors(const PointCloud& cur, const PointCloud& prev, const Eigen::I
     s.step_length.push_back(truth.translation().norm());
     s.true_step.push_back(truth.translation());
     s.ndt_step.push_back(from_zero);
-    s.error_zero.push_back(from_zero - truth.translation());
-    s.step_error_zero.push_back(s.error_zero.back().norm());
+    s.step_error_zero.push_back((from_zero - truth.translation()).norm());
     if (prev_step) s.step_error_true_guess.push_back((estimate(*prev_step) - truth.translation()).norm());
 }
 
 void addRates(const Eigen::Isometry3d& step, double seconds, SequenceStats& s) {
     if (!(seconds > 0.0)) return;
     const Eigen::AngleAxisd a(step.linear());
-    const Eigen::Vector3d deg_per_s = a.axis() * a.angle() * (180.0 / kPi) / seconds;
+    const Eigen::Vector3d deg_per_s = a.axis() * rad2deg(a.angle()) / seconds;
     s.roll_rate.push_back(std::abs(deg_per_s.x()));
     s.pitch_rate.push_back(std::abs(deg_per_s.y()));
 }
@@ -150,13 +148,16 @@ bool withinOne(double real, double simulated, const RealismTolerance& t) {
     return std::max(simulated / real, real / simulated) <= t.value + slack;
 }
 
-// The simulated step errors as a reference with the real one's own noise would see them: each
-// error plus Gaussian noise of the variance the real reference has beyond the simulated one's,
+// The simulated step errors (NDT's estimate from zero motion less the reference's step) as a
+// reference with the real one's own noise would see them: each error plus Gaussian noise of the variance the real reference has beyond the simulated one's,
 // 20 deterministic draws per step; the errors as they are when there is none (or too few steps
 // to tell).
-std::vector<double> throughNoisierReference(const std::vector<Eigen::Vector3d>& errors,
+std::vector<double> throughNoisierReference(const SequenceStats& simulated,
                                             const Eigen::Vector3d& real_noise,
                                             const Eigen::Vector3d& simulated_noise) {
+    std::vector<Eigen::Vector3d> errors;
+    for (std::size_t k = 0; k < simulated.ndt_step.size(); ++k)
+        errors.push_back(simulated.ndt_step[k] - simulated.true_step[k]);
     std::vector<double> out;
     Eigen::Vector3d extra = Eigen::Vector3d::Zero();
     if (real_noise.allFinite() && simulated_noise.allFinite())
@@ -226,7 +227,7 @@ std::vector<RealismRow> compareRealism(const SequenceStats& r, const SequenceSta
     const Eigen::Vector3d noise_r = referenceStepNoise(r), noise_m = referenceStepNoise(m);
     rows.push_back(row("reference's own step noise m", {noise_r.norm()}, {noise_m.norm()}, {}));
     rows.push_back(row("NDT step error m, from zero motion, reference as noisy as the real",
-                       r.step_error_zero, throughNoisierReference(m.error_zero, noise_r, noise_m),
+                       r.step_error_zero, throughNoisierReference(m, noise_r, noise_m),
                        factor(2.0, true)));
     rows.push_back(row("reference roll rate deg/s", r.roll_rate, m.roll_rate, factor(2.0, true)));
     rows.push_back(row("reference pitch rate deg/s", r.pitch_rate, m.pitch_rate, factor(2.0, true)));

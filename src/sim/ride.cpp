@@ -7,13 +7,13 @@
 #include <cmath>
 
 #include "ndtslam/core/error.hpp"
+#include "ndtslam/core/se3.hpp"
 #include "ndtslam/sim/city.hpp"
 
 namespace ndtslam::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kComponents = 48;
 constexpr double kLowest = 0.05, kHighest = 12.0;  // Hz
 constexpr double kStep = 0.1;                      // s: the reference's step, which the rates are of
@@ -69,9 +69,8 @@ Ride::Ride(const RideConfig& c, double duration, std::uint64_t seed) {
         throw Error("sim ride", "needs a positive full speed, frequency and damping");
     if (c.scale == 0.0) return;
     Rng rng(hash64(seed, 0x72696465));  // "ride": a stream of its own, the city's untouched
-    const double deg = kPi / 180.0;
-    const Channel roll = drawChannel(c, c.roll_rate_deg * deg, rng);
-    const Channel pitch = drawChannel(c, c.pitch_rate_deg * deg, rng);
+    const Channel roll = drawChannel(c, deg2rad(c.roll_rate_deg), rng);
+    const Channel pitch = drawChannel(c, deg2rad(c.pitch_rate_deg), rng);
     const std::size_t n = std::size_t(std::ceil(std::max(0.0, duration) / kSampleStep)) + 2;
     roll_pitch_.resize(n);
     for (std::size_t k = 0; k < n; ++k) {

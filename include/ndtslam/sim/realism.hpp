@@ -35,9 +35,9 @@ struct SequenceStats {
     // translation error in m against the ground truth's relative motion.
     std::vector<double> step_error_zero, step_error_true_guess;
     std::vector<double> step_length;  // the true motion per step (m)
-    // Per step, in the earlier scan's frame (m): the reference's motion, NDT's estimate of it
-    // from zero motion, and that estimate's error.
-    std::vector<Eigen::Vector3d> true_step, ndt_step, error_zero;
+    // Per step, in the earlier scan's frame (m): the reference's motion and NDT's estimate of
+    // it from zero motion.
+    std::vector<Eigen::Vector3d> true_step, ndt_step;
     // The reference's roll and pitch rate over each step (|deg/s|, the sensor's x and y axes):
     // the body's ride on its suspension.
     std::vector<double> roll_rate, pitch_rate;
